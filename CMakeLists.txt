@@ -1,0 +1,78 @@
+cmake_minimum_required(VERSION 3.22)
+project(ibvs_testbed LANGUAGES CXX)
+
+# ---- Build options ---------------------------------------------------------------------------
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+option(IBVS_WERROR "Treat compiler warnings as errors (CI)" OFF)
+option(IBVS_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+
+add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor)
+if(IBVS_WERROR)
+  add_compile_options(-Werror)
+endif()
+if(IBVS_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# ---- Dependencies (all Debian packages; see scripts/bootstrap) ------------------------------
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d videoio)
+find_package(mujoco REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(GTest REQUIRED)
+find_package(benchmark REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
+pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
+
+# Eigen and OpenCV headers trigger warnings we do not own: include them as system headers.
+set_target_properties(Eigen3::Eigen PROPERTIES INTERFACE_SYSTEM_INCLUDE_DIRECTORIES
+                      "$<TARGET_PROPERTY:Eigen3::Eigen,INTERFACE_INCLUDE_DIRECTORIES>")
+
+# Paths that code needs at run time (models, scenarios) are baked in as the source tree.
+add_compile_definitions(IBVS_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+
+# ---- Project libraries: one per src/ folder ------------------------------------------------
+# Each src/<module>/CMakeLists.txt defines the library `ibvs_<module>`.
+include_directories(${CMAKE_SOURCE_DIR}/src)
+file(GLOB IBVS_MODULE_DIRS LIST_DIRECTORIES true ${CMAKE_SOURCE_DIR}/src/*)
+list(SORT IBVS_MODULE_DIRS)
+foreach(dir ${IBVS_MODULE_DIRS})
+  if(EXISTS ${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()
+
+# ---- Tests and benchmarks ------------------------------------------------------------------
+enable_testing()
+include(GoogleTest)
+# ibvs_add_test(NAME SOURCES ... LIBS ... [LABELS ...]): one GoogleTest executable under ctest.
+function(ibvs_add_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${T_LABELS}")
+endfunction()
+# ibvs_add_benchmark(NAME SOURCES ... LIBS ...): built with the suite, run by scripts/bench.
+function(ibvs_add_benchmark name)
+  cmake_parse_arguments(B "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${B_SOURCES})
+  target_link_libraries(${name} PRIVATE ${B_LIBS} benchmark::benchmark)
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
+endfunction()
+
+file(GLOB IBVS_TEST_DIRS LIST_DIRECTORIES true ${CMAKE_SOURCE_DIR}/tests/*/* ${CMAKE_SOURCE_DIR}/bench/*)
+list(SORT IBVS_TEST_DIRS)
+foreach(dir ${IBVS_TEST_DIRS})
+  if(IS_DIRECTORY ${dir} AND EXISTS ${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()

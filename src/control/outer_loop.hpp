@@ -1,0 +1,32 @@
+// Outer-loop controller interface (DESIGN.md §2): image moments and the velocity estimate in,
+// u* = (ψ̇_d, f1d, f2d, f3d) out. NMPC (3.18)–(3.26) and EMPC (3.30)–(3.31) implement it.
+#pragma once
+
+#include "common/signals.hpp"
+
+namespace ibvs {
+
+struct OuterLoopInput {
+  double t_s = 0.0;
+  FeatureMeasurement features;  ///< latest measurement (valid == false when the target is lost)
+  VelocityEstimate velocity;    ///< observer output, V frame
+  ImuReading imu;
+  TargetPointsPx points;        ///< real-image points (used by the FOV adjustment law)
+};
+
+class OuterLoopController {
+ public:
+  virtual ~OuterLoopController() = default;
+  virtual const char* name() const = 0;
+  virtual OuterCommand Compute(const OuterLoopInput& in) = 0;
+};
+
+/// Placeholder outer loop until perception and MPC land: f = 0, ψ̇ = 0, i.e. by (3.23)
+/// T_d = m g and level attitude — a hover/attitude hold that lets the loop run end to end.
+class HoverHold final : public OuterLoopController {
+ public:
+  const char* name() const override { return "hover"; }
+  OuterCommand Compute(const OuterLoopInput&) override { return {}; }
+};
+
+}  // namespace ibvs
