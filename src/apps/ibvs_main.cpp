@@ -1,0 +1,80 @@
+// ibvs — command-line front end of the testbed (contract: DESIGN.md §4).
+//
+//   ibvs run [SCENARIO.yaml] [--out DIR] [--set key=value]... [--frames]
+//
+// Exit codes: 0 the run completed (converged or not); 2 invalid input (scenario, key, value,
+// output location); 3 a simulation error (MuJoCo, rendering).
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+
+#include "io/output_dir.hpp"
+#include "io/run_log.hpp"
+#include "plant/mujoco_support.hpp"
+#include "sim/scenario.hpp"
+
+namespace {
+
+constexpr int kExitInvalidInput = 2;
+constexpr int kExitSimulationError = 3;
+
+int RunCommand(const std::string& scenario_path, const std::string& out_dir,
+               const std::vector<std::string>& sets, bool frames) {
+  using namespace ibvs;
+  const Scenario s = scenario_path.empty() ? DefaultScenario(sets) : LoadScenarioFile(scenario_path, sets);
+  RunOptions opt;
+  opt.out_dir = out_dir.empty() ? "out/" + s.name : out_dir;
+  opt.write_frames = frames;
+  std::printf("ibvs run: scenario '%s' (%s), %.3g s simulated, camera %dx%d, controller %s\n",
+              s.name.c_str(), scenario_path.empty() ? "embedded default" : scenario_path.c_str(),
+              s.duration_s, s.camera.width_px, s.camera.height_px, s.controller_type.c_str());
+  const RunResult r = RunScenario(s, opt);
+  std::printf("ibvs run: %ld outer steps in %.2f s wall (%.2fx real time)\n", r.summary.outer_steps,
+              r.summary.wall_time_s, r.summary.sim_time_s / std::max(r.summary.wall_time_s, 1e-9));
+  std::printf("ibvs run: results in %s (scenario.yaml, log.csv, metrics.json%s)\n",
+              std::filesystem::absolute(r.out_dir).string().c_str(), frames ? ", frames/" : "");
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "ibvs: simulation testbed for image-based visual servoing of a quadrotor with MPC.\n"
+      "Scenario keys, outputs and metrics are documented in README.md and scenarios/README.md."};
+  app.require_subcommand(1);
+
+  std::string scenario, out;
+  std::vector<std::string> sets;
+  bool frames = false;
+  CLI::App* run = app.add_subcommand("run", "Run one scenario and write its results");
+  run->add_option("scenario", scenario,
+                  "Scenario YAML file (default: the embedded thesis §3.8.2 set-up)");
+  run->add_option("--out", out, "Output folder (default: out/<scenario name>)");
+  run->add_option("--set", sets,
+                  "Override a scenario key with a YAML value, e.g. --set camera.width=640 "
+                  "--set initial.position_ned=[1,-0.6,-3]; repeatable")
+      ->take_last()
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  run->add_flag("--frames", frames, "Write every camera frame to DIR/frames/NNNNNN.png");
+
+  CLI11_PARSE(app, argc, argv);
+
+  try {
+    if (*run) return RunCommand(scenario, out, sets, frames);
+  } catch (const ibvs::ScenarioError& e) {
+    std::fprintf(stderr, "ibvs: invalid scenario: %s\n", e.what());
+    return kExitInvalidInput;
+  } catch (const ibvs::OutputError& e) {
+    std::fprintf(stderr, "ibvs: output error: %s\n", e.what());
+    return kExitInvalidInput;
+  } catch (const ibvs::MujocoError& e) {
+    std::fprintf(stderr, "ibvs: simulation error: %s\n", e.what());
+    return kExitSimulationError;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "ibvs: error: %s\n", e.what());
+    return kExitSimulationError;
+  }
+  return 0;
+}

@@ -1,0 +1,84 @@
+// Parameters of the nonlinear MPC (3.18)–(3.26). Immutable once a solver is built, except the
+// roll/pitch limits, which the adjustment law (3.27)–(3.29) changes through
+// NmpcSolver::SetRollPitchLimits.
+#pragma once
+
+#include <limits>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "control/nmpc/nmpc_model.hpp"
+
+namespace ibvs {
+
+/// Extra Ipopt options applied after the solver's own (tuning, derivative checker, output).
+struct IpoptOverrides {
+  std::vector<std::pair<std::string, std::string>> string_options;
+  std::vector<std::pair<std::string, double>> numeric_options;
+  std::vector<std::pair<std::string, int>> integer_options;
+};
+
+struct NmpcParams {
+  static constexpr double kInf = std::numeric_limits<double>::infinity();
+
+  // ---- Horizon (3.16), (3.19) ----
+  int Np = 10;             ///< prediction steps N_p
+  int Nc = 1;              ///< control horizon N_c, 1 ≤ N_c ≤ N_p; ū_j = ū_{Nc−1} for j ≥ N_c
+  double T_pred_s = 0.03;  ///< prediction step of (3.16), s (§4.4.1 uses 1 s)
+
+  // ---- Model (3.3) and (3.23) ----
+  double z_star_m = 1.0;  ///< Z*, desired height, m
+  double mass_kg = 1.2;   ///< m
+  double g = 9.8;         ///< gravitational acceleration, m/s²
+
+  // ---- Cost (3.19): Σ_{j=1..Np} ‖x̄_j − x_ref‖²_Q + Σ_{j=0..Nc−1} ‖ū_j‖²_R ----
+  nmpc::State q_diag = (nmpc::State() << 10, 10, 10, 1, 1, 1, 1).finished();  ///< diag Q
+  nmpc::State x_ref = (nmpc::State() << 0, 0, 1, 0, 0, 0, 0).finished();      ///< x_ref
+  nmpc::Input r_diag = nmpc::Input::Zero();                                   ///< diag R
+
+  // ---- Input constraints (3.25)–(3.26) ----
+  bool tilt_constraints = true;       ///< enforce (3.25) through the smooth form
+  double roll_max_rad = 0.1;          ///< φmax, in (0, π/2)
+  double pitch_max_rad = 0.1;         ///< θmax, in (0, π/2)
+  double yaw_rate_max_radps = 0.4;    ///< ψ̇max (a variable bound)
+  bool thrust_constraints = true;     ///< enforce Tmin ≤ T ≤ Tmax of (3.26)
+  double thrust_min_N = 0.5 * 1.2 * 9.8;  ///< Tmin, N (0.5 m g for the default mass), > 0
+  double thrust_max_N = 1.5 * 1.2 * 9.8;  ///< Tmax, N (1.5 m g for the default mass)
+
+  // ---- Optional boxes (§4.4.1); ±inf = unbounded ----
+  /// State box on the predicted x̄_1..x̄_Np (x̄_0 = x_k is data and is not constrained).
+  nmpc::State x_min = nmpc::State::Constant(-kInf);
+  nmpc::State x_max = nmpc::State::Constant(kInf);
+  /// Input box on every ū_j, intersected with |ψ̇| ≤ ψ̇max.
+  nmpc::Input u_min = nmpc::Input::Constant(-kInf);
+  nmpc::Input u_max = nmpc::Input::Constant(kInf);
+
+  // ---- Warm start ----
+  /// Steps by which the previous plan (and its multipliers) is shifted to initialise the next
+  /// solve: 1 when the controller period equals T_pred_s, 0 when it is much shorter (§4.4.1).
+  int warm_start_shift = 1;
+
+  // ---- Ipopt ----
+  int max_iter = 100;            ///< Ipopt max_iter
+  double max_cpu_time_s = 0.05;  ///< Ipopt max_cpu_time (CPU seconds)
+  double tol = 1e-6;             ///< Ipopt tol
+  double acceptable_tol = 1e-4;  ///< Ipopt acceptable_tol
+  double constr_viol_tol = 1e-8; ///< Ipopt constr_viol_tol (and acceptable_constr_viol_tol)
+  int print_level = 0;           ///< Ipopt print_level
+  IpoptOverrides ipopt_overrides;
+
+  /// §3.8.2 simulation study: Np = 10, Nc = 1, Ts = 0.03 s, Q = diag(10,10,10,1,1,1,1),
+  /// R = 0, φmax = θmax = 0.1 rad, ψ̇max = 0.4 rad/s, T ∈ [0.5, 1.5] m g, m = 1.2 kg, Z* = 1 m.
+  static NmpcParams ThesisSimulation();
+  /// §4.4.1 experiment: T_pred = 1 s, Np = Nc = 4, Q = diag(200,200,200,2,10,10,10), R = I,
+  /// m = 0.5 kg, Z* = 1.35 m; (3.25)–(3.26) replaced by the boxes |s1|,|s2| ≤ 2, |s3| ≤ 5,
+  /// |s4| ≤ 3.14, |v| ≤ 0.5 m/s, |ψ̇| ≤ 0.06 rad/s, |f_i| ≤ 2 m/s²; controller period 0.1 s
+  /// (hence warm_start_shift = 0).
+  static NmpcParams ThesisExperiment();
+
+  /// The input constraint set (3.25)–(3.26) these parameters describe.
+  nmpc::InputLimits input_limits() const;
+};
+
+}  // namespace ibvs

@@ -1,0 +1,100 @@
+// Condensed (single-shooting) NLP of the NMPC (3.18)–(3.26), independent of Ipopt.
+//
+// Decision variables w = (ū_0, …, ū_{Nc−1}) ∈ R^{4 Nc}; the stage-j input is ū_{c(j)} with
+// c(j) = min(j, Nc − 1) (inputs held after the control horizon). States are propagated with
+// (3.16) from x̄_0 = x_k (3.20)–(3.21).
+//
+//   J(w) = Σ_{j=1..Np} (x̄_j − x_ref)ᵀ Q (x̄_j − x_ref) + Σ_{i=0..Nc−1} ū_iᵀ R ū_i     (3.19)
+//
+// Variable bounds: |ψ̇_i| ≤ ψ̇max (3.26) ∩ the optional input box.
+// Constraint rows, in this order:
+//   for each input i < Nc:  [roll, pitch_pos, pitch_neg] if tilt constraints (3.25),
+//                           [thrust_sq] if thrust constraints (3.26) — see nmpc_model.hpp
+//   for each j = 1..Np and each state component a with a finite box bound: x̄_{j,a}.
+//
+// Derivatives (exact):
+//   gradient by the adjoint  p_Np = ∇ℓ_Np,  p_j = ∇ℓ_j + A_jᵀ p_{j+1},
+//                            ∂J/∂ū_i = Σ_{j: c(j)=i} B_jᵀ p_{j+1} + 2 R ū_i,
+//     with ℓ_j(x) = (x − x_ref)ᵀQ(x − x_ref), A_j = ∂F_d/∂x, B_j = ∂F_d/∂u at stage j;
+//   Jacobian of the state rows by forward sensitivities S_{j+1} = A_j S_j + B_j E_{c(j)},
+//     S_0 = 0 (S_j = ∂x̄_j/∂w, E_i selects ū_i);
+//   Hessian of the Lagrangian σ J + Σ λ_r c_r (the condensed, reduced Hessian):
+//     Σ_j S_jᵀ (2σQ) S_j + Σ_j (S_jᵀ M_j E_{c(j)} + transpose) + 2σR + input-constraint terms,
+//     where the adjoint is run on σ ℓ_j + μ_jᵀ x (μ_j = multipliers of the state rows) and
+//     M_j = Σ_a p_{j+1,a} ∂²F_{d,a}/∂x∂u has a single non-zero column (ψ̇):
+//     M_j[:, ψ̇] = T (−p_{s2}, p_{s1}, 0, 0, −p_{v2}, p_{v1}, 0) — the model is bilinear.
+//   The Hessian is stored as a dense lower triangle (4 Nc (4 Nc + 1)/2 entries).
+#pragma once
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "control/nmpc/nmpc_params.hpp"
+
+namespace ibvs::nmpc {
+
+class CondensedProblem {
+ public:
+  /// Large number used for infinite bounds (Ipopt's default nlp_*_bound_inf is ±1e19).
+  static constexpr double kBoundInf = 2e19;
+  /// Constraint rows per input.
+  enum InputRow { kRowRoll = 0, kRowPitchPos = 1, kRowPitchNeg = 2 };
+
+  explicit CondensedProblem(const NmpcParams& params);
+
+  int num_variables() const { return n_; }
+  int num_constraints() const { return m_; }
+  int nnz_jacobian() const { return static_cast<int>(jac_rows_.size()); }
+  int nnz_hessian() const { return n_ * (n_ + 1) / 2; }
+  int rows_per_input() const { return rows_per_input_; }
+  int num_state_rows_per_stage() const { return static_cast<int>(bounded_states_.size()); }
+  const NmpcParams& params() const { return params_; }
+
+  void SetInitialState(const State& x0) { x0_ = x0; valid_ = false; }
+  const State& initial_state() const { return x0_; }
+  /// New φmax, θmax for (3.25); both in (0, π/2).
+  void SetRollPitchLimits(double roll_max_rad, double pitch_max_rad);
+
+  void VariableBounds(double* w_lo, double* w_hi) const;
+  void ConstraintBounds(double* g_lo, double* g_hi) const;
+
+  double Objective(const double* w);
+  void Gradient(const double* w, double* grad);
+  void Constraints(const double* w, double* g);
+  void JacobianStructure(int* rows, int* cols) const;
+  void JacobianValues(const double* w, double* values);
+  void HessianStructure(int* rows, int* cols) const;
+  /// Lower triangle of ∇²(obj_factor J + Σ λ_r g_r), in HessianStructure order.
+  void HessianValues(const double* w, double obj_factor, const double* lambda, double* values);
+
+  /// Predicted states x̄_0..x̄_Np for w (column j = x̄_j).
+  const Eigen::Matrix<double, kNx, Eigen::Dynamic>& PredictedStates(const double* w);
+  /// Stage-j input index c(j) = min(j, Nc − 1).
+  int InputIndexOfStage(int j) const { return j < params_.Nc ? j : params_.Nc - 1; }
+
+ private:
+  void Rollout(const double* w);       // x̄_j
+  void Sensitivities(const double* w); // S_j (after Rollout)
+  // Adjoint on Σ_j (σ ℓ_j + μ_jᵀ x̄_j); mu may be null.
+  void Adjoint(double sigma, const double* mu);
+  bool SameW(const double* w) const;
+
+  NmpcParams params_;
+  int n_ = 0, m_ = 0, rows_per_input_ = 0, first_state_row_ = 0;
+  std::vector<int> bounded_states_;  // components a with a finite x_min or x_max
+  std::vector<int> jac_rows_, jac_cols_;
+  double sin_roll_ = 0.0, tan_pitch_ = 0.0;
+
+  State x0_ = State::Zero();
+  // Workspace (sized once)
+  Eigen::VectorXd w_;                              // w of the cached rollout
+  bool valid_ = false, sens_valid_ = false;
+  Eigen::Matrix<double, kNx, Eigen::Dynamic> xs_;  // x̄_0..x̄_Np
+  Eigen::Matrix<double, kNx, Eigen::Dynamic> ps_;  // p_1..p_Np in columns 1..Np
+  std::vector<Eigen::Matrix<double, kNx, Eigen::Dynamic>> S_;  // S_0..S_Np
+  Eigen::MatrixXd H_;                               // dense Hessian
+  Eigen::Matrix<double, kNx, Eigen::Dynamic> tmp_;  // S-sized scratch
+  Eigen::VectorXd col_;                             // n-sized scratch
+};
+
+}  // namespace ibvs::nmpc

@@ -1,0 +1,84 @@
+// Nonlinear MPC of the IBVS outer loop (thesis §3.4, (3.18)–(3.26)), solved by Ipopt on the
+// condensed formulation of nmpc_problem.hpp with exact first and second derivatives.
+//
+// Inputs:  x_k = (s1..s4, v̂1..v̂3) — image moments and the velocity estimate in V (3.21).
+// Outputs: ū_0 = (ψ̇_d, f1d, f2d, f3d) (3.3), to be turned into T_d, φ_d, θ_d by (3.23), and
+//          the whole plan ū_0..ū_{Nc−1}.
+//
+// Warm start: each solve starts from the previous plan shifted by params.warm_start_shift
+// steps (the last input repeated) together with the shifted Ipopt multipliers; the first solve
+// (or after Reset) starts from hover, u = 0 (T = m g, level).
+// Failure (any Ipopt status other than Solve_Succeeded / Solved_To_Acceptable_Level, an
+// exception inside Ipopt, or a non-finite x_k): success = false, used_fallback = true and
+//   u0 = the last successful plan shifted by one more step per failed solve (its last input
+//        repeated once exhausted), projected onto the current input constraints
+//        (nmpc::ProjectToInputLimits); or u = 0 (hover) when no solve has succeeded since
+//        construction / Reset.
+// Solve never throws; the constructor throws std::invalid_argument on invalid parameters.
+#pragma once
+
+#include <Eigen/Core>
+#include <memory>
+#include <vector>
+
+#include "common/signals.hpp"
+#include "control/nmpc/nmpc_model.hpp"
+#include "control/nmpc/nmpc_params.hpp"
+
+namespace ibvs {
+
+/// Outcome of NmpcSolver::Solve.
+enum class NmpcStatus {
+  kSolved = 0,            ///< Ipopt Solve_Succeeded
+  kSolvedAcceptable = 1,  ///< Ipopt Solved_To_Acceptable_Level
+  kMaxIterations = 2,     ///< Ipopt Maximum_Iterations_Exceeded → fallback
+  kMaxCpuTime = 3,        ///< Ipopt Maximum_CpuTime_Exceeded → fallback
+  kInfeasible = 4,        ///< Ipopt Infeasible_Problem_Detected → fallback
+  kOtherFailure = 5,      ///< any other Ipopt status or an exception → fallback
+  kInvalidInput = 6,      ///< non-finite x_k (Ipopt not called) → fallback
+};
+const char* ToString(NmpcStatus s);
+
+struct NmpcResult {
+  bool success = false;          ///< Ipopt converged (kSolved or kSolvedAcceptable)
+  NmpcStatus status = NmpcStatus::kOtherFailure;
+  int ipopt_status = 0;          ///< raw Ipopt::ApplicationReturnStatus
+  int iterations = 0;            ///< Ipopt iterations
+  double solve_time_s = 0.0;     ///< wall time of Solve (steady_clock)
+  double cost = 0.0;             ///< J of (3.19) at the returned plan
+  nmpc::Input u0 = nmpc::Input::Zero();  ///< command to apply: (ψ̇ rad/s, f1, f2, f3 m/s²)
+  std::vector<nmpc::Input> plan;         ///< ū_0..ū_{Nc−1} (the fallback plan on failure)
+  std::vector<nmpc::State> predicted;    ///< x̄_0..x̄_Np for the returned plan
+  bool used_fallback = false;
+};
+
+/// u = (ψ̇, f1, f2, f3) as the pipeline's OuterCommand.
+OuterCommand ToOuterCommand(const nmpc::Input& u);
+
+class NmpcSolver {
+ public:
+  explicit NmpcSolver(const NmpcParams& params);
+  ~NmpcSolver();
+  NmpcSolver(const NmpcSolver&) = delete;
+  NmpcSolver& operator=(const NmpcSolver&) = delete;
+
+  /// Solves (3.18)–(3.26) from x_k. Never throws.
+  NmpcResult Solve(const nmpc::State& x0);
+  /// Same, writing into *out (reuses its vectors: no allocation after the first call).
+  void Solve(const nmpc::State& x0, NmpcResult* out);
+
+  /// New φmax, θmax of (3.25) for the following solves (adjustment law (3.27)); values outside
+  /// (0, π/2) are clamped into [1e-3, π/2 − 1e-3].
+  void SetRollPitchLimits(double roll_max_rad, double pitch_max_rad);
+  /// Forget the warm start and the fallback plan.
+  void Reset();
+
+  const NmpcParams& params() const;
+  nmpc::InputLimits input_limits() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace ibvs

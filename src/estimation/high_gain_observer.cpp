@@ -1,0 +1,141 @@
+#include "estimation/high_gain_observer.hpp"
+
+#include <cmath>
+#include <unsupported/Eigen/MatrixFunctions>
+
+namespace ibvs {
+
+Vec6 ObserverXiFromState(const Vec3& s, const Vec3& v, double psi_rate, double z) {
+  Vec6 xi;
+  xi << s.x(), -v.x() / z + s.y() * psi_rate, s.y(), -v.y() / z - s.x() * psi_rate, s.z(),
+      -v.z() / z;
+  return xi;
+}
+
+Vec3 ObserverVelocityFromXi(const Vec6& xi, double psi_rate, double z) {
+  return {-z * (xi[1] - xi[2] * psi_rate), -z * (xi[3] + xi[0] * psi_rate), -z * xi[5]};
+}
+
+Vec3 ObserverDelta(const Vec6& xi, const OuterCommand& u, double z) {
+  const double w = u.psi_rate_d;
+  return {-u.f_V.x() / z + 2.0 * w * xi[3] + w * w * xi[0],
+          -u.f_V.y() / z - 2.0 * w * xi[1] + w * w * xi[2], -u.f_V.z() / z};
+}
+
+Vec6 ObserverTransformedDynamics(const Vec6& xi, const OuterCommand& u, double z) {
+  const Vec3 d = ObserverDelta(xi, u, z);
+  Vec6 dxi;
+  dxi << xi[1], d[0], xi[3], d[1], xi[5], d[2];
+  return dxi;
+}
+
+Eigen::Matrix<double, 3, 6> ObserverDeltaJacobian(double w) {
+  Eigen::Matrix<double, 3, 6> J = Eigen::Matrix<double, 3, 6>::Zero();
+  J(0, 0) = w * w;
+  J(0, 3) = 2.0 * w;
+  J(1, 1) = -2.0 * w;
+  J(1, 2) = w * w;
+  return J;
+}
+
+HighGainObserver::HighGainObserver(const HighGainObserverParams& params) : params_(params) {
+  if (params_.substeps < 1) params_.substeps = 1;
+}
+
+void HighGainObserver::Reset() {
+  xi_.setZero();
+  initialised_ = false;
+  last_psi_rate_ = 0.0;
+}
+
+void HighGainObserver::Reset(const Vec6& xi0, double psi_rate) {
+  xi_ = xi0;
+  initialised_ = true;
+  last_psi_rate_ = psi_rate;
+}
+
+void HighGainObserver::CacheDiscretisation(double h) {
+  if (h == h_) return;
+  h_ = h;
+  const double eps = params_.epsilon;
+  for (int i = 0; i < 3; ++i) {
+    // Augmented exponential exp([F G; 0 0] h) = [Φ Γ; 0 I], F = A_i − H_i C_i, G = [B_i H_i].
+    const double h1 = params_.alpha1[i] / eps, h2 = params_.alpha2[i] / (eps * eps);
+    Eigen::Matrix4d aug = Eigen::Matrix4d::Zero();
+    aug(0, 0) = -h1;
+    aug(0, 1) = 1.0;
+    aug(1, 0) = -h2;
+    aug(0, 3) = h1;   // H column
+    aug(1, 2) = 1.0;  // B column
+    aug(1, 3) = h2;
+    const Eigen::Matrix4d e = (aug * h).exp();
+    phi_[i] = e.topLeftCorner<2, 2>();
+    gamma_[i] = e.topRightCorner<2, 2>();
+  }
+}
+
+void HighGainObserver::Update(double dt, const Vec3& y, const OuterCommand& u) {
+  if (!(dt > 0.0)) return;
+  const bool measured = y.allFinite();
+  const double z = params_.z_star_m;
+
+  // Initialisation at the first update.
+  if (!initialised_) {
+    xi_.setZero();
+    if (params_.init == HighGainObserverParams::Init::kFirstMeasurement && measured) {
+      xi_ << y.x(), 0.0, y.y(), 0.0, y.z(), 0.0;
+    }
+    initialised_ = true;
+    last_psi_rate_ = u.psi_rate_d;
+  }
+
+  // Re-express ξ̂ when ψ̇ changed so that ŝ and v̂ stay continuous.
+  const double dw = u.psi_rate_d - last_psi_rate_;
+  if (params_.remap_on_input_change && dw != 0.0) {
+    xi_[1] += xi_[2] * dw;
+    xi_[3] -= xi_[0] * dw;
+  }
+  last_psi_rate_ = u.psi_rate_d;
+
+  // Sub-steps of the exact discretisation with Δ0 (and y) held.
+  const double h = dt / params_.substeps;
+  CacheDiscretisation(h);
+  for (int k = 0; k < params_.substeps; ++k) {
+    const Vec3 d = ObserverDelta(xi_, u, z);
+    for (int i = 0; i < 3; ++i) {
+      const Eigen::Vector2d x = xi_.segment<2>(2 * i);
+      Eigen::Vector2d xn;
+      if (measured) {
+        xn = phi_[i] * x + gamma_[i] * Eigen::Vector2d(d[i], y[i]);
+      } else {
+        // Open-loop double integrator with Δ0 held.
+        xn << x[0] + h * x[1] + 0.5 * h * h * d[i], x[1] + h * d[i];
+      }
+      xi_.segment<2>(2 * i) = xn;
+    }
+  }
+}
+
+VelocityEstimate HighGainObserver::estimate() const {
+  VelocityEstimate v;
+  if (initialised_) v.v_V = ObserverVelocityFromXi(xi_, last_psi_rate_, params_.z_star_m);
+  return v;
+}
+
+Mat6 HighGainObserver::ErrorTransition(double dt, double psi_rate) {
+  const double h = dt / params_.substeps;
+  CacheDiscretisation(h);
+  // One sub-step: e ← Φ e + Γ_B (Δ(ξ) − Δ0(ξ̂)) = (Φ + Γ_B J_Δ) e.
+  Mat6 phi = Mat6::Zero();
+  Eigen::Matrix<double, 6, 3> gb = Eigen::Matrix<double, 6, 3>::Zero();
+  for (int i = 0; i < 3; ++i) {
+    phi.block<2, 2>(2 * i, 2 * i) = phi_[i];
+    gb.block<2, 1>(2 * i, i) = gamma_[i].col(0);
+  }
+  const Mat6 step = phi + gb * ObserverDeltaJacobian(psi_rate);
+  Mat6 T = Mat6::Identity();
+  for (int k = 0; k < params_.substeps; ++k) T = step * T;
+  return T;
+}
+
+}  // namespace ibvs

@@ -1,0 +1,211 @@
+#include "io/run_log.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <vector>
+
+#include "io/output_dir.hpp"
+
+namespace ibvs {
+namespace {
+
+// Fixed formatting keeps log.csv byte-identical for the same scenario and seed.
+void Put(std::string& line, double v) {
+  char buf[32];
+  if (std::isfinite(v)) {
+    std::snprintf(buf, sizeof buf, "%.9g", v == 0.0 ? 0.0 : v);  // no "-0"
+  } else {
+    std::snprintf(buf, sizeof buf, "nan");
+  }
+  if (!line.empty()) line += ',';
+  line += buf;
+}
+void Put(std::string& line, const char* s) {
+  if (!line.empty()) line += ',';
+  line += s;
+}
+
+/// Writes log.csv rows and, optionally, the camera frames.
+class LogWriter final : public StepObserver {
+ public:
+  LogWriter(OutputDir& dir, bool frames, int frames_every)
+      : dir_(dir), csv_(dir.Open("log.csv")), frames_every_(frames_every) {
+    if (frames) frames_dir_ = dir.Folder("frames");
+    csv_ << LogCsvHeader() << '\n';
+  }
+
+  void OnStep(const StepRecord& r) override {
+    const EulerRPY eta = EulerFromRotation(r.truth.R_NB);
+    std::string l;
+    Put(l, r.t_s);
+    for (int i = 0; i < 3; ++i) Put(l, r.truth.p_NB_N[i]);
+    Put(l, eta.roll_rad);
+    Put(l, eta.pitch_rad);
+    Put(l, eta.yaw_rad);
+    for (int i = 0; i < 3; ++i) Put(l, r.truth.v_NB_N[i]);
+    for (int i = 0; i < 3; ++i) Put(l, r.v_V_true[i]);
+    for (int i = 0; i < 3; ++i) Put(l, r.truth.w_NB_B[i]);
+    Put(l, ToString(r.points.status));
+    const bool v = r.features.valid;
+    Put(l, v ? r.features.s.s1 : kNaN);
+    Put(l, v ? r.features.s.s2 : kNaN);
+    Put(l, v ? r.features.s.s3 : kNaN);
+    Put(l, v ? r.features.s.s4 : kNaN);
+    for (int i = 0; i < 3; ++i) Put(l, r.velocity.v_V[i]);
+    Put(l, r.command.psi_rate_d);
+    for (int i = 0; i < 3; ++i) Put(l, r.command.f_V[i]);
+    Put(l, r.setpoint.euler_d.roll_rad);
+    Put(l, r.setpoint.euler_d.pitch_rad);
+    Put(l, r.setpoint.euler_d.yaw_rad);
+    Put(l, r.setpoint.thrust_N);
+    for (int i = 0; i < kNumRotors; ++i) Put(l, r.truth.rotor_thrust_N[i]);
+    csv_ << l << '\n';
+    dir_.Check(csv_, "log.csv");
+
+    if (!frames_dir_.empty() && r.frame && r.step % frames_every_ == 0) {
+      char name[32];
+      std::snprintf(name, sizeof name, "%06ld.png", r.step / frames_every_);
+      const std::string path = (frames_dir_ / name).string();
+      if (!cv::imwrite(path, r.frame->gray)) throw OutputError("cannot write frame '" + path + "'");
+    }
+  }
+
+  void Close() {
+    csv_.close();
+    dir_.Check(csv_, "log.csv");
+  }
+
+ private:
+  OutputDir& dir_;
+  std::ofstream csv_;
+  std::filesystem::path frames_dir_;
+  int frames_every_;
+};
+
+/// Accumulates the metrics of metrics.json over the run.
+class MetricsAccumulator final : public StepObserver {
+ public:
+  explicit MetricsAccumulator(const Scenario& s) : sc_(s) {}
+
+  void OnStep(const StepRecord& r) override {
+    last_ = r;
+    max_roll_ = std::max(max_roll_, std::fabs(r.setpoint.euler_d.roll_rad));
+    max_pitch_ = std::max(max_pitch_, std::fabs(r.setpoint.euler_d.pitch_rad));
+    solve_ms_.push_back(r.controller_solve_ms);
+    if (r.frame && !r.features.valid) ++frames_lost_;
+    if (r.points.valid()) {
+      const double W = sc_.camera.width_px - 1, H = sc_.camera.height_px - 1;
+      for (const Vec2& p : r.points.point_px) {
+        const double m = std::min({p.x(), W - p.x(), p.y(), H - p.y()});
+        min_margin_ = std::min(min_margin_, m);
+        any_point_ = true;
+      }
+    }
+    if (r.features.valid) {
+      const ImageMoments& s = r.features.s;
+      last_error_ = {s.s1, s.s2, s.s3 - 1.0, s.s4};
+      have_error_ = true;
+      const double e = std::max({std::fabs(s.s1), std::fabs(s.s2), std::fabs(s.s3 - 1.0),
+                                 std::fabs(s.s4)});
+      if (e < sc_.convergence_tolerance) {
+        if (converged_since_ < 0) converged_since_ = r.t_s;
+      } else {
+        converged_since_ = -1;
+      }
+    }
+    last_valid_converged_ = r.features.valid && converged_since_ >= 0;
+  }
+
+  nlohmann::ordered_json Json(const RunSummary& sum) {
+    using nlohmann::ordered_json;
+    ordered_json j;
+    const bool converged = last_valid_converged_;
+    j["converged"] = converged;
+    j["convergence_time_s"] = converged ? ordered_json(converged_since_) : ordered_json(nullptr);
+    ordered_json fe = ordered_json::array();
+    for (double e : last_error_) fe.push_back(have_error_ ? ordered_json(e) : ordered_json(nullptr));
+    j["final_feature_error"] = fe;
+    Vec2 c = Vec2::Zero();
+    for (const Vec2& p : sc_.disc_centres_ned) c += p / kNumTargetPoints;
+    const Vec3 p_des(c.x(), c.y(), -sc_.z_star_m);
+    j["final_position_error_m"] = (last_.truth.p_NB_N - p_des).norm();
+    const double yaw = EulerFromRotation(last_.truth.R_NB).yaw_rad;
+    double yaw_err = WrapAngle(2.0 * yaw) / 2.0;  // (−π/2, π/2]
+    j["final_yaw_error_rad"] = yaw_err;
+    j["max_abs_roll_cmd_rad"] = max_roll_;
+    j["max_abs_pitch_cmd_rad"] = max_pitch_;
+    j["min_fov_margin_px"] = any_point_ ? ordered_json(min_margin_) : ordered_json(nullptr);
+    j["frames_target_lost"] = frames_lost_;
+    j["solver_failures"] = solver_failures_;
+    std::vector<double> t = solve_ms_;
+    std::sort(t.begin(), t.end());
+    auto q = [&](double f) { return t.empty() ? 0.0 : t[std::min(t.size() - 1, size_t(f * t.size()))]; };
+    j["controller_solve_ms"] = {{"median", q(0.5)}, {"p99", q(0.99)}, {"max", t.empty() ? 0.0 : t.back()}};
+    j["outer_steps"] = sum.outer_steps;
+    j["sim_time_s"] = sum.sim_time_s;
+    j["wall_time_s"] = sum.wall_time_s;
+    j["realtime_factor"] = sum.wall_time_s > 0 ? sum.sim_time_s / sum.wall_time_s : 0.0;
+    return j;
+  }
+
+ private:
+  const Scenario& sc_;
+  StepRecord last_;
+  double max_roll_ = 0, max_pitch_ = 0, min_margin_ = 1e300, converged_since_ = -1;
+  bool any_point_ = false, have_error_ = false, last_valid_converged_ = false;
+  std::array<double, 4> last_error_{};
+  long frames_lost_ = 0, solver_failures_ = 0;
+  std::vector<double> solve_ms_;
+};
+
+/// Fans one record out to several observers.
+struct Tee final : StepObserver {
+  std::vector<StepObserver*> sinks;
+  void OnStep(const StepRecord& r) override {
+    for (StepObserver* s : sinks) s->OnStep(r);
+  }
+};
+
+}  // namespace
+
+std::string LogCsvHeader() {
+  return "t,x,y,z,roll,pitch,yaw,vn_x,vn_y,vn_z,v1,v2,v3,p,q,r,status,s1,s2,s3,s4,"
+         "v1_hat,v2_hat,v3_hat,psi_rate_d,f1_d,f2_d,f3_d,phi_d,theta_d,psi_d,thrust_d,"
+         "rotor1,rotor2,rotor3,rotor4";
+}
+
+RunResult RunScenario(const Scenario& scenario, const RunOptions& options) {
+  // Outputs first: a read-only or missing location fails before anything is simulated.
+  OutputDir dir(options.out_dir);
+  {
+    std::ofstream y = dir.Open("scenario.yaml");
+    y << ScenarioToYaml(scenario);
+    y.close();
+    dir.Check(y, "scenario.yaml");
+  }
+
+  ClosedLoop loop(scenario);
+  LogWriter log(dir, options.write_frames, scenario.frames_every);
+  MetricsAccumulator metrics(scenario);
+  Tee tee;
+  tee.sinks = {&log, &metrics};
+  RunResult result;
+  result.summary = loop.Run(&tee);
+  log.Close();
+
+  result.metrics_json = metrics.Json(result.summary).dump(2) + "\n";
+  {
+    std::ofstream m = dir.Open("metrics.json");
+    m << result.metrics_json;
+    m.close();
+    dir.Check(m, "metrics.json");
+  }
+  dir.Commit("metrics.json");
+  result.out_dir = dir.path().string();
+  return result;
+}
+
+}  // namespace ibvs

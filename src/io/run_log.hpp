@@ -1,0 +1,42 @@
+// Per-run outputs (DESIGN.md §4): log.csv (one row per outer step, SI units), metrics.json,
+// scenario.yaml (resolved) and frames/NNNNNN.png, all written through OutputDir.
+//
+// Metric definitions (s_ref = (0, 0, 1, 0), e = s − s_ref, tol = metrics.convergence_tolerance):
+//   converged            the last outer step has a valid measurement with |e|∞ < tol, and
+//   convergence_time_s   is the time of the first step after which every step with a valid
+//                        measurement has |e|∞ < tol (null when not converged);
+//   final_feature_error  e at the last step with a valid measurement (nulls if none);
+//   final_position_error_m  ‖p_NB_N − p*‖ at the end, p* = (disc-centre centroid, −Z*);
+//   final_yaw_error_rad  ψ − β at the end wrapped to (−π/2, π/2] (the target is symmetric
+//                        under a half turn; β = 0: board long axis along n1);
+//   min_fov_margin_px    smallest distance from a detected point to the image border
+//                        (null when no point was ever detected);
+//   frames_target_lost   camera frames without a valid measurement;
+//   controller_solve_ms  median / p99 / max wall time of the outer-loop computation.
+#pragma once
+
+#include <string>
+
+#include "sim/closed_loop.hpp"
+
+namespace ibvs {
+
+struct RunOptions {
+  std::string out_dir = "out/run";
+  bool write_frames = false;
+};
+
+struct RunResult {
+  std::string out_dir;
+  RunSummary summary;
+  std::string metrics_json;  ///< the text written to metrics.json
+};
+
+/// Runs a scenario end to end and writes its outputs; throws OutputError / ScenarioError /
+/// MujocoError with a located message. The output folder is checked before simulating.
+RunResult RunScenario(const Scenario& scenario, const RunOptions& options);
+
+/// The log.csv header (column names, in order).
+std::string LogCsvHeader();
+
+}  // namespace ibvs

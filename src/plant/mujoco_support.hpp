@@ -1,0 +1,38 @@
+// Small MuJoCo helpers shared by the plant and the renderer: error handling and RAII owners.
+//
+// MuJoCo 2.2.2's default error handler waits on stdin and writes MUJOCO_LOG.TXT (DESIGN.md §5);
+// InstallMujocoErrorHandlers() replaces it with one that throws ibvs::MujocoError, so a MuJoCo
+// error becomes an ordinary, located C++ error instead of a hang.
+#pragma once
+
+#include <mujoco/mujoco.h>
+
+#include <memory>
+#include <stdexcept>
+#include <string>
+
+namespace ibvs {
+
+struct MujocoError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+/// Idempotent; call before any other MuJoCo function.
+void InstallMujocoErrorHandlers();
+
+struct ModelDeleter {
+  void operator()(mjModel* m) const { mj_deleteModel(m); }
+};
+struct DataDeleter {
+  void operator()(mjData* d) const { mj_deleteData(d); }
+};
+using ModelPtr = std::unique_ptr<mjModel, ModelDeleter>;
+using DataPtr = std::unique_ptr<mjData, DataDeleter>;
+
+/// Load an MJCF file; throws MujocoError naming the file and MuJoCo's message on failure.
+ModelPtr LoadModel(const std::string& path);
+
+/// Id of a named object; throws MujocoError naming the object when the model lacks it.
+int RequireId(const mjModel* m, mjtObj type, const char* name);
+
+}  // namespace ibvs

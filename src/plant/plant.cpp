@@ -1,0 +1,175 @@
+#include "plant/plant.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace ibvs {
+namespace {
+
+// Rotor positions in B (FRD) of (2.12) on a diagonal of half-length l/√2: 1 front-right,
+// 2 rear-right, 3 rear-left, 4 front-left; yaw reaction sign about b3 per (2.12).
+constexpr std::array<double, kNumRotors> kRotorX{+1, -1, -1, +1};
+constexpr std::array<double, kNumRotors> kRotorY{+1, +1, -1, -1};
+constexpr std::array<double, kNumRotors> kYawSignB3{-1, +1, -1, +1};
+
+Mat3 RotationFromMjQuat(const mjtNum* q) {
+  return Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized().toRotationMatrix();
+}
+
+void CheckPositive(double v, const char* what) {
+  if (!(v > 0.0) || !std::isfinite(v)) {
+    throw std::invalid_argument(std::string(what) + " must be a positive finite number");
+  }
+}
+
+}  // namespace
+
+QuadrotorPlant::QuadrotorPlant(const PlantParams& params)
+    : params_(params), model_(LoadModel(params.model_path)) {
+  const mjModel* m = model_.get();
+  body_id_ = RequireId(m, mjOBJ_BODY, "quadrotor");
+  camera_id_ = RequireId(m, mjOBJ_CAMERA, "down");
+  for (int i = 0; i < kNumRotors; ++i) {
+    const std::string name = "rotor" + std::to_string(i + 1);
+    actuator_id_[i] = RequireId(m, mjOBJ_ACTUATOR, name.c_str());
+    RequireId(m, mjOBJ_SITE, name.c_str());
+  }
+  if (m->nq != 7 || m->nv != 6) {
+    throw MujocoError("model '" + params.model_path + "' must have exactly one free joint");
+  }
+  ApplyParams();
+  data_.reset(mj_makeData(m));
+  Reset(InitialState{});
+}
+
+void QuadrotorPlant::ApplyParams() {
+  mjModel* m = model_.get();
+  const PlantParams& p = params_;
+  CheckPositive(p.physics_dt_s, "physics_dt_s");
+  CheckPositive(p.mass_kg, "mass_kg");
+  for (int i = 0; i < 3; ++i) CheckPositive(p.inertia_diag_kgm2[i], "inertia_diag_kgm2");
+  CheckPositive(p.arm_length_m, "arm_length_m");
+  if (!(p.rotor_thrust_max_N > p.rotor_thrust_min_N) || p.rotor_thrust_min_N < 0) {
+    throw std::invalid_argument("rotor thrust range must satisfy 0 <= min < max");
+  }
+  if (!(p.motor_time_constant_s >= 0)) {
+    throw std::invalid_argument("motor_time_constant_s must be >= 0");
+  }
+
+  // Physics step and gravity (thesis g = 9.8 m/s²).
+  m->opt.timestep = p.physics_dt_s;
+  m->opt.gravity[0] = m->opt.gravity[1] = 0.0;
+  m->opt.gravity[2] = -p.gravity_mps2;
+
+  // Mass and principal inertia; B's axes are principal (FLU and FRD share diagonal inertia).
+  m->body_mass[body_id_] = p.mass_kg;
+  for (int i = 0; i < 3; ++i) m->body_inertia[3 * body_id_ + i] = p.inertia_diag_kgm2[i];
+
+  // Rotor sites, reaction-torque ratio (gear) and thrust range; MuJoCo sites are in FLU.
+  const double a = p.arm_length_m / std::sqrt(2.0);
+  for (int i = 0; i < kNumRotors; ++i) {
+    const int site = m->actuator_trnid[2 * actuator_id_[i]];
+    const Vec3 r_F = VectorFFromB(Vec3(kRotorX[i] * a, kRotorY[i] * a, 0.0));
+    m->site_pos[3 * site + 0] = r_F.x();
+    m->site_pos[3 * site + 1] = r_F.y();
+    mjtNum* gear = m->actuator_gear + 6 * actuator_id_[i];
+    gear[0] = gear[1] = gear[3] = gear[4] = 0.0;
+    gear[2] = 1.0;                                             // thrust along +z_F = −b3
+    gear[5] = -kYawSignB3[i] * p.yaw_moment_per_thrust_m;      // about z_F = −b3
+    m->actuator_ctrllimited[actuator_id_[i]] = 1;
+    m->actuator_ctrlrange[2 * actuator_id_[i]] = p.rotor_thrust_min_N;
+    m->actuator_ctrlrange[2 * actuator_id_[i] + 1] = p.rotor_thrust_max_N;
+  }
+
+  // Camera mounting offset d (§4.3.3), B = C orientation.
+  const Vec3 d_F = VectorFFromB(p.camera_offset_B_m);
+  for (int i = 0; i < 3; ++i) m->cam_pos[3 * camera_id_ + i] = d_F[i];
+
+  // Target geometry: board and disc sizes and disc centres.
+  const TargetParams& t = p.target;
+  CheckPositive(t.board_length_m, "board_length_m");
+  CheckPositive(t.board_width_m, "board_width_m");
+  CheckPositive(t.disc_radius_m, "disc_radius_m");
+  const int board = RequireId(m, mjOBJ_GEOM, "board");
+  m->geom_size[3 * board + 0] = 0.5 * t.board_length_m;
+  m->geom_size[3 * board + 1] = 0.5 * t.board_width_m;
+  m->geom_rbound[board] = Eigen::Map<const Eigen::Vector3d>(m->geom_size + 3 * board).norm();
+  for (int k = 0; k < kNumTargetPoints; ++k) {
+    const std::string name = "disc" + std::to_string(k + 1);
+    const int g = RequireId(m, mjOBJ_GEOM, name.c_str());
+    const Vec3 c_W = PositionWFromN(Vec3(t.disc_centres_N[k].x(), t.disc_centres_N[k].y(), 0.0));
+    m->geom_pos[3 * g + 0] = c_W.x();
+    m->geom_pos[3 * g + 1] = c_W.y();
+    m->geom_size[3 * g + 0] = t.disc_radius_m;
+    m->geom_rbound[g] = std::hypot(t.disc_radius_m, m->geom_size[3 * g + 1]);
+  }
+
+  // Motor lag as an exact first-order discretisation over one physics step.
+  lag_alpha_ = p.motor_time_constant_s > 0
+                   ? 1.0 - std::exp(-p.physics_dt_s / p.motor_time_constant_s)
+                   : 1.0;
+}
+
+void QuadrotorPlant::Reset(const InitialState& x0) {
+  const mjModel* m = model_.get();
+  mjData* d = data_.get();
+  mj_resetData(m, d);
+  mj_setConst(model_.get(), d);
+
+  // Pose and velocity from N / B into MuJoCo's W / FLU coordinates.
+  const Vec3 p_W = PositionWFromN(x0.p_NB_N);
+  const Eigen::Quaterniond q_WF(RotationWFFromNB(RotationFromEuler(x0.euler)));
+  const Vec3 v_W = FlipYZ() * x0.v_NB_N;
+  const Vec3 w_F = VectorFFromB(x0.w_NB_B);
+  for (int i = 0; i < 3; ++i) {
+    d->qpos[i] = p_W[i];
+    d->qvel[i] = v_W[i];
+    d->qvel[3 + i] = w_F[i];
+  }
+  d->qpos[3] = q_WF.w();
+  d->qpos[4] = q_WF.x();
+  d->qpos[5] = q_WF.y();
+  d->qpos[6] = q_WF.z();
+
+  // Rotors start at the hover thrust (as if the vehicle had been hovering).
+  thrust_N_.fill(params_.mass_kg * params_.gravity_mps2 / kNumRotors);
+  for (int i = 0; i < kNumRotors; ++i) d->ctrl[actuator_id_[i]] = thrust_N_[i];
+  mj_forward(m, d);
+}
+
+void QuadrotorPlant::Step(const RotorCommand& cmd) {
+  mjData* d = data_.get();
+  for (int i = 0; i < kNumRotors; ++i) {
+    // Clamp to the rotor's range, then the first-order motor lag.
+    const double c = std::clamp(std::isfinite(cmd.thrust_N[i]) ? cmd.thrust_N[i] : 0.0,
+                                params_.rotor_thrust_min_N, params_.rotor_thrust_max_N);
+    thrust_N_[i] += lag_alpha_ * (c - thrust_N_[i]);
+    d->ctrl[actuator_id_[i]] = thrust_N_[i];
+  }
+  mj_step(model_.get(), d);
+}
+
+void QuadrotorPlant::SetExternalWrench(const Vec3& force_N, const Vec3& torque_B) {
+  mjData* d = data_.get();
+  const Vec3 f_W = FlipYZ() * force_N;
+  const Vec3 t_W = RotationFromMjQuat(d->qpos + 3) * VectorFFromB(torque_B);
+  for (int i = 0; i < 3; ++i) {
+    d->xfrc_applied[6 * body_id_ + i] = f_W[i];
+    d->xfrc_applied[6 * body_id_ + 3 + i] = t_W[i];
+  }
+}
+
+PlantState QuadrotorPlant::state() const {
+  const mjData* d = data_.get();
+  PlantState s;
+  s.t_s = d->time;
+  s.p_NB_N = PositionNFromW(Vec3(d->qpos[0], d->qpos[1], d->qpos[2]));
+  s.R_NB = RotationNBFromWF(RotationFromMjQuat(d->qpos + 3));
+  s.v_NB_N = FlipYZ() * Vec3(d->qvel[0], d->qvel[1], d->qvel[2]);
+  s.w_NB_B = VectorBFromF(Vec3(d->qvel[3], d->qvel[4], d->qvel[5]));
+  s.rotor_thrust_N = thrust_N_;
+  return s;
+}
+
+}  // namespace ibvs

@@ -1,0 +1,124 @@
+#include "sim/closed_loop.hpp"
+
+#include <chrono>
+#include <cmath>
+
+#include "control/input_transform.hpp"
+
+namespace ibvs {
+
+PlantParams PlantParamsFromScenario(const Scenario& s) {
+  PlantParams p;
+  p.model_path = s.model;
+  p.physics_dt_s = s.physics_dt_s;
+  p.gravity_mps2 = s.gravity_mps2;
+  p.mass_kg = s.mass_kg;
+  p.inertia_diag_kgm2 = s.inertia_diag_kgm2;
+  p.arm_length_m = s.arm_length_m;
+  p.yaw_moment_per_thrust_m = s.yaw_moment_per_thrust_m;
+  p.rotor_thrust_min_N = s.rotor_thrust_min_N;
+  p.rotor_thrust_max_N = s.rotor_thrust_max_N;
+  p.motor_time_constant_s = s.motor_time_constant_s;
+  p.camera_offset_B_m = s.camera_offset_body_m;
+  p.target.board_length_m = s.board_size_m.x();
+  p.target.board_width_m = s.board_size_m.y();
+  p.target.disc_radius_m = s.disc_radius_m;
+  p.target.disc_centres_N = s.disc_centres_ned;
+  return p;
+}
+
+ClosedLoop::ClosedLoop(const Scenario& scenario) : sc_(scenario) {
+  // Plant, camera and IMU.
+  plant_ = std::make_unique<QuadrotorPlant>(PlantParamsFromScenario(sc_));
+  if (sc_.camera_enabled) {
+    RenderOptions ro;
+    ro.multisamples = sc_.camera_multisamples;
+    ro.shadows = sc_.camera_shadows;
+    ro.reflections = sc_.camera_reflections;
+    ro.light_scale = sc_.camera_light_scale;
+    renderer_ = std::make_unique<OffscreenRenderer>(plant_->model(), plant_->camera_id(),
+                                                    sc_.camera, ro);
+  }
+  ImuParams ip;
+  ip.attitude_noise_std_rad = sc_.imu_attitude_noise_std_rad;
+  ip.rate_noise_std_radps = sc_.imu_rate_noise_std_radps;
+  ip.attitude_bias_rad = sc_.imu_attitude_bias_rad;
+  ip.gyro_bias_radps = sc_.imu_gyro_bias_radps;
+  imu_ = std::make_unique<Imu>(ip, sc_.seed);
+
+  // Outer loop (hover hold until the MPC controllers land), inner loop and mixer.
+  outer_ = std::make_unique<HoverHold>();
+  pd_.kp = sc_.inner_kp;
+  pd_.kd = sc_.inner_kd;
+  pd_.inertia_B = sc_.inertia_diag_kgm2.asDiagonal();
+  pd_.use_feedforward = sc_.inner_feedforward;
+  mixer_.arm_length_m = sc_.arm_length_m;
+  mixer_.yaw_moment_per_thrust_m = sc_.yaw_moment_per_thrust_m;
+  mixer_.rotor_thrust_min_N = sc_.rotor_thrust_min_N;
+  mixer_.rotor_thrust_max_N = sc_.rotor_thrust_max_N;
+
+  // Integer step ratios (the loader checked that they are integers).
+  physics_per_inner_ = std::lround(sc_.inner_period_s / sc_.physics_dt_s);
+  inner_per_outer_ = std::lround(sc_.outer_period_s / sc_.inner_period_s);
+
+  InitialState x0;
+  x0.p_NB_N = sc_.initial_position_ned;
+  x0.euler = EulerRPY::from(sc_.initial_euler_rpy);
+  x0.v_NB_N = sc_.initial_velocity_ned;
+  x0.w_NB_B = sc_.initial_body_rates;
+  plant_->Reset(x0);
+}
+
+ClosedLoop::~ClosedLoop() = default;
+
+RunSummary ClosedLoop::Run(StepObserver* observer) {
+  using Clock = std::chrono::steady_clock;
+  const auto wall0 = Clock::now();
+  const long physics_per_outer = physics_per_inner_ * inner_per_outer_;
+  const long total_physics = std::lround(sc_.duration_s / sc_.physics_dt_s);
+  const long outer_steps = total_physics / physics_per_outer;
+
+  RunSummary summary;
+  for (long k = 0; k < outer_steps; ++k) {
+    StepRecord r;
+    r.step = k;
+    r.truth = plant_->state();
+    r.t_s = static_cast<double>(k * physics_per_outer) * sc_.physics_dt_s;
+    r.truth.t_s = r.t_s;
+    r.v_V_true = Rz(EulerFromRotation(r.truth.R_NB).yaw_rad).transpose() * r.truth.v_NB_N;
+    r.imu = imu_->Measure(r.truth);
+
+    // Camera instant: render the true pose (perception plugs in here).
+    if (renderer_) r.frame = &renderer_->Render(plant_->data());
+
+    // Outer loop: u = (ψ̇_d, f) → (T_d, η_d), held for Ts.
+    OuterLoopInput in;
+    in.t_s = r.t_s;
+    in.features = r.features;
+    in.velocity = r.velocity;
+    in.imu = r.imu;
+    in.points = r.points;
+    const auto c0 = Clock::now();
+    r.command = outer_->Compute(in);
+    r.controller_solve_ms = std::chrono::duration<double, std::milli>(Clock::now() - c0).count();
+    r.setpoint = SetpointFromOuterCommand(r.command, sc_.mass_kg, sc_.gravity_mps2,
+                                          r.imu.euler.yaw_rad, sc_.outer_period_s);
+    if (observer) observer->OnStep(r);
+
+    // Inner loop at Ts/10 with the physics in between.
+    for (long i = 0; i < inner_per_outer_; ++i) {
+      const ImuReading imu = i == 0 ? r.imu : imu_->Measure(plant_->state());
+      BodyWrenchCommand w;
+      w.thrust_N = r.setpoint.thrust_N;
+      w.tau_B = AttitudePdTorque(pd_, r.setpoint, imu);
+      const RotorCommand rotors = MixWithSaturation(mixer_, w);
+      for (long p = 0; p < physics_per_inner_; ++p) plant_->Step(rotors);
+    }
+  }
+  summary.outer_steps = outer_steps;
+  summary.sim_time_s = static_cast<double>(outer_steps * physics_per_outer) * sc_.physics_dt_s;
+  summary.wall_time_s = std::chrono::duration<double>(Clock::now() - wall0).count();
+  return summary;
+}
+
+}  // namespace ibvs

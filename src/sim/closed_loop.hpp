@@ -1,0 +1,78 @@
+// The closed loop — the one place where the blocks of DESIGN.md §2 are wired together.
+//
+// Multi-rate, with zero-order holds between the rates (all periods are integer multiples,
+// checked by the scenario loader, and time is kept as integer step counts):
+//   every outer period Ts   : IMU sample, camera render, perception → features, observer,
+//                             outer-loop command u = (ψ̇_d, f) → set-point (3.23)–(3.24), held;
+//   every inner period Ts/10: IMU sample, attitude PD (3.41) → torque, mixer (2.14) → rotor
+//                             commands, held;
+//   every physics step      : plant step with the held rotor commands.
+// One StepRecord per outer period goes to the observer (the logger), in time order.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "common/signals.hpp"
+#include "control/attitude_pd.hpp"
+#include "control/mixer.hpp"
+#include "control/outer_loop.hpp"
+#include "plant/plant.hpp"
+#include "sensing/imu.hpp"
+#include "sensing/renderer.hpp"
+#include "sim/scenario.hpp"
+
+namespace ibvs {
+
+/// Everything known at one outer-loop instant (what log.csv records).
+struct StepRecord {
+  long step = 0;
+  double t_s = 0.0;
+  PlantState truth;              ///< true state at the instant
+  Vec3 v_V_true = Vec3::Zero();  ///< true velocity expressed in V
+  ImuReading imu;
+  const CameraFrame* frame = nullptr;  ///< rendered image at this instant (null: camera off)
+  TargetPointsPx points;               ///< extraction result
+  FeatureMeasurement features;         ///< measured s (valid == false when not measured)
+  VelocityEstimate velocity;           ///< observer estimate
+  OuterCommand command;                ///< u applied over the next period
+  AttitudeSetpoint setpoint;           ///< (3.23)–(3.24) applied over the next period
+  double controller_solve_ms = 0.0;    ///< wall time of the outer-loop computation
+};
+
+class StepObserver {
+ public:
+  virtual ~StepObserver() = default;
+  virtual void OnStep(const StepRecord& r) = 0;
+};
+
+struct RunSummary {
+  long outer_steps = 0;
+  double sim_time_s = 0.0;
+  double wall_time_s = 0.0;
+};
+
+class ClosedLoop {
+ public:
+  /// Builds every block from the scenario; throws on invalid models or parameters.
+  explicit ClosedLoop(const Scenario& scenario);
+  ~ClosedLoop();
+  RunSummary Run(StepObserver* observer);
+
+  const QuadrotorPlant& plant() const { return *plant_; }
+
+ private:
+  Scenario sc_;
+  std::unique_ptr<QuadrotorPlant> plant_;
+  std::unique_ptr<OffscreenRenderer> renderer_;
+  std::unique_ptr<Imu> imu_;
+  std::unique_ptr<OuterLoopController> outer_;
+  AttitudePdParams pd_;
+  MixerParams mixer_;
+  long physics_per_inner_ = 1, inner_per_outer_ = 1;
+};
+
+/// Plant parameters from a scenario (shared with tests and benchmarks).
+PlantParams PlantParamsFromScenario(const Scenario& s);
+
+}  // namespace ibvs

@@ -1,0 +1,436 @@
+#include "sim/scenario.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <map>
+#include <set>
+#include <sstream>
+
+namespace ibvs {
+namespace {
+
+// ---- Checks: return nullptr when the value is acceptable, else what was expected ----------
+using CheckD = std::function<const char*(double)>;
+const char* AnyFinite(double) { return nullptr; }
+const char* Positive(double v) { return v > 0 ? nullptr : "a number > 0"; }
+const char* NonNegative(double v) { return v >= 0 ? nullptr : "a number >= 0"; }
+const char* PositiveInt(double v) { return v >= 1 ? nullptr : "an integer >= 1"; }
+const char* NonNegativeInt(double v) { return v >= 0 ? nullptr : "an integer >= 0"; }
+using Choices = std::vector<std::string>;
+const Choices kAnyString{};
+
+/// Shortest decimal text that reads back as exactly `v`.
+std::string FormatDouble(double v) {
+  char buf[40];
+  for (int p = 1; p <= 17; ++p) {
+    std::snprintf(buf, sizeof buf, "%.*g", p, v);
+    if (std::strtod(buf, nullptr) == v) break;
+  }
+  return buf;
+}
+
+// ---- The key table: every scenario key, once --------------------------------------------
+// V provides: Num(path, double&, check), Int(path, int&, check), U64(path, uint64&),
+// Bool(path, bool&), Str(path, std::string&, allowed-or-empty), Vec<N>(path, vector&, check),
+// Points(path, array<Vec2,4>&).
+template <class V>
+void VisitScenario(Scenario& s, V& v) {
+  v.Str("name", s.name, kAnyString);
+  v.Num("duration_s", s.duration_s, Positive);
+  v.U64("seed", s.seed);
+  v.Str("model", s.model, kAnyString);
+
+  v.Num("rates.physics_dt_s", s.physics_dt_s, Positive);
+  v.Num("rates.inner_period_s", s.inner_period_s, Positive);
+  v.Num("rates.outer_period_s", s.outer_period_s, Positive);
+
+  v.Num("vehicle.mass_kg", s.mass_kg, Positive);
+  v.Vec("vehicle.inertia_diag_kgm2", s.inertia_diag_kgm2, Positive);
+  v.Num("vehicle.gravity_mps2", s.gravity_mps2, Positive);
+  v.Num("vehicle.arm_length_m", s.arm_length_m, Positive);
+  v.Num("vehicle.yaw_moment_per_thrust_m", s.yaw_moment_per_thrust_m, Positive);
+  v.Num("vehicle.rotor_thrust_min_N", s.rotor_thrust_min_N, NonNegative);
+  v.Num("vehicle.rotor_thrust_max_N", s.rotor_thrust_max_N, Positive);
+  v.Num("vehicle.motor_time_constant_s", s.motor_time_constant_s, NonNegative);
+
+  v.Vec("initial.position_ned", s.initial_position_ned, AnyFinite);
+  v.Vec("initial.euler_rpy", s.initial_euler_rpy, AnyFinite);
+  v.Vec("initial.velocity_ned", s.initial_velocity_ned, AnyFinite);
+  v.Vec("initial.body_rates", s.initial_body_rates, AnyFinite);
+
+  v.Vec("target.board_size_m", s.board_size_m, Positive);
+  v.Num("target.disc_radius_m", s.disc_radius_m, Positive);
+  v.Points("target.disc_centres_ned", s.disc_centres_ned);
+
+  CameraIntrinsics& K = s.camera;
+  v.Bool("camera.enabled", s.camera_enabled);
+  v.Int("camera.width", K.width_px, PositiveInt);
+  v.Int("camera.height", K.height_px, PositiveInt);
+  v.Num("camera.focal_length_m", K.focal_length_m, Positive);
+  v.Num("camera.pixel_size_m", K.pixel_size_m, Positive);
+  v.Num("camera.principal_offset_col_px", K.principal_offset_col_px, AnyFinite);
+  v.Num("camera.principal_offset_row_px", K.principal_offset_row_px, AnyFinite);
+  v.Num("camera.distortion.k1", K.k1, AnyFinite);
+  v.Num("camera.distortion.k2", K.k2, AnyFinite);
+  v.Num("camera.distortion.p1", K.p1, AnyFinite);
+  v.Num("camera.distortion.p2", K.p2, AnyFinite);
+  v.Num("camera.distortion.k3", K.k3, AnyFinite);
+  v.Vec("camera.offset_body_m", s.camera_offset_body_m, AnyFinite);
+  v.Int("camera.multisamples", s.camera_multisamples, NonNegativeInt);
+  v.Bool("camera.shadows", s.camera_shadows);
+  v.Bool("camera.reflections", s.camera_reflections);
+  v.Num("camera.light_scale", s.camera_light_scale, NonNegative);
+
+  v.Num("imu.attitude_noise_std_rad", s.imu_attitude_noise_std_rad, NonNegative);
+  v.Num("imu.rate_noise_std_radps", s.imu_rate_noise_std_radps, NonNegative);
+  v.Vec("imu.attitude_bias_rad", s.imu_attitude_bias_rad, AnyFinite);
+  v.Vec("imu.gyro_bias_radps", s.imu_gyro_bias_radps, AnyFinite);
+
+  v.Str("controller.type", s.controller_type, Choices{"hover"});
+  v.Num("controller.z_star_m", s.z_star_m, Positive);
+  v.Vec("inner_loop.kp", s.inner_kp, Positive);
+  v.Vec("inner_loop.kd", s.inner_kd, Positive);
+  v.Bool("inner_loop.feedforward", s.inner_feedforward);
+
+  v.Int("output.frames_every", s.frames_every, PositiveInt);
+  v.Num("metrics.convergence_tolerance", s.convergence_tolerance, Positive);
+}
+
+// ---- Loading ------------------------------------------------------------------------------
+std::vector<std::string> SplitPath(const std::string& path) {
+  std::vector<std::string> parts;
+  std::stringstream ss(path);
+  for (std::string p; std::getline(ss, p, '.');) parts.push_back(p);
+  return parts;
+}
+
+class Loader {
+ public:
+  Loader(const YAML::Node& root, std::string source, std::map<std::string, std::string> set_by)
+      : root_(root), source_(std::move(source)), set_by_(std::move(set_by)) {}
+
+  [[noreturn]] void Fail(const std::string& path, const std::string& expected,
+                         const YAML::Node& n) const {
+    std::string where = source_;
+    if (auto it = set_by_.find(path); it != set_by_.end()) where = it->second;
+    else if (n.Mark().line >= 0) where += ":" + std::to_string(n.Mark().line + 1);
+    std::string got;
+    if (n.IsScalar()) got = ", got '" + n.Scalar() + "'";
+    else if (n.IsSequence()) got = ", got a list";
+    else if (n.IsMap()) got = ", got a mapping";
+    throw ScenarioError(where + ": key '" + path + "': expected " + expected + got);
+  }
+
+  void Num(const std::string& path, double& out, const CheckD& check) {
+    if (YAML::Node n = Find(path)) out = ToDouble(path, n, check);
+  }
+  void Int(const std::string& path, int& out, const CheckD& check) {
+    if (YAML::Node n = Find(path)) {
+      const double d = ToDouble(path, n, check, "an integer");
+      if (d != std::floor(d) || std::fabs(d) > 1e9) Fail(path, "an integer", n);
+      out = static_cast<int>(d);
+    }
+  }
+  void U64(const std::string& path, std::uint64_t& out) {
+    if (YAML::Node n = Find(path)) {
+      std::uint64_t v = 0;
+      if (!n.IsScalar() || !YAML::convert<std::uint64_t>::decode(n, v) || n.Scalar()[0] == '-') {
+        Fail(path, "a non-negative integer", n);
+      }
+      out = v;
+    }
+  }
+  void Bool(const std::string& path, bool& out) {
+    if (YAML::Node n = Find(path)) {
+      bool b = false;
+      if (!n.IsScalar() || !YAML::convert<bool>::decode(n, b)) Fail(path, "true or false", n);
+      out = b;
+    }
+  }
+  void Str(const std::string& path, std::string& out, const std::vector<std::string>& allowed) {
+    if (YAML::Node n = Find(path)) {
+      if (!n.IsScalar()) Fail(path, "a string", n);
+      if (!allowed.empty()) {
+        bool ok = false;
+        std::string list;
+        for (const auto& a : allowed) {
+          ok = ok || a == n.Scalar();
+          list += (list.empty() ? "" : ", ") + a;
+        }
+        if (!ok) Fail(path, "one of: " + list, n);
+      }
+      out = n.Scalar();
+    }
+  }
+  template <int N>
+  void Vec(const std::string& path, Eigen::Matrix<double, N, 1>& out, const CheckD& check) {
+    if (YAML::Node n = Find(path)) {
+      const std::string what = "a list of " + std::to_string(N) + " numbers";
+      if (!n.IsSequence() || n.size() != N) Fail(path, what, n);
+      for (int i = 0; i < N; ++i) out[i] = ToDouble(path, n[i], check, what.c_str());
+    }
+  }
+  void Points(const std::string& path, std::array<Vec2, kNumTargetPoints>& out) {
+    if (YAML::Node n = Find(path)) {
+      const char* what = "a list of 4 [x, y] pairs (m)";
+      if (!n.IsSequence() || n.size() != kNumTargetPoints) Fail(path, what, n);
+      for (int k = 0; k < kNumTargetPoints; ++k) {
+        if (!n[k].IsSequence() || n[k].size() != 2) Fail(path, what, n[k]);
+        for (int i = 0; i < 2; ++i) out[k][i] = ToDouble(path, n[k][i], AnyFinite, what);
+      }
+    }
+  }
+
+  /// Every leaf of the document must be a known key.
+  void RejectUnknown(const std::set<std::string>& known) const { Walk(root_, "", known); }
+
+ private:
+  YAML::Node Find(const std::string& path) {
+    YAML::Node cur = root_;
+    for (const std::string& part : SplitPath(path)) {
+      if (!cur.IsMap()) return YAML::Node(YAML::NodeType::Undefined);
+      YAML::Node next = cur[part];
+      if (!next) return next;
+      cur.reset(next);
+    }
+    return cur;
+  }
+
+  double ToDouble(const std::string& path, const YAML::Node& n, const CheckD& check,
+                  const char* what = "a number") const {
+    double v = 0;
+    if (!n.IsScalar() || !YAML::convert<double>::decode(n, v) || !std::isfinite(v)) {
+      Fail(path, what, n);
+    }
+    if (const char* expected = check(v)) Fail(path, expected, n);
+    return v;
+  }
+
+  void Walk(const YAML::Node& n, const std::string& prefix, const std::set<std::string>& known) const {
+    if (!n.IsMap()) {
+      if (!prefix.empty() && !known.count(prefix)) {
+        std::string where = set_by_.count(prefix) ? set_by_.at(prefix) : source_;
+        throw ScenarioError(where + ": unknown key '" + prefix +
+                            "' (see scenarios/README.md for the keys)");
+      }
+      return;
+    }
+    if (!prefix.empty() && known.count(prefix)) {
+      Loader(root_, source_, set_by_).Fail(prefix, "a value, not a mapping", n);
+    }
+    for (const auto& kv : n) {
+      const std::string key = kv.first.as<std::string>();
+      Walk(kv.second, prefix.empty() ? key : prefix + "." + key, known);
+    }
+  }
+
+  YAML::Node root_;
+  std::string source_;
+  std::map<std::string, std::string> set_by_;
+};
+
+/// Collects the key names (for the unknown-key check).
+struct KeyCollector {
+  std::set<std::string> keys;
+  template <class... A>
+  void Num(const std::string& p, A&&...) { keys.insert(p); }
+  template <class... A>
+  void Int(const std::string& p, A&&...) { keys.insert(p); }
+  template <class... A>
+  void U64(const std::string& p, A&&...) { keys.insert(p); }
+  template <class... A>
+  void Bool(const std::string& p, A&&...) { keys.insert(p); }
+  template <class... A>
+  void Str(const std::string& p, A&&...) { keys.insert(p); }
+  template <class... A>
+  void Vec(const std::string& p, A&&...) { keys.insert(p); }
+  template <class... A>
+  void Points(const std::string& p, A&&...) { keys.insert(p); }
+};
+
+/// Writes `key: value` lines, opening a section whenever the dotted prefix changes.
+struct YamlWriter {
+  std::ostringstream out;
+  std::vector<std::string> open;  // currently open sections
+
+  void Key(const std::string& path, const std::string& value) {
+    std::vector<std::string> parts = SplitPath(path);
+    const std::string leaf = parts.back();
+    parts.pop_back();
+    size_t common = 0;
+    while (common < open.size() && common < parts.size() && open[common] == parts[common]) ++common;
+    open.resize(common);
+    for (size_t i = common; i < parts.size(); ++i) {
+      out << std::string(2 * i, ' ') << parts[i] << ":\n";
+      open.push_back(parts[i]);
+    }
+    out << std::string(2 * parts.size(), ' ') << leaf << ": " << value << "\n";
+  }
+  void Num(const std::string& p, double& v, const CheckD&) { Key(p, FormatDouble(v)); }
+  void Int(const std::string& p, int& v, const CheckD&) { Key(p, std::to_string(v)); }
+  void U64(const std::string& p, std::uint64_t& v) { Key(p, std::to_string(v)); }
+  void Bool(const std::string& p, bool& v) { Key(p, v ? "true" : "false"); }
+  void Str(const std::string& p, std::string& v, const std::vector<std::string>&) {
+    YAML::Emitter e;
+    e << v;
+    Key(p, e.c_str()[0] ? e.c_str() : "\"\"");
+  }
+  template <int N>
+  void Vec(const std::string& p, Eigen::Matrix<double, N, 1>& v, const CheckD&) {
+    std::string s = "[";
+    for (int i = 0; i < N; ++i) s += (i ? ", " : "") + FormatDouble(v[i]);
+    Key(p, s + "]");
+  }
+  void Points(const std::string& p, std::array<Vec2, kNumTargetPoints>& pts) {
+    std::string s = "[";
+    for (int k = 0; k < kNumTargetPoints; ++k) {
+      s += std::string(k ? ", " : "") + "[" + FormatDouble(pts[k].x()) + ", " +
+           FormatDouble(pts[k].y()) + "]";
+    }
+    Key(p, s + "]");
+  }
+};
+
+bool IsMultiple(double period, double base) {
+  const double r = period / base;
+  return std::fabs(r - std::round(r)) < 1e-9 * std::max(1.0, r) && std::round(r) >= 1;
+}
+
+/// Checks that involve several keys or the file system.
+void ValidateScenario(const Scenario& s, const std::string& source) {
+  auto fail = [&](const std::string& key, const std::string& msg) {
+    throw ScenarioError(source + ": key '" + key + "': " + msg);
+  };
+  if (!IsMultiple(s.inner_period_s, s.physics_dt_s)) {
+    fail("rates.inner_period_s", "expected a multiple of rates.physics_dt_s (" +
+                                     FormatDouble(s.physics_dt_s) + " s), got " +
+                                     FormatDouble(s.inner_period_s));
+  }
+  if (!IsMultiple(s.outer_period_s, s.inner_period_s)) {
+    fail("rates.outer_period_s", "expected a multiple of rates.inner_period_s (" +
+                                     FormatDouble(s.inner_period_s) + " s), got " +
+                                     FormatDouble(s.outer_period_s));
+  }
+  if (s.duration_s < s.outer_period_s) {
+    fail("duration_s", "expected at least one outer period (" + FormatDouble(s.outer_period_s) + " s)");
+  }
+  if (!(s.rotor_thrust_max_N > s.rotor_thrust_min_N)) {
+    fail("vehicle.rotor_thrust_max_N", "expected > vehicle.rotor_thrust_min_N");
+  }
+  if (4 * s.rotor_thrust_max_N <= s.mass_kg * s.gravity_mps2) {
+    fail("vehicle.rotor_thrust_max_N", "expected 4 x max thrust > m g (the vehicle cannot hover)");
+  }
+  for (int k = 0; k < kNumTargetPoints; ++k) {
+    const Vec2& c = s.disc_centres_ned[k];
+    if (std::fabs(c.x()) + s.disc_radius_m > 0.5 * s.board_size_m.x() ||
+        std::fabs(c.y()) + s.disc_radius_m > 0.5 * s.board_size_m.y()) {
+      fail("target.disc_centres_ned", "expected every disc (radius " +
+                                          FormatDouble(s.disc_radius_m) +
+                                          " m) inside the board (target.board_size_m)");
+    }
+  }
+  if (!(s.initial_position_ned.z() < 0)) {
+    fail("initial.position_ned", "expected the vehicle above the ground (z_N < 0, NED)");
+  }
+  if (std::fabs(s.initial_euler_rpy.y()) >= 0.5 * M_PI - 1e-3) {
+    fail("initial.euler_rpy", "expected |pitch| < pi/2 (ZYX Euler singularity)");
+  }
+  if (s.camera.fovy_rad() >= M_PI - 1e-6) {
+    fail("camera.focal_length_m", "expected a field of view below 180 degrees");
+  }
+  if (!std::filesystem::is_regular_file(s.model)) {
+    fail("model", "expected an existing MJCF file, got '" + s.model + "'");
+  }
+}
+
+YAML::Node ParseYaml(const std::string& text, const std::string& what) {
+  try {
+    YAML::Node n = YAML::Load(text);
+    return n;
+  } catch (const YAML::Exception& e) {
+    throw ScenarioError(what + ": invalid YAML: " + e.what());
+  }
+}
+
+/// Applies `a.b.c=value` (value parsed as YAML) onto the document.
+void ApplyOverride(YAML::Node& root, const std::string& assignment,
+                   std::map<std::string, std::string>& set_by) {
+  const std::string tag = "--set " + assignment;
+  const size_t eq = assignment.find('=');
+  if (eq == std::string::npos || eq == 0) {
+    throw ScenarioError(tag + ": expected key=value (e.g. --set camera.width=640)");
+  }
+  const std::string key = assignment.substr(0, eq);
+  const YAML::Node value = ParseYaml(assignment.substr(eq + 1), tag);
+  YAML::Node cur = root;
+  const std::vector<std::string> parts = SplitPath(key);
+  for (size_t i = 0; i + 1 < parts.size(); ++i) {
+    if (cur[parts[i]] && !cur[parts[i]].IsMap()) {
+      throw ScenarioError(tag + ": key '" + key + "': '" + parts[i] + "' is not a section");
+    }
+    if (!cur[parts[i]]) cur[parts[i]] = YAML::Node(YAML::NodeType::Map);
+    YAML::Node next = cur[parts[i]];
+    cur.reset(next);
+  }
+  cur[parts.back()] = value;
+  set_by[key] = tag;
+}
+
+}  // namespace
+
+std::string DefaultModelPath() { return std::string(IBVS_SOURCE_DIR) + "/models/quadrotor_scene.xml"; }
+
+Scenario ParseScenario(const std::string& yaml_text, const std::string& source,
+                       const std::vector<std::string>& overrides, const std::string& base_dir) {
+  YAML::Node root = ParseYaml(yaml_text, source);
+  if (root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
+  if (!root.IsMap()) throw ScenarioError(source + ": expected a mapping of scenario keys at the top");
+  std::map<std::string, std::string> set_by;
+  for (const std::string& o : overrides) ApplyOverride(root, o, set_by);
+
+  Scenario s;
+  Loader loader(root, source, set_by);
+  KeyCollector keys;
+  VisitScenario(s, keys);
+  loader.RejectUnknown(keys.keys);
+  VisitScenario(s, loader);
+
+  // Relative model paths are relative to the scenario file's folder; empty = the default model.
+  if (s.model.empty()) {
+    s.model = DefaultModelPath();
+  } else if (std::filesystem::path(s.model).is_relative()) {
+    s.model = (std::filesystem::path(base_dir.empty() ? "." : base_dir) / s.model).lexically_normal();
+  }
+  ValidateScenario(s, source);
+  return s;
+}
+
+Scenario LoadScenarioFile(const std::string& path, const std::vector<std::string>& overrides) {
+  std::ifstream in(path);
+  if (!in) throw ScenarioError(path + ": cannot read the scenario file");
+  std::stringstream text;
+  text << in.rdbuf();
+  const std::string dir = std::filesystem::absolute(path).parent_path().string();
+  return ParseScenario(text.str(), path, overrides, dir);
+}
+
+Scenario DefaultScenario(const std::vector<std::string>& overrides) {
+  return ParseScenario("", "<default scenario>", overrides, "");
+}
+
+std::string ScenarioToYaml(const Scenario& s) {
+  Scenario copy = s;
+  YamlWriter w;
+  w.out << "# Fully resolved scenario (defaults and overrides applied); re-run with\n"
+           "#   build/ibvs run scenario.yaml\n";
+  VisitScenario(copy, w);
+  return w.out.str();
+}
+
+}  // namespace ibvs

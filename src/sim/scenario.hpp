@@ -1,0 +1,99 @@
+// A scenario: one typed struct with defaults and its seed, loaded from YAML (DESIGN.md §4, §6).
+//
+// Every key is declared once, in VisitScenario() (scenario.cpp), with its type, unit and
+// check; loading, validation, `--set` overrides and saving the resolved scenario all go
+// through that single table. Unknown keys, wrong types and impossible values are rejected with
+// the file, the key and the expectation in the message (ScenarioError).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "common/camera_model.hpp"
+#include "common/signals.hpp"
+
+namespace ibvs {
+
+struct ScenarioError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+struct Scenario {
+  // ---- Run ----
+  std::string name = "thesis_nmpc";   ///< label used in summaries
+  double duration_s = 20.0;           ///< simulated time
+  std::uint64_t seed = 1;             ///< every random stream derives from it
+  std::string model = "";             ///< MJCF path; empty = models/quadrotor_scene.xml
+
+  // ---- Rates (multi-rate loop; each a multiple of the one below) ----
+  double physics_dt_s = 0.001;        ///< MuJoCo step
+  double inner_period_s = 0.003;      ///< attitude PD + mixer (thesis: Ts/10)
+  double outer_period_s = 0.03;       ///< camera + outer loop, Ts (§3.8.2)
+
+  // ---- Vehicle (§3.8.1) ----
+  double mass_kg = 1.2;
+  Vec3 inertia_diag_kgm2{0.013, 0.013, 0.023};
+  double gravity_mps2 = 9.8;
+  double arm_length_m = 0.225;
+  double yaw_moment_per_thrust_m = 0.016;
+  double rotor_thrust_min_N = 0.0;
+  double rotor_thrust_max_N = 5.88;
+  double motor_time_constant_s = 0.0;
+
+  // ---- Initial state (§3.8.1) ----
+  Vec3 initial_position_ned{-1.0, -0.6, -3.0};
+  Vec3 initial_euler_rpy{0.0, 0.0, -0.174};
+  Vec3 initial_velocity_ned = Vec3::Zero();
+  Vec3 initial_body_rates = Vec3::Zero();
+
+  // ---- Target (§3.8.1) ----
+  Vec2 board_size_m{0.8, 0.6};        ///< (along n1, along n2)
+  double disc_radius_m = 0.05;
+  std::array<Vec2, kNumTargetPoints> disc_centres_ned{
+      Vec2(0.25, 0.2), Vec2(-0.25, 0.2), Vec2(-0.25, -0.2), Vec2(0.25, -0.2)};
+
+  // ---- Camera (§3.8.1) ----
+  bool camera_enabled = true;         ///< false: no rendering at all
+  CameraIntrinsics camera;            ///< width, height, focal_length_m, pixel_size_m, ...
+  Vec3 camera_offset_body_m = Vec3::Zero();  ///< d of §4.3.3, in B
+  int camera_multisamples = 0;
+  bool camera_shadows = false;
+  bool camera_reflections = false;
+  double camera_light_scale = 1.0;
+
+  // ---- IMU ----
+  double imu_attitude_noise_std_rad = 0.0;
+  double imu_rate_noise_std_radps = 0.0;
+  Vec3 imu_attitude_bias_rad = Vec3::Zero();
+  Vec3 imu_gyro_bias_radps = Vec3::Zero();
+
+  // ---- Control ----
+  std::string controller_type = "hover";  ///< outer loop: hover (until MPC lands)
+  double z_star_m = 1.0;                   ///< desired height Z* (§3.8.1)
+  Vec3 inner_kp{3600, 3600, 3600};         ///< (3.41)
+  Vec3 inner_kd{100, 100, 100};
+  bool inner_feedforward = false;
+
+  // ---- Outputs ----
+  int frames_every = 1;                    ///< with --frames: write every n-th camera frame
+  double convergence_tolerance = 0.02;     ///< |s − s_ref|∞ below which a step counts as converged
+};
+
+/// Load a scenario file and apply `key=value` overrides (values are YAML). Throws ScenarioError.
+Scenario LoadScenarioFile(const std::string& path, const std::vector<std::string>& overrides = {});
+/// The embedded default (thesis §3.8.2 set-up) with overrides.
+Scenario DefaultScenario(const std::vector<std::string>& overrides = {});
+/// Parse scenario YAML text; `source` names it in error messages.
+Scenario ParseScenario(const std::string& yaml_text, const std::string& source,
+                       const std::vector<std::string>& overrides = {},
+                       const std::string& base_dir = "");
+/// The fully resolved scenario as YAML (every key, defaults applied); re-loadable.
+std::string ScenarioToYaml(const Scenario& s);
+
+/// Resolved model path (absolute).
+std::string DefaultModelPath();
+
+}  // namespace ibvs

@@ -1,0 +1,195 @@
+// Target-point extraction of thesis §4.3.2, Algorithms 1–3, with OpenCV.
+//
+// Algorithm 1 (point coordinates extraction): grey image → Algorithm 2 (incremental
+// thresholding until a convex white parent contour with 2–4 valid dark child contours is found)
+// → convex hull of the parent → Algorithm 3 (reduce the hull to four corners, find_rectangle.hpp)
+// → if fewer than four blobs were found, the missing ones from the corners by a homography.
+//
+// Implementation notes (deviations from / additions to the thesis are marked "+"):
+//  - Coarse-to-fine: Alg. 2 runs on a 2^L-times downscaled copy (exact 2×2 box averaging,
+//    cv::resize INTER_AREA per octave); blob centroids are then refined at full resolution in a
+//    small window around each coarse blob (grey-level weighted centroid, sub-pixel), and the
+//    board corners by fitting lines to sub-pixel edge points found at full resolution.
+//  + Thresholds: 120, 130, … up to threshold_max as in Alg. 2; if that fails, downwards
+//    110, 100, … to threshold_min (the thesis' loop never finds a board darker than 120).
+//    Thresholds at which fewer pixels than the smallest admissible board are white are skipped.
+//  + Among the parents of one threshold the one with the most valid children in 2..4 is taken
+//    (the thesis takes the one with the most children and fails if that is > 4).
+//  + Sanity checks, so that a wrong point set is never reported: child area consistency
+//    (largest/smallest, child/parent ratio vs the board layout), convex point quadrilateral,
+//    refined blobs must be dark discs on a bright surround, and — whenever all four board
+//    corners are inside the image — every blob must agree with the homography from the corners
+//    (blobs that disagree are dropped and completed; fewer than 2 consistent blobs → not
+//    found). Without usable corners (board cut by the image border) only a complete set of
+//    four blobs is reported.
+//
+// Area limits are fractions of the image area (pixel count W·H), so they mean the same at any
+// resolution; the thesis numbers were for 856×480 = 410 880 px.
+//
+// Point order (TargetPointsPx::point_px[k]): the board discs at (+a,+b), (−a,+b), (−a,−b),
+// (+a,−b) in board coordinates — the thesis list (0.25,0.2), (−0.25,0.2), (−0.25,−0.2),
+// (0.25,−0.2) when the board's long axis is n1. The board's 180° symmetry leaves the labels
+// ambiguous up to a half-turn; it is resolved by taking the board +x axis as the one pointing
+// towards +column (camera c1) in the image, so the labels are the N-frame labels whenever the
+// camera yaw is within ±90° of the board's and flip by two when it crosses ±90°
+// (BlobTrackerParams::continuous_order keeps the previous frame's sense instead).
+//
+// Status: kFound = four blobs measured; kCompleted = 2–3 measured, the rest from the
+// homography (measured[k] = false for those); kNotFound = no consistent target.
+#pragma once
+
+#include <array>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "common/signals.hpp"
+
+namespace ibvs::vision {
+
+/// Geometry of the target (board coordinates: origin at the board centre, x along the long
+/// axis, y along the short axis; the board lies in the n1–n2 plane with x = n1), m.
+struct BoardLayout {
+  double length_m = 0.8;      ///< board extent along x
+  double width_m = 0.6;       ///< board extent along y
+  double disc_radius_m = 0.05;
+  /// Disc centres in the output point order (see the header comment).
+  std::array<Vec2, kNumTargetPoints> disc_center_m{Vec2(0.25, 0.2), Vec2(-0.25, 0.2),
+                                                   Vec2(-0.25, -0.2), Vec2(0.25, -0.2)};
+};
+
+struct BlobExtractorParams {
+  BoardLayout layout;
+
+  // ---- Algorithm 2: incremental thresholding (grey levels 0..255) ----
+  int threshold_start = 120;  ///< thesis: 120
+  int threshold_step = 10;    ///< thesis: 10
+  int threshold_max = 250;    ///< last threshold of the ascending sweep
+  int threshold_min = 20;     ///< + last threshold of the descending sweep (after the ascent)
+
+  // ---- Contour validity; areas as fractions of the image area W·H ----
+  double parent_area_max_frac = 0.9;    ///< thesis: 100000 px / 410880 px = 0.243
+  double parent_area_min_frac = 1e-3;   ///< + a board is ≈ 60 disc areas
+  double parent_convexity_min = 0.92;   ///< area / convex-hull area; thesis 0.92
+  double child_area_min_frac = 7.3e-5;  ///< thesis: 30 px / 410880 px
+  double child_area_max_frac = 0.02;    ///< thesis: 1000 px / 410880 px = 2.4e-3 (too small
+                                        ///< below ~1.5 m with the testbed's field of view)
+  double child_convexity_min = 0.7;     ///< + blobs are discs
+  double child_area_ratio_max = 3.0;    ///< + largest / smallest valid child
+  /// + child/parent area ratio must be within [1/tol, tol] × the layout's πr²/(L·W).
+  double child_parent_ratio_tol = 3.0;
+
+  // ---- Coarse-to-fine ----
+  int coarse_max_pixels = 250000;    ///< downscale by 2^L until W·H/4^L ≤ this …
+  double coarse_min_child_px = 8.0;  ///< … but keep the smallest valid child ≥ this many px
+  int max_pyramid_level = 4;
+  /// Refinement window half-size = scale × blob radius (+1 px); ≤ 2 keeps it on the board.
+  double refine_window_scale = 1.4;
+  int min_contrast = 20;  ///< grey levels between blob/board or board/ground
+
+  // ---- Homography checks ----
+  bool verify_with_board_corners = true;  ///< check found blobs against the corner homography
+  double reprojection_tol_frac = 0.01;    ///< of sqrt(parent area in px)
+  double reprojection_tol_min_px = 1.5;
+  int border_margin_px = 2;  ///< corners closer to the image border (coarse px) are unusable
+};
+
+/// What the last extraction did (for logging, tests and tuning).
+struct ExtractionDiagnostics {
+  int threshold = -1;          ///< threshold of the accepted parent contour
+  int thresholds_tried = 0;
+  int pyramid_level = 0;       ///< L: Alg. 2 ran at 1/2^L resolution
+  int num_children = 0;        ///< valid child contours of the accepted parent
+  int num_measured = 0;
+  cv::Rect search_region_px;   ///< full-resolution region that was searched
+  cv::Rect board_bbox_px;      ///< bounding box of the accepted parent contour
+  bool corners_valid = false;  ///< board_corners_px are sub-pixel board corners
+  std::array<Vec2, 4> board_corners_px{};  ///< (+x,+y), (−x,+y), (−x,−y), (+x,−y) corners
+  double max_residual_px = kNaN;           ///< homography residual (when corners were used)
+  Vec2 board_axis_px = Vec2::Zero();       ///< image direction of the board's +x axis
+  const char* reject_reason = "";
+};
+
+/// Stateless (with respect to results) extractor holding reusable buffers.
+class BlobExtractor {
+ public:
+  explicit BlobExtractor(const BlobExtractorParams& params = {});
+
+  /// Alg. 1 on the whole image. Accepts CV_8UC1, CV_8UC3 (BGR) or CV_8UC4 (BGRA).
+  TargetPointsPx Extract(const cv::Mat& image);
+  /// Alg. 1 restricted to `region_px` (clipped to the image). A parent contour touching the
+  /// region's border (where that is not the image border) is rejected, so any result equals
+  /// the full-image result for a target that lies inside the region. `ref_dir_px` resolves
+  /// the 180° ambiguity of the point order (see the header comment).
+  TargetPointsPx ExtractInRegion(const cv::Mat& image, const cv::Rect& region_px,
+                                 const Vec2& ref_dir_px = Vec2(1.0, 0.0));
+
+  const ExtractionDiagnostics& diagnostics() const { return diag_; }
+  const BlobExtractorParams& params() const { return params_; }
+
+ private:
+  struct Child {
+    int contour = -1;
+    double area_coarse = 0.0;
+  };
+  bool TryParent(const cv::Mat& gray, int parent, const std::vector<Child>& kids,
+                 const Vec2& ref_dir_px, TargetPointsPx* out);
+  bool RefineCorners(const cv::Mat& gray, const std::vector<cv::Point>& contour,
+                     std::array<Vec2, 4>* corners);
+  Vec2 ToFull(const cv::Point2d& coarse) const;
+
+  BlobExtractorParams params_;
+  ExtractionDiagnostics diag_;
+  // Per-frame scratch, reused across calls.
+  cv::Mat gray_;                  // grey copy (only for colour input)
+  std::vector<cv::Mat> pyramid_;  // coarse levels of the search region
+  cv::Mat binary_;
+  std::vector<std::vector<cv::Point>> contours_;
+  std::vector<cv::Vec4i> hierarchy_;
+  std::vector<Child> children_, best_children_;
+  std::vector<cv::Point> hull_idx_pts_;
+  std::vector<cv::Point2f> hull_;
+  std::vector<cv::Point2f> edge_pts_;
+  // Geometry of the current search.
+  int level_ = 0;
+  int scale_ = 1;
+  cv::Point coarse_origin_;  // coarse-grid offset of the search region
+  cv::Size image_size_;
+  cv::Rect region_;
+  double image_area_ = 0.0;
+};
+
+/// Stateless entry point: Alg. 1 on the whole image (allocates its buffers per call).
+TargetPointsPx ExtractTargetPoints(const cv::Mat& image, const BlobExtractorParams& params = {},
+                                   ExtractionDiagnostics* diagnostics = nullptr);
+
+struct BlobTrackerParams {
+  double roi_margin_frac = 0.3;  ///< search margin around the last board box, × its size
+  int roi_margin_min_px = 16;
+  /// Keep the previous frame's sense of the board axis instead of "+x towards +column"
+  /// (labels stay continuous through ±90° relative yaw; then they may differ from
+  /// ExtractTargetPoints by a half-turn).
+  bool continuous_order = false;
+};
+
+/// Frame-to-frame extractor: searches a window around the last detection first and falls back
+/// to the whole image. For a target inside the window the points equal ExtractTargetPoints'.
+class BlobTracker {
+ public:
+  explicit BlobTracker(const BlobExtractorParams& params = {},
+                       const BlobTrackerParams& tracker = {});
+  TargetPointsPx Update(const cv::Mat& image);
+  void Reset() { have_roi_ = false; }
+  bool last_used_roi() const { return last_used_roi_; }
+  const ExtractionDiagnostics& diagnostics() const { return extractor_.diagnostics(); }
+
+ private:
+  BlobExtractor extractor_;
+  BlobTrackerParams tp_;
+  bool have_roi_ = false;
+  bool last_used_roi_ = false;
+  cv::Rect roi_;
+  Vec2 axis_ = Vec2(1.0, 0.0);
+};
+
+}  // namespace ibvs::vision
