@@ -46,12 +46,14 @@ void HighGainObserver::Reset() {
   xi_.setZero();
   initialised_ = false;
   last_psi_rate_ = 0.0;
+  has_prev_y_ = false;
 }
 
 void HighGainObserver::Reset(const Vec6& xi0, double psi_rate) {
   xi_ = xi0;
   initialised_ = true;
   last_psi_rate_ = psi_rate;
+  has_prev_y_ = false;
 }
 
 void HighGainObserver::CacheDiscretisation(double h) {
@@ -59,18 +61,20 @@ void HighGainObserver::CacheDiscretisation(double h) {
   h_ = h;
   const double eps = params_.epsilon;
   for (int i = 0; i < 3; ++i) {
-    // Augmented exponential exp([F G; 0 0] h) = [Φ Γ; 0 I], F = A_i − H_i C_i, G = [B_i H_i].
+    // Augmented state (ξ_a, ξ_b, Δ, y, ẏ): ξ̇ = F ξ + B Δ + H y, ẏ = ẏ, Δ̇ = ẏ̇ = 0, with
+    // F = A_i − H_i C_i; exp(aug h) = [Φ Γ; 0 ·].
     const double h1 = params_.alpha1[i] / eps, h2 = params_.alpha2[i] / (eps * eps);
-    Eigen::Matrix4d aug = Eigen::Matrix4d::Zero();
+    Eigen::Matrix<double, 5, 5> aug = Eigen::Matrix<double, 5, 5>::Zero();
     aug(0, 0) = -h1;
     aug(0, 1) = 1.0;
     aug(1, 0) = -h2;
-    aug(0, 3) = h1;   // H column
-    aug(1, 2) = 1.0;  // B column
+    aug(1, 2) = 1.0;  // B Δ
+    aug(0, 3) = h1;   // H y
     aug(1, 3) = h2;
-    const Eigen::Matrix4d e = (aug * h).exp();
+    aug(3, 4) = 1.0;  // y ramps with slope ẏ
+    const Eigen::Matrix<double, 5, 5> e = (aug * h).exp();
     phi_[i] = e.topLeftCorner<2, 2>();
-    gamma_[i] = e.topRightCorner<2, 2>();
+    gamma_[i] = e.topRightCorner<2, 3>();
   }
 }
 
@@ -79,14 +83,18 @@ void HighGainObserver::Update(double dt, const Vec3& y, const OuterCommand& u) {
   const bool measured = y.allFinite();
   const double z = params_.z_star_m;
 
-  // Initialisation at the first update.
+  // Initialisation at the first update. From a measurement, ξ̂ is set at the time of y and
+  // not propagated (the estimate refers to that instant); from zero, it is propagated with y.
   if (!initialised_) {
     xi_.setZero();
-    if (params_.init == HighGainObserverParams::Init::kFirstMeasurement && measured) {
-      xi_ << y.x(), 0.0, y.y(), 0.0, y.z(), 0.0;
-    }
     initialised_ = true;
     last_psi_rate_ = u.psi_rate_d;
+    if (params_.init == HighGainObserverParams::Init::kFirstMeasurement && measured) {
+      xi_ << y.x(), 0.0, y.y(), 0.0, y.z(), 0.0;
+      has_prev_y_ = true;
+      prev_y_ = y;
+      return;
+    }
   }
 
   // Re-express ξ̂ when ψ̇ changed so that ŝ and v̂ stay continuous.
@@ -97,7 +105,13 @@ void HighGainObserver::Update(double dt, const Vec3& y, const OuterCommand& u) {
   }
   last_psi_rate_ = u.psi_rate_d;
 
-  // Sub-steps of the exact discretisation with Δ0 (and y) held.
+  // Output over the step: y(τ) = y_start + ẏ τ (first-order hold) or constant.
+  const bool foh = measured && has_prev_y_ &&
+                   params_.hold == HighGainObserverParams::MeasurementHold::kFirstOrder;
+  const Vec3 y_start = foh ? prev_y_ : y;
+  const Vec3 y_slope = foh ? Vec3((y - prev_y_) / dt) : Vec3::Zero();
+
+  // Sub-steps of the exact discretisation with Δ0 held.
   const double h = dt / params_.substeps;
   CacheDiscretisation(h);
   for (int k = 0; k < params_.substeps; ++k) {
@@ -106,7 +120,8 @@ void HighGainObserver::Update(double dt, const Vec3& y, const OuterCommand& u) {
       const Eigen::Vector2d x = xi_.segment<2>(2 * i);
       Eigen::Vector2d xn;
       if (measured) {
-        xn = phi_[i] * x + gamma_[i] * Eigen::Vector2d(d[i], y[i]);
+        const double yi = y_start[i] + y_slope[i] * (k * h);
+        xn = phi_[i] * x + gamma_[i] * Eigen::Vector3d(d[i], yi, y_slope[i]);
       } else {
         // Open-loop double integrator with Δ0 held.
         xn << x[0] + h * x[1] + 0.5 * h * h * d[i], x[1] + h * d[i];
@@ -114,6 +129,8 @@ void HighGainObserver::Update(double dt, const Vec3& y, const OuterCommand& u) {
       xi_.segment<2>(2 * i) = xn;
     }
   }
+  has_prev_y_ = measured;
+  if (measured) prev_y_ = y;
 }
 
 VelocityEstimate HighGainObserver::estimate() const {
@@ -125,7 +142,7 @@ VelocityEstimate HighGainObserver::estimate() const {
 Mat6 HighGainObserver::ErrorTransition(double dt, double psi_rate) {
   const double h = dt / params_.substeps;
   CacheDiscretisation(h);
-  // One sub-step: e ← Φ e + Γ_B (Δ(ξ) − Δ0(ξ̂)) = (Φ + Γ_B J_Δ) e.
+  // One sub-step: e ← Φ e + Γ_Δ (Δ(ξ) − Δ0(ξ̂)) = (Φ + Γ_Δ J_Δ) e.
   Mat6 phi = Mat6::Zero();
   Eigen::Matrix<double, 6, 3> gb = Eigen::Matrix<double, 6, 3>::Zero();
   for (int i = 0; i < 3; ++i) {

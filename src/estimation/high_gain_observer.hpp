@@ -20,19 +20,29 @@
 // Observer (3.8)–(3.10): ξ̂̇ = A ξ̂ + B Δ0(ξ̂, u) + H (y − C ξ̂), H_i = (α1/ε, α2/ε²); with the
 // defaults ε = 0.01, α1 = 10, α2 = 9 the error poles are −α/ε roots: −100 and −900 rad/s.
 //
-// Discretisation: Update(dt, y, u) splits dt into `substeps` steps of h = dt/substeps; each is
-// the exact solution of the linear part per channel over h with y and Δ0(ξ̂, u) held (ZOH):
-//   ξ̂_i ← Φ_i(h) ξ̂_i + Γ_i(h) [Δ0_i ; y_i],  Φ_i = e^{(A_i − H_i C_i) h},
-//   Γ_i = ∫_0^h e^{(A_i − H_i C_i) σ} dσ [B_i H_i]
-// (one 4x4 matrix exponential per channel, recomputed only when h changes). Forward Euler would
-// be unstable for h > 2/900 s; this form is stable for any h (ErrorTransition shows it).
-// Since Δ is affine in ξ for a given u, the estimation error obeys e ← (Φ + Γ_B J_Δ) e exactly.
+// Discretisation. Update(dt, y, u) advances the estimate from the previous update time t_k to
+// t_k + dt = t_{k+1}, where y is the measurement taken at t_{k+1} and u the command applied over
+// [t_k, t_{k+1}]. Between the previous measurement y_k and y_{k+1} the output is taken as a
+// first-order hold (linear interpolation; exact for ramps) — or held at y_{k+1} with
+// MeasurementHold::kZeroOrder or when there is no usable previous measurement. dt is
+// split into `substeps` steps of h = dt/substeps; each is the exact solution of the linear part
+// per channel over h with Δ0(ξ̂, u) held and y linear in time:
+//   ξ̂_i ← Φ_i ξ̂_i + Γ_i [Δ0_i ; y_i(start) ; ẏ_i],  Φ_i = e^{(A_i − H_i C_i) h},
+// with Γ_i from one 5x5 augmented matrix exponential per channel, recomputed only when h
+// changes. Forward Euler would be unstable for h > 2/900 s; this form is stable for any h
+// (ErrorTransition shows it). Since Δ is affine in ξ for a given u, the estimation error obeys
+// e ← (Φ + Γ_Δ J_Δ) e + (measurement-interpolation error terms) exactly.
+// Why FOH: with y held constant over a 3 ms step the moving output biases v̂ (measured: up to
+// 0.056 m/s on the unit-test trajectory, vs 1e-5 m/s with FOH).
+// Camera at 0.03 s: run the observer once per frame (dt = 0.03, FOH; error ≈ 5e-3 m/s in the
+// test). Do not feed a held frame at the inner rate (a staircase that the 100–900 rad/s
+// observer follows: ≈ 1 m/s error), and do not alternate 3 ms corrections with 27 ms
+// predictions (y = NaN between frames): that error map has spectral radius ≈ 1.2 and diverges.
 //
 // Input changes: ξ depends on ψ̇ (ξ2, ξ4), so when ψ̇ jumps between updates the estimate is
 // re-expressed in the new coordinates keeping v̂ and ŝ unchanged (remap_on_input_change; this is
 // the impulse of the ψ̈ term the thesis drops). A non-finite y means "no measurement": the
-// step is an open-loop prediction (H = 0). Update with y at time t_k and the command u applied
-// over [t_k, t_k + dt] leaves the estimate at t_k + dt.
+// step is an open-loop prediction (H = 0) and the next valid y is held (no interpolation).
 #pragma once
 
 #include <Eigen/Core>
@@ -54,7 +64,12 @@ struct HighGainObserverParams {
   Vec3 alpha2 = Vec3(9.0, 9.0, 9.0);     ///< α2^i of (3.9)–(3.10)
   double z_star_m = 1.0;                 ///< Z*, desired height, m (§3.8.1)
   int substeps = 1;                      ///< exact-discretisation steps per Update
+  enum class MeasurementHold {
+    kZeroOrder,   ///< y_{k+1} held over [t_k, t_{k+1}]
+    kFirstOrder,  ///< linear from y_k to y_{k+1} (default)
+  };
   Init init = Init::kFirstMeasurement;
+  MeasurementHold hold = MeasurementHold::kFirstOrder;
   bool remap_on_input_change = true;  ///< keep v̂ continuous when ψ̇ jumps
 };
 
@@ -73,13 +88,15 @@ class HighGainObserver {
  public:
   explicit HighGainObserver(const HighGainObserverParams& params = {});
 
-  /// Forget the state; the next Update initialises it according to params.init.
+  /// Forget the state; the next Update initialises it according to params.init
+  /// (kFirstMeasurement: ξ̂ = (y1, 0, y2, 0, y3, 0) at the time of that y, no propagation;
+  /// kZero: ξ̂ = 0 one step before that y, then propagated).
   void Reset();
   /// Start from a given ξ̂, expressed in the coordinates of yaw rate psi_rate (see 𝓗).
   void Reset(const Vec6& xi0, double psi_rate = 0.0);
 
-  /// Advance by dt (s) with the measurement y = (s1, s2, s3) held and the command u applied over
-  /// the step. y with a NaN: prediction only. No allocation (matrices cached per step size).
+  /// Advance by dt (s) to the time of the measurement y = (s1, s2, s3), with the command u
+  /// applied over the step. y with a NaN: prediction only. No allocation (matrices cached).
   void Update(double dt, const Vec3& y_s123, const OuterCommand& u_applied);
 
   /// v̂ = 𝓗⁻¹(ξ̂, u) (3.11) with the last applied ψ̇; zero before the first Update.
@@ -89,7 +106,7 @@ class HighGainObserver {
   const HighGainObserverParams& params() const { return params_; }
 
   /// Transition matrix of the estimation error over one Update of length dt at constant ψ̇
-  /// (with measurements): e ← T e, T = Π (Φ + Γ_B J_Δ) over the substeps.
+  /// (with exact measurements): e ← T e, T = Π (Φ + Γ_Δ J_Δ) over the substeps.
   Mat6 ErrorTransition(double dt, double psi_rate);
 
  private:
@@ -99,10 +116,12 @@ class HighGainObserver {
   Vec6 xi_ = Vec6::Zero();
   bool initialised_ = false;
   double last_psi_rate_ = 0.0;
-  // Exact discretisation per channel for step h_ (Φ_i 2x2; Γ_i 2x2 = [Γ_B Γ_H]).
+  bool has_prev_y_ = false;
+  Vec3 prev_y_ = Vec3::Zero();
+  // Exact discretisation per channel for step h_: Φ_i (2x2), Γ_i = [Γ_Δ Γ_y Γ_ẏ] (2x3).
   double h_ = -1.0;
   Eigen::Matrix2d phi_[3];
-  Eigen::Matrix2d gamma_[3];
+  Eigen::Matrix<double, 2, 3> gamma_[3];
 };
 
 }  // namespace ibvs

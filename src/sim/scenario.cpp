@@ -118,8 +118,11 @@ class Loader {
   [[noreturn]] void Fail(const std::string& path, const std::string& expected,
                          const YAML::Node& n) const {
     std::string where = source_;
-    if (auto it = set_by_.find(path); it != set_by_.end()) where = it->second;
-    else if (n.Mark().line >= 0) where += ":" + std::to_string(n.Mark().line + 1);
+    bool from_set = false;
+    for (const auto& [key, tag] : set_by_) {  // the value came from --set key (or key.sub...)
+      if (key == path || key.rfind(path + ".", 0) == 0) where = tag, from_set = true;
+    }
+    if (!from_set && n.Mark().line >= 0) where += ":" + std::to_string(n.Mark().line + 1);
     std::string got;
     if (n.IsScalar()) got = ", got '" + n.Scalar() + "'";
     else if (n.IsSequence()) got = ", got a list";

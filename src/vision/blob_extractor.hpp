@@ -39,9 +39,8 @@
 #pragma once
 
 #include <array>
-#include <vector>
-
 #include <opencv2/core.hpp>
+#include <vector>
 
 #include "common/signals.hpp"
 
@@ -50,8 +49,8 @@ namespace ibvs::vision {
 /// Geometry of the target (board coordinates: origin at the board centre, x along the long
 /// axis, y along the short axis; the board lies in the n1–n2 plane with x = n1), m.
 struct BoardLayout {
-  double length_m = 0.8;      ///< board extent along x
-  double width_m = 0.6;       ///< board extent along y
+  double length_m = 0.8;  ///< board extent along x
+  double width_m = 0.6;   ///< board extent along y
   double disc_radius_m = 0.05;
   /// Disc centres in the output point order (see the header comment).
   std::array<Vec2, kNumTargetPoints> disc_center_m{Vec2(0.25, 0.2), Vec2(-0.25, 0.2),
@@ -83,8 +82,9 @@ struct BlobExtractorParams {
   int coarse_max_pixels = 250000;    ///< downscale by 2^L until W·H/4^L ≤ this …
   double coarse_min_child_px = 8.0;  ///< … but keep the smallest valid child ≥ this many px
   int max_pyramid_level = 4;
-  /// Refinement window half-size = scale × blob radius (+1 px); ≤ 2 keeps it on the board.
-  double refine_window_scale = 1.4;
+  /// Refinement window: a disc of radius scale × blob radius (+1.5 px) around the coarse blob;
+  /// the layout leaves ≥ 1 radius of board around each disc, so scale < 2.
+  double refine_window_scale = 1.5;
   int min_contrast = 20;  ///< grey levels between blob/board or board/ground
 
   // ---- Homography checks ----
@@ -96,14 +96,14 @@ struct BlobExtractorParams {
 
 /// What the last extraction did (for logging, tests and tuning).
 struct ExtractionDiagnostics {
-  int threshold = -1;          ///< threshold of the accepted parent contour
+  int threshold = -1;  ///< threshold of the accepted parent contour
   int thresholds_tried = 0;
-  int pyramid_level = 0;       ///< L: Alg. 2 ran at 1/2^L resolution
-  int num_children = 0;        ///< valid child contours of the accepted parent
+  int pyramid_level = 0;  ///< L: Alg. 2 ran at 1/2^L resolution
+  int num_children = 0;   ///< valid child contours of the accepted parent
   int num_measured = 0;
-  cv::Rect search_region_px;   ///< full-resolution region that was searched
-  cv::Rect board_bbox_px;      ///< bounding box of the accepted parent contour
-  bool corners_valid = false;  ///< board_corners_px are sub-pixel board corners
+  cv::Rect search_region_px;               ///< full-resolution region that was searched
+  cv::Rect board_bbox_px;                  ///< bounding box of the accepted parent contour
+  bool corners_valid = false;              ///< board_corners_px are sub-pixel board corners
   std::array<Vec2, 4> board_corners_px{};  ///< (+x,+y), (−x,+y), (−x,−y), (+x,−y) corners
   double max_residual_px = kNaN;           ///< homography residual (when corners were used)
   Vec2 board_axis_px = Vec2::Zero();       ///< image direction of the board's +x axis
@@ -156,6 +156,7 @@ class BlobExtractor {
   cv::Point coarse_origin_;  // coarse-grid offset of the search region
   cv::Size image_size_;
   cv::Rect region_;
+  cv::Rect valid_;  // where `gray` holds valid pixels
   double image_area_ = 0.0;
 };
 

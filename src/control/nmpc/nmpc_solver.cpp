@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <exception>
+#include <cstdlib>
 
 #include "control/nmpc/nmpc_problem.hpp"
 
@@ -254,7 +255,7 @@ struct NmpcSolver::Impl {
       try {
         app->Options()->SetStringValue("warm_start_init_point", it.multipliers ? "yes" : "no");
         const Ipopt::ApplicationReturnStatus s =
-            initialized ? app->ReOptimizeTNLP(tnlp) : app->OptimizeTNLP(tnlp);
+            (initialized && !std::getenv("NMPC_NOREOPT")) ? app->ReOptimizeTNLP(tnlp) : app->OptimizeTNLP(tnlp);
         initialized = true;
         r->ipopt_status = static_cast<int>(s);
         r->status = StatusFromIpopt(s);

@@ -114,27 +114,37 @@ struct RunResult {
   bool finite = true;
 };
 
-// Truth at 0.5 ms; observer every obs_dt; camera sample every cam_dt (y held in between);
-// optional target loss window (y = NaN).
+// Truth at 0.5 ms; observer every obs_dt; camera sample every cam_dt (the last frame is held
+// in between); optional target loss window (y = NaN). Each Update gets the measurement taken at
+// the end of its step and the command applied over the step (the observer's contract). The
+// observer is first called at t = 0 (initialisation), then every obs_dt.
 RunResult RunObserver(HighGainObserverParams prm, double obs_dt, double cam_dt, double duration,
-              double loss_from = -1.0, double loss_to = -1.0) {
+                      double loss_from = -1.0, double loss_to = -1.0,
+                      bool nan_between_frames = false) {
   HighGainObserver obs(prm);
   Vec6d x = InitialTruth();
   const double h = 0.0005;
   const int n_obs = static_cast<int>(std::lround(obs_dt / h));
   const int n_cam = static_cast<int>(std::lround(cam_dt / h));
   const int n = static_cast<int>(std::lround(duration / h));
-  Vec3 y_held = x.head<3>();
+  Vec3 frame = x.head<3>();
   RunResult r;
+  obs.Update(obs_dt, frame, Command(0.0));
   for (int k = 0; k < n; k += n_obs) {
-    const double t = k * h;
-    if (k % n_cam == 0) y_held = x.head<3>();
-    Vec3 y = y_held;
-    if (t >= loss_from && t < loss_to) y = Vec3::Constant(kNaN);
-    const OuterCommand u = Command(t);
-    obs.Update(obs_dt, y, u);
-    for (int j = 0; j < n_obs; ++j) Rk4(x, Command((k + j) * h), h);
+    const OuterCommand u = Command(k * h);
+    bool new_frame = false;
+    for (int j = 0; j < n_obs; ++j) {
+      Rk4(x, Command((k + j) * h), h);
+      if ((k + j + 1) % n_cam == 0) {
+        frame = x.head<3>();
+        new_frame = true;
+      }
+    }
     const double t_next = (k + n_obs) * h;
+    Vec3 y = frame;
+    if (nan_between_frames && !new_frame) y = Vec3::Constant(kNaN);
+    if (t_next >= loss_from && t_next < loss_to) y = Vec3::Constant(kNaN);
+    obs.Update(obs_dt, y, u);
     const double err = (obs.estimate().v_V - x.tail<3>()).cwiseAbs().maxCoeff();
     r.finite = r.finite && obs.xi().allFinite();
     r.max_err_transient = std::max(r.max_err_transient, err);
@@ -186,23 +196,39 @@ TEST(HighGainObserver, RemapOnYawRateJumpsKeepsEstimateContinuous) {
   EXPECT_LT(with.max_err_after_0p2, 0.5 * without.max_err_after_0p2);
 }
 
-// ---- (c) camera ZOH: y sampled every 0.03 s -------------------------------------------------
-// (i) observer at the inner rate 0.003 s with y held for 10 steps; (ii) observer once per frame
-// with dt = 0.03 s; (iii) (i) with a 0.3 s target loss (prediction only). All stay finite; the
-// staircase y limits accuracy — bounds after 0.2 s: (i) < 0.3 m/s, (ii) < 0.1 m/s.
-TEST(HighGainObserver, StableWithCameraZoh) {
+// ---- (c) camera frames every 0.03 s -------------------------------------------------------
+// (i) observer once per frame, dt = 0.03 s (FOH between frames) — the recommended use;
+// (ii) observer at the inner rate 0.003 s, y = NaN between frames (prediction) and the frame at
+// its instant — a misuse, shown to diverge: per frame the error map is Φ(3 ms)·P(27 ms), whose
+// spectral radius is ≈ 1.196 > 1; (iii) observer at 0.003 s fed the held frame (staircase y:
+// stable but inaccurate); (iv) = (i) with a 0.3 s target loss (prediction only); (v) = (i) with
+// 10 substeps. Bounds after 0.2 s (excluding 0.3 s after the loss): (i), (iv), (v) < 1e-2 m/s,
+// (iii) < 1.5 m/s, all finite except (ii), which exceeds 1 m/s.
+TEST(HighGainObserver, StableWithCameraFrames) {
   const HighGainObserverParams prm;
-  const RunResult inner = RunObserver(prm, 0.003, 0.03, 4.0);
   const RunResult frame = RunObserver(prm, 0.03, 0.03, 4.0);
-  const RunResult lost = RunObserver(prm, 0.003, 0.03, 4.0, 1.0, 1.3);
-  std::printf("camera ZOH, observer 3 ms:   after 0.2 s %.3e m/s\n", inner.max_err_after_0p2);
-  std::printf("camera ZOH, observer 30 ms:  after 0.2 s %.3e m/s\n", frame.max_err_after_0p2);
-  std::printf("with 0.3 s target loss:      after 0.2 s (excl. loss+0.3 s) %.3e m/s, peak %.3g\n",
+  const RunResult predict = RunObserver(prm, 0.003, 0.03, 4.0, -1, -1, true);
+  const RunResult stair = RunObserver(prm, 0.003, 0.03, 4.0);
+  const RunResult lost = RunObserver(prm, 0.03, 0.03, 4.0, 1.0, 1.3);
+  HighGainObserverParams prm10 = prm;
+  prm10.substeps = 10;
+  const RunResult sub = RunObserver(prm10, 0.03, 0.03, 4.0);
+  std::printf("(i)   observer per frame (30 ms):      after 0.2 s %.3e m/s\n",
+              frame.max_err_after_0p2);
+  std::printf("(ii)  3 ms, NaN between frames:        after 0.2 s %.3e m/s\n",
+              predict.max_err_after_0p2);
+  std::printf("(iii) 3 ms, held frame (staircase):    after 0.2 s %.3e m/s\n",
+              stair.max_err_after_0p2);
+  std::printf("(iv)  per frame, 0.3 s target loss:    after 0.2 s %.3e m/s, peak %.3g\n",
               lost.max_err_after_0p2, lost.max_err_transient);
-  EXPECT_TRUE(inner.finite && frame.finite && lost.finite);
-  EXPECT_LT(inner.max_err_after_0p2, 0.3);
-  EXPECT_LT(frame.max_err_after_0p2, 0.1);
-  EXPECT_LT(lost.max_err_after_0p2, 0.3);
+  std::printf("(v)   per frame, 10 substeps:          after 0.2 s %.3e m/s\n",
+              sub.max_err_after_0p2);
+  EXPECT_TRUE(frame.finite && stair.finite && lost.finite && sub.finite);
+  EXPECT_LT(frame.max_err_after_0p2, 1e-2);
+  EXPECT_LT(sub.max_err_after_0p2, 1e-2);
+  EXPECT_GT(predict.max_err_after_0p2, 1.0);
+  EXPECT_LT(stair.max_err_after_0p2, 1.5);
+  EXPECT_LT(lost.max_err_after_0p2, 1e-2);
 }
 
 // ---- (d) discrete error dynamics ---------------------------------------------------------------

@@ -1,0 +1,187 @@
+// Rendered geometry against the analytic pinhole projection (2.15)–(2.16).
+//
+// The discs' centroids in the rendered image (plain OpenCV thresholding + moments, not the
+// perception pipeline) must agree with the projection of the disc centres within 0.5 px, at a
+// resolution where every disc spans at least 20 px, for poses with roll and pitch up to
+// ±0.3 rad, several yaws and heights 1–3 m.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <opencv2/imgproc.hpp>
+
+#include "plant/plant.hpp"
+#include "sensing/renderer.hpp"
+
+namespace ibvs {
+namespace {
+
+PlantParams Params() {
+  PlantParams p;
+  p.model_path = std::string(IBVS_SOURCE_DIR) + "/models/quadrotor_scene.xml";
+  return p;
+}
+
+/// The thesis camera's field of view (λ = 2.8 mm, 3.92 mm sensor) at `px` × `px`.
+CameraIntrinsics ThesisFovCamera(int px) {
+  CameraIntrinsics K;
+  K.width_px = K.height_px = px;
+  K.pixel_size_m = 1.4e-6 * 2800.0 / px;
+  return K;
+}
+
+/// Exact centre of the image of a disc (centre c, radius r on z_N = 0): the disc maps to an
+/// ellipse through the plane homography H = K [r1 r2 t]; its area centroid is the ellipse's
+/// centre. Under perspective it differs from the projection of the disc centre by a bias of
+/// order f (r/Z)² tan(tilt) — 0.7 px for a 0.05 m disc at 1.3 m with 0.4 rad tilt at f = 1000 px.
+Vec2 ProjectedDiscCentroid(const CameraIntrinsics& K, const Mat3& R_NC, const Vec3& p_NC_N,
+                           const Vec2& c, double r) {
+  Mat3 Kp;
+  Kp << K.fx_px(), 0, K.cx_px(), 0, K.fy_px(), K.cy_px(), 0, 0, 1;
+  const Mat3 R_CN = R_NC.transpose();
+  Mat3 Rt;
+  Rt << R_CN.col(0), R_CN.col(1), -R_CN * p_NC_N;
+  const Mat3 Hinv = (Kp * Rt).inverse();
+  Mat3 Cp;  // (x − cx)² + (y − cy)² − r² = 0
+  Cp << 1, 0, -c.x(), 0, 1, -c.y(), -c.x(), -c.y(), c.squaredNorm() - r * r;
+  const Mat3 Ci = Hinv.transpose() * Cp * Hinv;
+  return -Ci.topLeftCorner<2, 2>().inverse() * Ci.topRightCorner<2, 1>();
+}
+
+struct Blob {
+  Vec2 centroid_px;
+  double area_px;
+};
+
+/// Dark connected components (black discs; the grey ground and white board are brighter).
+std::vector<Blob> DarkBlobs(const cv::Mat& gray) {
+  cv::Mat mask, labels, stats, centroids;
+  cv::threshold(gray, mask, 50, 255, cv::THRESH_BINARY_INV);
+  const int n = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
+  std::vector<Blob> blobs;
+  for (int i = 1; i < n; ++i) {
+    const double area = stats.at<int>(i, cv::CC_STAT_AREA);
+    if (area >= 20) blobs.push_back({Vec2(centroids.at<double>(i, 0), centroids.at<double>(i, 1)), area});
+  }
+  return blobs;
+}
+
+/// A camera pose given by its height, its attitude and where its optical axis meets the
+/// ground (so that tilted cameras still see the whole target).
+struct Pose {
+  double height_m;
+  EulerRPY euler;
+  Vec2 aim_N;  ///< ground point on the optical axis
+  Vec3 position() const {
+    const Vec3 axis_N = RotationFromEuler(euler) * Vec3::UnitZ();  // c3 in N
+    return Vec3(aim_N.x(), aim_N.y(), 0.0) - (height_m / axis_N.z()) * axis_N;
+  }
+};
+
+class CameraProjection : public ::testing::TestWithParam<Pose> {};
+
+TEST_P(CameraProjection, DiscCentroidsMatchPinholeProjection) {
+  const PlantParams pp = Params();
+  QuadrotorPlant plant(pp);
+  InitialState x0;
+  x0.p_NB_N = GetParam().position();
+  x0.euler = GetParam().euler;
+  plant.Reset(x0);
+  const CameraIntrinsics K = ThesisFovCamera(1400);
+  OffscreenRenderer renderer(plant.model(), plant.camera_id(), K);
+  const CameraFrame& frame = renderer.Render(plant.data());
+
+  // The frame carries the true camera pose: B = C, camera at the COG.
+  EXPECT_LT((frame.p_NC_N - x0.p_NB_N).norm(), 1e-9);
+  EXPECT_LT((frame.R_NC - RotationFromEuler(x0.euler)).norm(), 1e-9);
+
+  const std::vector<Blob> blobs = DarkBlobs(frame.gray);
+  ASSERT_EQ(blobs.size(), 4u);
+  for (const Vec2& c : pp.target.disc_centres_N) {
+    // (2.15): P^c = R_NC^T (P^n − O_c); (2.16) + pixels.
+    const Vec3 p_C = frame.R_NC.transpose() * (Vec3(c.x(), c.y(), 0.0) - frame.p_NC_N);
+    const Vec2 projected_centre = ProjectToPixel(K, p_C);
+    const Vec2 exact_centroid =
+        ProjectedDiscCentroid(K, frame.R_NC, frame.p_NC_N, c, pp.target.disc_radius_m);
+    const Blob* match = &blobs[0];
+    for (const Blob& b : blobs) {
+      if ((b.centroid_px - projected_centre).norm() < (match->centroid_px - projected_centre).norm()) {
+        match = &b;
+      }
+    }
+    const double diameter_px = 2.0 * std::sqrt(match->area_px / M_PI);
+    EXPECT_GE(diameter_px, 20.0);
+    // Rendering vs the exact image of the disc: 0.5 px.
+    EXPECT_LT((match->centroid_px - exact_centroid).norm(), 0.5)
+        << "disc (" << c.transpose() << "): centroid " << match->centroid_px.transpose()
+        << ", exact " << exact_centroid.transpose();
+    // vs the projection of the disc centre (2.16): 0.5 px plus the perspective bias.
+    const double bias = (exact_centroid - projected_centre).norm();
+    EXPECT_LT((match->centroid_px - projected_centre).norm(), 0.5 + bias);
+    std::printf("[ measure ] disc (%+.2f, %+.2f): |centroid - exact| = %.3f px, bias = %.3f px\n",
+                c.x(), c.y(), (match->centroid_px - exact_centroid).norm(), bias);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Poses, CameraProjection,
+    ::testing::Values(Pose{1.0, {0.0, 0.0, 0.0}, Vec2(0.0, 0.0)},
+                      Pose{3.0, {0.0, 0.0, -0.174}, Vec2(1.0, 0.6)},  // thesis §3.8.1 start
+                      Pose{1.5, {0.3, 0.0, 1.0}, Vec2(0.1, -0.1)},
+                      Pose{2.0, {0.0, -0.3, -2.0}, Vec2(-0.2, 0.1)},
+                      Pose{2.5, {-0.25, 0.2, 2.8}, Vec2(0.3, 0.2)},
+                      Pose{3.0, {0.3, -0.3, 0.5}, Vec2(-0.4, -0.3)},
+                      Pose{1.2, {-0.3, 0.3, -0.8}, Vec2(0.05, 0.05)}));
+
+// Image axes (2.16): column along c1 (forward), row along c2 (right). A target ahead of a level,
+// north-facing vehicle appears right of the image centre; a target to its right appears below.
+TEST(Camera, ImageAxesFollowC1C2) {
+  QuadrotorPlant plant(Params());
+  InitialState x0;
+  x0.euler = {0, 0, 0};
+  const CameraIntrinsics K = ThesisFovCamera(700);
+  x0.p_NB_N = Vec3(-0.5, 0.0, -2.0);  // target 0.5 m ahead
+  plant.Reset(x0);
+  OffscreenRenderer renderer(plant.model(), plant.camera_id(), K);
+  Vec2 mean = Vec2::Zero();
+  for (const Blob& b : DarkBlobs(renderer.Render(plant.data()).gray)) mean += b.centroid_px / 4;
+  EXPECT_NEAR(mean.x(), K.cx_px() + K.fx_px() * 0.5 / 2.0, 0.5);
+  EXPECT_NEAR(mean.y(), K.cy_px(), 0.5);
+  x0.p_NB_N = Vec3(0.0, -0.5, -2.0);  // target 0.5 m to the right (east)
+  plant.Reset(x0);
+  mean.setZero();
+  for (const Blob& b : DarkBlobs(renderer.Render(plant.data()).gray)) mean += b.centroid_px / 4;
+  EXPECT_NEAR(mean.x(), K.cx_px(), 0.5);
+  EXPECT_NEAR(mean.y(), K.cy_px() + K.fy_px() * 0.5 / 2.0, 0.5);
+}
+
+// Rendering is deterministic: the same pose gives bit-identical images.
+TEST(Camera, RenderingIsDeterministic) {
+  QuadrotorPlant plant(Params());
+  plant.Reset(InitialState{});
+  OffscreenRenderer renderer(plant.model(), plant.camera_id(), ThesisFovCamera(640));
+  const cv::Mat a = renderer.Render(plant.data()).gray.clone();
+  const cv::Mat b = renderer.Render(plant.data()).gray.clone();
+  EXPECT_EQ(cv::norm(a, b, cv::NORM_INF), 0.0);
+}
+
+// A principal-point offset shifts the image by exactly that many pixels.
+TEST(Camera, PrincipalPointOffsetShiftsTheImage) {
+  QuadrotorPlant plant(Params());
+  InitialState x0;
+  x0.p_NB_N = Vec3(0.0, 0.0, -1.5);
+  x0.euler = {0, 0, 0.3};
+  plant.Reset(x0);
+  CameraIntrinsics K = ThesisFovCamera(700);
+  OffscreenRenderer ideal(plant.model(), plant.camera_id(), K);
+  K.principal_offset_col_px = 12.0;
+  K.principal_offset_row_px = -7.0;
+  OffscreenRenderer shifted(plant.model(), plant.camera_id(), K);
+  Vec2 a = Vec2::Zero(), b = Vec2::Zero();
+  for (const Blob& bl : DarkBlobs(ideal.Render(plant.data()).gray)) a += bl.centroid_px / 4;
+  for (const Blob& bl : DarkBlobs(shifted.Render(plant.data()).gray)) b += bl.centroid_px / 4;
+  EXPECT_NEAR(b.x() - a.x(), 12.0, 0.1);
+  EXPECT_NEAR(b.y() - a.y(), -7.0, 0.1);
+}
+
+}  // namespace
+}  // namespace ibvs

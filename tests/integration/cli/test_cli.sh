@@ -1,0 +1,67 @@
+#!/usr/bin/env bash
+# End-to-end checks of the `ibvs` CLI contract (DESIGN.md §4): exit codes, error messages,
+# output files, atomic writes, determinism. Usage: test_cli.sh IBVS_BINARY WORK_DIR
+set -uo pipefail
+IBVS="$1"
+WORK="$2"
+rm -rf "$WORK" && mkdir -p "$WORK"
+failures=0
+fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
+pass() { echo "ok: $*"; }
+
+# Small, fast runs: 160x160 camera with the thesis field of view, 0.3 s.
+SMALL=(--set camera.width=160 --set camera.height=160 --set camera.pixel_size_m=2.45e-5
+       --set duration_s=0.3)
+
+# 1. --help documents the run command and its options.
+if "$IBVS" run --help | grep -q -- "--set" && "$IBVS" --help | grep -q "run"; then
+  pass "help"; else fail "help"; fi
+
+# 2. Invalid input: exit code 2 and a message naming the source, the key and the expectation.
+expect_error() {  # expect_error NAME PATTERN ARGS...
+  local name="$1" pattern="$2"; shift 2
+  local err rc
+  err=$("$IBVS" run "$@" --out "$WORK/err" 2>&1 >/dev/null); rc=$?
+  if [[ $rc -eq 2 ]] && grep -q -- "$pattern" <<<"$err"; then pass "$name"
+  else fail "$name: rc=$rc, message: $err"; fi
+}
+expect_error "unknown key" "unknown key 'camera.widht'" --set camera.widht=3
+expect_error "bad type" "key 'camera.width': expected an integer" --set camera.width=wide
+expect_error "bad value" "key 'vehicle.mass_kg': expected a number > 0" --set vehicle.mass_kg=-1
+expect_error "missing file" "/no/such.yaml: cannot read" /no/such.yaml
+printf 'camera:\n  focal_length_m: 0\n' > "$WORK/bad.yaml"
+expect_error "bad file" "bad.yaml:2: key 'camera.focal_length_m'" "$WORK/bad.yaml"
+if [[ -e "$WORK/err/metrics.json" ]]; then fail "invalid input wrote metrics.json"; fi
+
+# 3. A run writes the contract files, one log row per outer step, frames with --frames.
+"$IBVS" run "${SMALL[@]}" --frames --out "$WORK/a" >/dev/null || fail "run a"
+for f in scenario.yaml log.csv metrics.json frames/000000.png frames/000009.png; do
+  [[ -e "$WORK/a/$f" ]] || fail "missing $f"
+done
+rows=$(($(wc -l < "$WORK/a/log.csv") - 1))
+[[ $rows -eq 10 ]] && pass "10 log rows" || fail "log rows: $rows (expected 10)"
+head -1 "$WORK/a/log.csv" | grep -q "^t,x,y,z,roll,pitch,yaw," && pass "log header" || fail "log header"
+grep -q '"converged"' "$WORK/a/metrics.json" && pass "metrics keys" || fail "metrics keys"
+ls -a "$WORK/a" | grep -q partial && fail "partial files left" || pass "no partial files"
+
+# 4. Determinism: same scenario and seed → byte-identical log.csv and frames.
+"$IBVS" run "${SMALL[@]}" --frames --out "$WORK/b" >/dev/null || fail "run b"
+cmp -s "$WORK/a/log.csv" "$WORK/b/log.csv" && pass "log.csv identical" || fail "log.csv differs"
+diff -rq "$WORK/a/frames" "$WORK/b/frames" >/dev/null && pass "frames identical" || fail "frames differ"
+
+# 5. The resolved scenario.yaml re-runs to the same log.
+"$IBVS" run "$WORK/a/scenario.yaml" --out "$WORK/c" >/dev/null || fail "run c"
+cmp -s "$WORK/a/log.csv" "$WORK/c/log.csv" && pass "scenario.yaml re-runs" || fail "re-run differs"
+
+# 6. An interrupted run leaves nothing that looks complete (and clears an older run's files).
+cp -r "$WORK/a" "$WORK/d"
+"$IBVS" run --set camera.width=160 --set camera.height=160 --set camera.pixel_size_m=2.45e-5 \
+  --set duration_s=600 --out "$WORK/d" >/dev/null &
+pid=$!
+sleep 2
+kill -9 "$pid" 2>/dev/null; wait "$pid" 2>/dev/null
+if [[ -e "$WORK/d/metrics.json" || -e "$WORK/d/log.csv" ]]; then fail "interrupted run looks complete"
+else pass "interrupted run"; fi
+
+echo "$failures failure(s)"
+[[ $failures -eq 0 ]]

@@ -1,0 +1,1 @@
+ibvs_add_test(test_plant SOURCES test_plant.cpp LIBS ibvs_plant LABELS unit)

@@ -1,0 +1,111 @@
+// Scenario loading and validation: every bad input is rejected with the source, the key and
+// the expectation in the message, before anything runs.
+#include <gtest/gtest.h>
+
+#include "sim/scenario.hpp"
+
+namespace ibvs {
+namespace {
+
+/// The error message of parsing `yaml` (with overrides), or "" when it loads.
+std::string ErrorOf(const std::string& yaml, const std::vector<std::string>& sets = {}) {
+  try {
+    ParseScenario(yaml, "test.yaml", sets);
+  } catch (const ScenarioError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+void ExpectMentions(const std::string& msg, const std::vector<std::string>& parts) {
+  EXPECT_FALSE(msg.empty()) << "expected an error";
+  for (const std::string& p : parts) EXPECT_NE(msg.find(p), std::string::npos) << msg << " lacks " << p;
+}
+
+TEST(Scenario, DefaultsAreTheThesisSetup) {
+  const Scenario s = DefaultScenario();
+  EXPECT_DOUBLE_EQ(s.mass_kg, 1.2);
+  EXPECT_DOUBLE_EQ(s.outer_period_s, 0.03);
+  EXPECT_DOUBLE_EQ(s.inner_period_s, 0.003);
+  EXPECT_EQ(s.camera.width_px, 2800);
+  EXPECT_DOUBLE_EQ(s.camera.focal_length_m, 2.8e-3);
+  EXPECT_EQ(s.initial_position_ned, Vec3(-1.0, -0.6, -3.0));
+  EXPECT_EQ(s.initial_euler_rpy, Vec3(0.0, 0.0, -0.174));
+}
+
+TEST(Scenario, ValuesAndOverridesAreApplied) {
+  const Scenario s = ParseScenario("duration_s: 2.5\ncamera: {width: 640, height: 480}\n", "t.yaml",
+                                   {"initial.position_ned=[1,-0.6,-3]", "seed=42"});
+  EXPECT_DOUBLE_EQ(s.duration_s, 2.5);
+  EXPECT_EQ(s.camera.width_px, 640);
+  EXPECT_EQ(s.camera.height_px, 480);
+  EXPECT_EQ(s.initial_position_ned, Vec3(1.0, -0.6, -3.0));
+  EXPECT_EQ(s.seed, 42u);
+}
+
+TEST(Scenario, ResolvedYamlRoundTrips) {
+  const Scenario s = ParseScenario("duration_s: 0.1\n", "t.yaml",
+                                   {"camera.distortion.k1=-0.1", "rates.outer_period_s=0.06"});
+  const std::string yaml = ScenarioToYaml(s);
+  const Scenario back = ParseScenario(yaml, "resolved.yaml");
+  EXPECT_EQ(ScenarioToYaml(back), yaml);
+  EXPECT_DOUBLE_EQ(back.camera.k1, -0.1);
+  EXPECT_DOUBLE_EQ(back.outer_period_s, 0.06);
+}
+
+TEST(Scenario, UnknownKeysAreRejected) {
+  ExpectMentions(ErrorOf("camera:\n  widht: 640\n"), {"test.yaml", "unknown key", "camera.widht"});
+  ExpectMentions(ErrorOf("", {"vehicle.mas_kg=1"}), {"--set vehicle.mas_kg=1", "unknown key"});
+  ExpectMentions(ErrorOf("camera: 3\n"), {"test.yaml", "unknown key 'camera'"});
+}
+
+TEST(Scenario, WrongTypesAreRejected) {
+  ExpectMentions(ErrorOf("camera:\n  width: wide\n"),
+                 {"test.yaml:2", "camera.width", "an integer", "wide"});
+  ExpectMentions(ErrorOf("camera:\n  width: 640.5\n"), {"camera.width", "an integer"});
+  ExpectMentions(ErrorOf("initial:\n  position_ned: [1, 2]\n"),
+                 {"initial.position_ned", "a list of 3 numbers"});
+  ExpectMentions(ErrorOf("camera: {shadows: maybe}\n"), {"camera.shadows", "true or false"});
+  ExpectMentions(ErrorOf("controller: {type: pid}\n"), {"controller.type", "one of", "hover"});
+  ExpectMentions(ErrorOf("seed: -3\n"), {"seed", "non-negative integer"});
+  ExpectMentions(ErrorOf("duration_s: .nan\n"), {"duration_s", "a number"});
+  ExpectMentions(ErrorOf("camera: {width: {a: 1}}\n"), {"camera.width"});
+}
+
+TEST(Scenario, ImpossibleValuesAreRejected) {
+  ExpectMentions(ErrorOf("vehicle: {mass_kg: 0}\n"), {"vehicle.mass_kg", "> 0"});
+  ExpectMentions(ErrorOf("vehicle: {mass_kg: -1.2}\n"), {"vehicle.mass_kg", "> 0", "-1.2"});
+  ExpectMentions(ErrorOf("camera: {focal_length_m: 0}\n"), {"camera.focal_length_m", "> 0"});
+  ExpectMentions(ErrorOf("camera: {width: 0}\n"), {"camera.width", ">= 1"});
+  ExpectMentions(ErrorOf("camera: {height: -5}\n"), {"camera.height", ">= 1"});
+  ExpectMentions(ErrorOf("rates: {inner_period_s: 0.0025}\n"),
+                 {"rates.inner_period_s", "multiple of rates.physics_dt_s"});
+  ExpectMentions(ErrorOf("rates: {outer_period_s: 0.031}\n"),
+                 {"rates.outer_period_s", "multiple of rates.inner_period_s"});
+  ExpectMentions(ErrorOf("duration_s: 0.01\n"), {"duration_s", "at least one outer period"});
+  ExpectMentions(ErrorOf("vehicle: {rotor_thrust_max_N: 2}\n"), {"cannot hover"});
+  ExpectMentions(ErrorOf("target: {disc_radius_m: 0.2}\n"), {"target.disc_centres_ned", "inside the board"});
+  ExpectMentions(ErrorOf("initial: {position_ned: [0, 0, 1]}\n"), {"initial.position_ned", "above the ground"});
+  ExpectMentions(ErrorOf("model: /no/such/model.xml\n"), {"model", "existing MJCF file", "/no/such/model.xml"});
+}
+
+TEST(Scenario, BadOverridesAndYamlAreRejected) {
+  ExpectMentions(ErrorOf("", {"camera.width"}), {"--set camera.width", "key=value"});
+  ExpectMentions(ErrorOf("", {"camera.width=[1,"}), {"--set camera.width=[1,", "invalid YAML"});
+  ExpectMentions(ErrorOf("", {"duration_s.x=1"}), {"--set duration_s.x=1", "not a mapping"});
+  ExpectMentions(ErrorOf("duration_s: 3\n", {"duration_s.x=1"}), {"duration_s", "not a section"});
+  ExpectMentions(ErrorOf("camera: [1, 2\n"), {"test.yaml", "invalid YAML"});
+  ExpectMentions(ErrorOf("- 1\n- 2\n"), {"test.yaml", "mapping"});
+}
+
+TEST(Scenario, MissingFileIsAClearError) {
+  try {
+    LoadScenarioFile("/no/such/scenario.yaml");
+    FAIL();
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("/no/such/scenario.yaml"), std::string::npos);
+  }
+}
+
+}  // namespace
+}  // namespace ibvs
