@@ -11,8 +11,9 @@
 -->
 <mujoco model="ibvs_quadrotor">
   <compiler angle="radian" autolimits="true"/>
-  <!-- Thesis g = 9.8 m/s² (§3.8.1). 1 ms physics step, RK4: the inner loop runs at 3 ms. -->
-  <option timestep="0.001" gravity="0 0 -9.8" integrator="RK4" density="0" viscosity="0"/>
+  <!-- Thesis g = 9.8 m/s² (§3.8.1). 1 ms physics step, semi-implicit Euler (2.6 µs per step;
+       RK4 costs 15 µs and changes the plant tests by < 1e-6). The inner loop runs at 3 ms. -->
+  <option timestep="0.001" gravity="0 0 -9.8" integrator="Euler" density="0" viscosity="0"/>
   <statistic extent="2" center="0 0 1"/>
 
   <visual>
@@ -32,7 +33,7 @@
 
   <worldbody>
     <!-- Level ground, 2 mm below the target plane so the board and discs sit at z_N = 0. -->
-    <geom name="ground" type="plane" size="50 50 0.1" pos="0 0 -0.002" material="ground"/>
+    <geom name="ground" type="plane" size="50 50 5" pos="0 0 -0.002" material="ground"/>
 
     <!-- Target: white board, long axis along n1, four black discs at (±0.25, ±0.2, 0) m in N.
          Disc tops are at z = 0; the board top is 0.5 mm lower to avoid depth fighting. -->

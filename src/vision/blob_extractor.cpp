@@ -2,10 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
-#include <numeric>
 #include <cstdio>
 #include <cstdlib>
+#include <limits>
+#include <numeric>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -126,6 +126,18 @@ Vec2 ApplyH(const cv::Matx33d& H, const Vec2& p) {
   return Vec2(x / z, y / z);
 }
 
+// Centre of the image of the board disc (centre c, radius r) under the homography H: the disc's
+// conic C maps to H^-T C H^-1, whose centre is −A⁻¹ d for the conic [[A, d], [dᵀ, f]]. Under
+// perspective this ellipse centre (= the blob's area centroid) is not H·c.
+Vec2 EllipseCentre(const cv::Matx33d& H, const Vec2& c, double r) {
+  const cv::Matx33d C(1, 0, -c.x(), 0, 1, -c.y(), -c.x(), -c.y(), c.squaredNorm() - r * r);
+  const cv::Matx33d Hi = H.inv();
+  const cv::Matx33d Ci = Hi.t() * C * Hi;
+  const cv::Matx22d A(Ci(0, 0), Ci(0, 1), Ci(1, 0), Ci(1, 1));
+  const cv::Vec2d x = -(A.inv() * cv::Vec2d(Ci(0, 2), Ci(1, 2)));
+  return Vec2(x[0], x[1]);
+}
+
 TargetPointsPx NotFound() {
   TargetPointsPx t;
   t.status = ExtractionStatus::kNotFound;
@@ -214,13 +226,25 @@ TargetPointsPx BlobExtractor::ExtractInRegion(const cv::Mat& image, const cv::Re
   }
   const cv::Mat& coarse = pyramid_[level_];
 
-  // Histogram of the coarse region: skips thresholds that cannot produce a board.
+  // Histogram of the coarse region, and how many horizontal neighbours (every second row)
+  // straddle each threshold: thresholds at which the image is mostly edges (noise, fine
+  // texture) are skipped, since contour tracing there costs tens of ms and finds no board.
   std::array<int, 256> hist{};
+  std::array<int, 257> straddle{};  // difference array over thresholds
+  int pairs = 0;
   for (int y = 0; y < coarse.rows; ++y) {
     const uchar* row = coarse.ptr<uchar>(y);
     for (int x = 0; x < coarse.cols; ++x) ++hist[row[x]];
+    if (y % 2) continue;
+    for (int x = 1; x < coarse.cols; ++x) {
+      const int a = row[x - 1], b = row[x];
+      ++straddle[std::min(a, b)];
+      --straddle[std::max(a, b)];
+    }
+    pairs += coarse.cols - 1;
   }
-  std::array<int, 257> above{};  // above[t] = #pixels > t
+  for (int v = 1; v < 257; ++v) straddle[v] += straddle[v - 1];  // #pairs with min ≤ T < max
+  std::array<int, 257> above{};                                  // above[t] = #pixels > t
   for (int v = 255; v >= 0; --v) above[v] = above[v + 1] + (v < 255 ? hist[v + 1] : 0);
 
   const double a_img = image_area_ / (static_cast<double>(s) * s);  // image area in coarse px
@@ -250,6 +274,7 @@ TargetPointsPx BlobExtractor::ExtractInRegion(const cv::Mat& image, const cv::Re
       continue;
     }
     if (white == last_white) continue;  // same binary image as the last failed threshold
+    if (straddle[std::clamp(T, 0, 255)] > P.max_edge_fraction * pairs) continue;
     last_white = white;
     ++diag_.thresholds_tried;
 
@@ -345,12 +370,18 @@ bool BlobExtractor::TryParent(const cv::Mat& gray, int parent, const std::vector
     const double half = P.refine_window_scale * r_est + 1.5;
     Vec2 c;
     double mass = 0.0;
-    if (!RefineBlob(gray, valid_, c0, half, P.min_contrast, &c, &mass)) { if (getenv("VDBG")) fprintf(stderr, "refine fail %.2f %.2f half %.1f\n", c0.x(), c0.y(), half); continue; }
+    if (!RefineBlob(gray, valid_, c0, half, P.min_contrast, &c, &mass)) {
+      if (getenv("VDBG"))
+        fprintf(stderr, "refine fail %.2f %.2f half %.1f\n", c0.x(), c0.y(), half);
+      continue;
+    }
     if ((c - c0).norm() > 0.5 && !RefineBlob(gray, valid_, c, half, P.min_contrast, &c, &mass))
       continue;
     const double coarse_area_full = k.area_coarse * s * s;
     if (mass < 0.25 * coarse_area_full || mass > 2.0 * coarse_area_full + 4.0 * s * s) continue;
-    if (getenv("VDBG")) fprintf(stderr, "blob c0 %.2f %.2f -> %.3f %.3f mass %.1f coarse %.1f half %.1f\n", c0.x(), c0.y(), c.x(), c.y(), mass, coarse_area_full, half);
+    if (getenv("VDBG"))
+      fprintf(stderr, "blob c0 %.2f %.2f -> %.3f %.3f mass %.1f coarse %.1f half %.1f\n", c0.x(),
+              c0.y(), c.x(), c.y(), mass, coarse_area_full, half);
     blob[m++] = c;
   }
   diag_.num_measured = m;
@@ -425,7 +456,7 @@ bool BlobExtractor::TryParent(const cv::Mat& gray, int parent, const std::vector
     }
     const cv::Matx33d H = cv::getPerspectiveTransform(src, dst);
     std::array<Vec2, 4> pred;
-    for (int j = 0; j < 4; ++j) pred[j] = ApplyH(H, B.disc_center_m[j]);
+    for (int j = 0; j < 4; ++j) pred[j] = EllipseCentre(H, B.disc_center_m[j], B.disc_radius_m);
     // Robust assignment of the measured blobs to the four predicted discs (brute force).
     std::array<int, 4> perm{0, 1, 2, 3};
     const double cap = 9.0 * tol * tol;
@@ -447,8 +478,11 @@ bool BlobExtractor::TryParent(const cv::Mat& gray, int parent, const std::vector
   int inliers = 0;
   for (int a = 0; a < m; ++a) {
     const int j = best_perm[a];
-    if (getenv("VDBG")) fprintf(stderr, "blob %d label %d err %.3f tol %.3f\n", a, j, (blob[a] - ApplyH(best_H, B.disc_center_m[j])).norm(), tol);
-    if ((blob[a] - ApplyH(best_H, B.disc_center_m[j])).norm() <= 2.0 * tol) {
+    if (getenv("VDBG"))
+      fprintf(stderr, "blob %d label %d err %.3f tol %.3f\n", a, j,
+              (blob[a] - ApplyH(best_H, B.disc_center_m[j])).norm(), tol);
+    if ((blob[a] - EllipseCentre(best_H, B.disc_center_m[j], B.disc_radius_m)).norm() <=
+        2.0 * tol) {
       measured[j] = true;
       pts[j] = blob[a];
       ++inliers;
@@ -459,7 +493,8 @@ bool BlobExtractor::TryParent(const cv::Mat& gray, int parent, const std::vector
     return false;
   }
 
-  // Least-squares homography from corners + consistent blobs; every residual within tol.
+  // Least-squares homography from corners + consistent blobs (their centroids moved by the
+  // perspective bias of the corner homography onto the disc centres); residuals within tol.
   std::vector<cv::Point2d> src, dst;
   src.reserve(8);
   dst.reserve(8);
@@ -470,8 +505,10 @@ bool BlobExtractor::TryParent(const cv::Mat& gray, int parent, const std::vector
   }
   for (int j = 0; j < 4; ++j) {
     if (!measured[j]) continue;
-    src.emplace_back(B.disc_center_m[j].x(), B.disc_center_m[j].y());
-    dst.emplace_back(pts[j].x(), pts[j].y());
+    const Vec2& c = B.disc_center_m[j];
+    const Vec2 bias = EllipseCentre(best_H, c, B.disc_radius_m) - ApplyH(best_H, c);
+    src.emplace_back(c.x(), c.y());
+    dst.emplace_back(pts[j].x() - bias.x(), pts[j].y() - bias.y());
   }
   const cv::Mat Hm = cv::findHomography(src, dst, 0);
   if (Hm.empty()) {
@@ -493,7 +530,7 @@ bool BlobExtractor::TryParent(const cv::Mat& gray, int parent, const std::vector
   // Complete the missing blobs; they must lie on the board and inside the image.
   for (int j = 0; j < 4; ++j) {
     if (measured[j]) continue;
-    pts[j] = ApplyH(H, B.disc_center_m[j]);
+    pts[j] = EllipseCentre(H, B.disc_center_m[j], B.disc_radius_m);
     const cv::Point2d cc((pts[j].x() - 0.5 * (s - 1)) / s - coarse_origin_.x,
                          (pts[j].y() - 0.5 * (s - 1)) / s - coarse_origin_.y);
     if (pts[j].x() < 0 || pts[j].y() < 0 || pts[j].x() > image_size_.width - 1 ||

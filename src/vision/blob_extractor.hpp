@@ -85,7 +85,10 @@ struct BlobExtractorParams {
   /// Refinement window: a disc of radius scale × blob radius (+1.5 px) around the coarse blob;
   /// the layout leaves ≥ 1 radius of board around each disc, so scale < 2.
   double refine_window_scale = 1.5;
-  int min_contrast = 20;  ///< grey levels between blob/board or board/ground
+  int min_contrast = 20;
+  /// + skip a threshold when more than this fraction of horizontal pixel pairs straddle it
+  /// (uniform noise: ≈ 0.5; a board scene: < 0.02).
+  double max_edge_fraction = 0.1;  ///< grey levels between blob/board or board/ground
 
   // ---- Homography checks ----
   bool verify_with_board_corners = true;  ///< check found blobs against the corner homography

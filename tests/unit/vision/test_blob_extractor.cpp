@@ -3,7 +3,7 @@
 //
 // Ground truth for a measured blob is the area centroid of the projected disc (the ellipse
 // centre); it differs from the projection of the disc centre by the perspective bias, which is
-// computed in PerspectiveBiasOfDiscCentroidsIsTiny. Completed points are predicted disc centres.
+// computed in PerspectiveBiasOfDiscCentroids. Completed points are predicted ellipse centres too.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -17,9 +17,10 @@
 namespace ibvs::vision {
 namespace {
 
-constexpr double kMeasuredTolPx = 0.15;  // measured blob vs projected-disc area centroid
-constexpr double kNoisyTolPx = 0.3;      // same, with Gaussian noise σ = 8 grey levels
-constexpr double kCompletedTolPx = 1.0;  // completed blob vs projected disc centre
+constexpr double kMeasuredTolPx = 0.05;  // measured blob vs projected-disc area centroid
+constexpr double kNoisyTolPx = 0.15;     // same, with Gaussian noise σ = 8 grey levels
+constexpr double kCompletedTolPx = 0.3;  // completed blob vs projected-disc area centroid
+constexpr double kCornerTolPx = 0.3;     // refined board corner vs projected board corner
 
 // Same field of view at every resolution: fx = 2000 px × width / 2800 (the default camera).
 CameraIntrinsics Camera(int w, int h) {
@@ -82,7 +83,7 @@ TEST(BlobExtractor, FindsFourBlobsAcrossPoses) {
   const CameraIntrinsics K = Camera(640, 480);
   SyntheticScene scene;
   BlobExtractor ex;
-  double worst = 0.0;
+  double worst = 0.0, worst_corner = 0.0;
   for (const PoseCase& c : Poses()) {
     const CameraPose pose = Pose(c.h, c.roll, c.pitch, c.yaw, c.aim);
     cv::Mat img;
@@ -93,11 +94,32 @@ TEST(BlobExtractor, FindsFourBlobsAcrossPoses) {
     for (bool m : p.measured) EXPECT_TRUE(m);
     const double e = MaxError(p, MakeTruth(K, pose, scene.layout, c.yaw).centroid);
     EXPECT_LT(e, kMeasuredTolPx) << "h " << c.h << " yaw " << c.yaw;
-    EXPECT_TRUE(ex.diagnostics().corners_valid);
     worst = std::max(worst, e);
+    // Board corners (sub-pixel, in the point order's frame) whenever they are all in view.
+    const BoardLayout& L = scene.layout;
+    const int shift = std::cos(c.yaw) >= 0 ? 0 : 2;
+    const std::array<Vec2, 4> bc{Vec2(0.4, 0.3), Vec2(-0.4, 0.3), Vec2(-0.4, -0.3),
+                                 Vec2(0.4, -0.3)};
+    bool in_view = true;
+    for (const Vec2& b : bc) {
+      const Vec2 q = ProjectGroundPoint(K, pose, b);
+      in_view =
+          in_view && q.x() > 3 && q.y() > 3 && q.x() < K.width_px - 4 && q.y() < K.height_px - 4;
+    }
+    (void)L;
+    EXPECT_EQ(ex.diagnostics().corners_valid, in_view) << "h " << c.h << " yaw " << c.yaw;
+    if (ex.diagnostics().corners_valid) {
+      for (int k = 0; k < 4; ++k) {
+        const double ec = (ex.diagnostics().board_corners_px[k] -
+                           ProjectGroundPoint(K, pose, bc[(k + shift) % 4]))
+                              .norm();
+        EXPECT_LT(ec, kCornerTolPx) << k;
+        worst_corner = std::max(worst_corner, ec);
+      }
+    }
   }
-  std::printf("[ accuracy ] 640x480, %zu poses: max centroid error %.4f px\n", Poses().size(),
-              worst);
+  std::printf("[ accuracy ] 640x480, %zu poses: max centroid error %.4f px, corner error %.4f px\n",
+              Poses().size(), worst, worst_corner);
 }
 
 // The same at 700×700 and 2800×2800 (pyramid levels 1 and 3; 2×2 supersampling at 2800).
@@ -125,7 +147,7 @@ TEST(BlobExtractor, FindsFourBlobsAtOtherResolutions) {
 }
 
 // Perspective bias: area centroid of a projected disc vs the projection of its centre.
-TEST(BlobExtractor, PerspectiveBiasOfDiscCentroidsIsTiny) {
+TEST(BlobExtractor, PerspectiveBiasOfDiscCentroids) {
   const CameraIntrinsics K = Camera(640, 480);
   const BoardLayout L;
   double worst = 0.0;
@@ -136,7 +158,8 @@ TEST(BlobExtractor, PerspectiveBiasOfDiscCentroidsIsTiny) {
                      MaxError(TargetPointsPx{ExtractionStatus::kFound, t.centroid, {}}, t.center));
   }
   std::printf("[ accuracy ] perspective bias (centroid - projected centre): max %.4f px\n", worst);
-  EXPECT_LT(worst, 0.05);
+  EXPECT_GT(worst, 0.1);  // not negligible against kMeasuredTolPx: hence the ellipse centres
+  EXPECT_LT(worst, 0.5);
 }
 
 // Darker (×0.45: board 101 < the thesis' start threshold 120) and brighter (×1.2 + 40: ground
@@ -183,7 +206,7 @@ TEST(BlobExtractor, OccludedBlobIsCompleted) {
       for (int k = 0; k < 4; ++k) {
         EXPECT_EQ(p.measured[k], k != k_hidden);
         if (k == k_hidden) {
-          const double e = (p.point_px[k] - t.center[k]).norm();
+          const double e = (p.point_px[k] - t.centroid[k]).norm();
           EXPECT_LT(e, kCompletedTolPx) << "pose " << i << " hidden " << hidden;
           worst = std::max(worst, e);
         } else {
@@ -210,7 +233,7 @@ TEST(BlobExtractor, TwoOccludedBlobsAreCompleted) {
   const Truth t = MakeTruth(K, pose, scene.layout, c.yaw);
   EXPECT_FALSE(p.measured[0]);
   EXPECT_FALSE(p.measured[2]);
-  EXPECT_LT(MaxError(p, t.center), kCompletedTolPx);
+  EXPECT_LT(MaxError(p, t.centroid), kCompletedTolPx);
 }
 
 // A half-covered blob has a wrong centroid: it must be dropped (and completed), not reported.
@@ -225,7 +248,7 @@ TEST(BlobExtractor, PartlyCoveredBlobIsNotReportedAsMeasured) {
   const TargetPointsPx p = ExtractTargetPoints(img);
   ASSERT_EQ(p.status, ExtractionStatus::kCompleted);
   EXPECT_FALSE(p.measured[1]);
-  EXPECT_LT(MaxError(p, MakeTruth(K, pose, scene.layout, 0.2).center), kCompletedTolPx);
+  EXPECT_LT(MaxError(p, MakeTruth(K, pose, scene.layout, 0.2).centroid), kCompletedTolPx);
 }
 
 // A blob partly outside the image: its centroid is unknowable and the board corners near it are

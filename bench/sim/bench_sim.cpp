@@ -1,0 +1,56 @@
+// Benchmarks of the foundation (README "Benchmarks"): physics step rate and camera render +
+// read-back at the resolutions of the issue, thesis field of view (λ = 2.8 mm on a 3.92 mm
+// square sensor; 640×480 and 856×480 keep the same pixel size as 640 px across that sensor).
+// Run: build/bench/bench_sim --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+#include <benchmark/benchmark.h>
+
+#include "plant/plant.hpp"
+#include "sensing/renderer.hpp"
+
+namespace ibvs {
+namespace {
+
+PlantParams Params() {
+  PlantParams p;
+  p.model_path = std::string(IBVS_SOURCE_DIR) + "/models/quadrotor_scene.xml";
+  return p;
+}
+
+// One physics step (RK4, free body, four rotor actuators) with hover thrust.
+void BM_PhysicsStep(benchmark::State& state) {
+  const PlantParams p = Params();
+  QuadrotorPlant plant(p);
+  plant.Reset(InitialState{});
+  RotorCommand hover;
+  hover.thrust_N.fill(p.mass_kg * p.gravity_mps2 / 4.0);
+  for (auto _ : state) plant.Step(hover);
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_PhysicsStep);
+
+// Render + read-back + grayscale conversion of one frame from the thesis start pose.
+void BM_Render(benchmark::State& state) {
+  const int W = static_cast<int>(state.range(0)), H = static_cast<int>(state.range(1));
+  QuadrotorPlant plant(Params());
+  plant.Reset(InitialState{});
+  CameraIntrinsics K;
+  K.width_px = W;
+  K.height_px = H;
+  K.pixel_size_m = 3.92e-3 / std::max(W, H);
+  K.focal_length_m = 2.8e-3;
+  OffscreenRenderer renderer(plant.model(), plant.camera_id(), K);
+  for (auto _ : state) benchmark::DoNotOptimize(renderer.Render(plant.data()).gray.data);
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_Render)
+    ->Args({640, 480})
+    ->Args({700, 700})
+    ->Args({856, 480})
+    ->Args({2800, 2800})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+}  // namespace
+}  // namespace ibvs
+
+BENCHMARK_MAIN();
