@@ -12,7 +12,7 @@
 <mujoco model="ibvs_quadrotor">
   <compiler angle="radian" autolimits="true"/>
   <!-- Thesis g = 9.8 m/s² (§3.8.1). 1 ms physics step, semi-implicit Euler (2.6 µs per step;
-       RK4 costs 15 µs and changes the plant tests by < 1e-6). The inner loop runs at 3 ms. -->
+       RK4 costs 15 µs; the plant tests pass with either). The inner loop runs at 3 ms. -->
   <option timestep="0.001" gravity="0 0 -9.8" integrator="Euler" density="0" viscosity="0"/>
   <statistic extent="2" center="0 0 1"/>
 

@@ -1,6 +1,7 @@
 // ibvs — command-line front end of the testbed (contract: DESIGN.md §4).
 //
 //   ibvs run [SCENARIO.yaml] [--out DIR] [--set key=value]... [--frames]
+//   ibvs resolve [SCENARIO.yaml] [--set key=value]...
 //
 // Exit codes: 0 the run completed (converged or not); 2 invalid input (scenario, key, value,
 // output location); 3 a simulation error (MuJoCo, rendering).
@@ -55,14 +56,28 @@ int main(int argc, char** argv) {
   run->add_option("--set", sets,
                   "Override a scenario key with a YAML value, e.g. --set camera.width=640 "
                   "--set initial.position_ned=[1,-0.6,-3]; repeatable")
-      ->take_last()
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   run->add_flag("--frames", frames, "Write every camera frame to DIR/frames/NNNNNN.png");
+
+  std::string resolve_path;
+  std::vector<std::string> resolve_sets;
+  CLI::App* resolve = app.add_subcommand(
+      "resolve", "Validate a scenario and print it fully resolved (every key, defaults applied)");
+  resolve->add_option("scenario", resolve_path, "Scenario YAML file (default: the embedded one)");
+  resolve->add_option("--set", resolve_sets, "Override a key (as for run); repeatable")
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
 
   CLI11_PARSE(app, argc, argv);
 
   try {
     if (*run) return RunCommand(scenario, out, sets, frames);
+    if (*resolve) {
+      const ibvs::Scenario s = resolve_path.empty()
+                                   ? ibvs::DefaultScenario(resolve_sets)
+                                   : ibvs::LoadScenarioFile(resolve_path, resolve_sets);
+      std::fputs(ibvs::ScenarioToYaml(s).c_str(), stdout);
+      return 0;
+    }
   } catch (const ibvs::ScenarioError& e) {
     std::fprintf(stderr, "ibvs: invalid scenario: %s\n", e.what());
     return kExitInvalidInput;

@@ -28,6 +28,10 @@ const Choices kAnyString{};
 /// Shortest decimal text that reads back as exactly `v`.
 std::string FormatDouble(double v) {
   char buf[40];
+  if (v == std::floor(v) && std::fabs(v) < 1e15) {  // integral values without an exponent
+    std::snprintf(buf, sizeof buf, "%.0f", v == 0.0 ? 0.0 : v);
+    return buf;
+  }
   for (int p = 1; p <= 17; ++p) {
     std::snprintf(buf, sizeof buf, "%.*g", p, v);
     if (std::strtod(buf, nullptr) == v) break;

@@ -60,6 +60,10 @@ struct NmpcParams {
   int warm_start_shift = 1;
 
   // ---- Ipopt ----
+  /// Linear solver for Ipopt's KKT systems: kDense = the project's dense solver behind the
+  /// MA27 interface (dense_kkt_solver.hpp; fast for these small systems), kMumps = MUMPS.
+  enum class LinearSolver { kDense, kMumps };
+  LinearSolver linear_solver = LinearSolver::kDense;
   int max_iter = 100;            ///< Ipopt max_iter
   double max_cpu_time_s = 0.05;  ///< Ipopt max_cpu_time (CPU seconds)
   double tol = 1e-6;             ///< Ipopt tol

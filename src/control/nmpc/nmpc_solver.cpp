@@ -8,6 +8,7 @@
 #include <exception>
 #include <cstdlib>
 
+#include "control/nmpc/dense_kkt_solver.hpp"
 #include "control/nmpc/nmpc_problem.hpp"
 
 #include <IpIpoptApplication.hpp>
@@ -186,7 +187,15 @@ struct NmpcSolver::Impl {
     // Exact derivatives of a small dense problem
     o->SetStringValue("hessian_approximation", "exact");
     o->SetStringValue("hessian_constant", "no");
-    o->SetStringValue("linear_solver", "mumps");
+    if (params.linear_solver == NmpcParams::LinearSolver::kDense) {
+      nmpc::RegisterDenseKktSolver();
+      o->SetStringValue("linear_solver", "ma27");
+      o->SetStringValue("linear_system_scaling", "none");
+      o->SetNumericValue("ma27_la_init_factor", 1.0);
+      o->SetNumericValue("ma27_liw_init_factor", 1.0);
+    } else {
+      o->SetStringValue("linear_solver", "mumps");
+    }
     // Termination
     o->SetIntegerValue("max_iter", params.max_iter);
     o->SetNumericValue("max_cpu_time", params.max_cpu_time_s);
