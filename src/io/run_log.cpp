@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <vector>
@@ -62,6 +63,16 @@ class LogWriter final : public StepObserver {
     Put(l, r.setpoint.euler_d.yaw_rad);
     Put(l, r.setpoint.thrust_N);
     for (int i = 0; i < kNumRotors; ++i) Put(l, r.truth.rotor_thrust_N[i]);
+    // Extracted points (real image, px; NaN when not found) and virtual-plane points (m).
+    const bool have_points = r.points.valid();
+    for (int k = 0; k < kNumTargetPoints; ++k) {
+      Put(l, have_points ? r.points.point_px[k].x() : kNaN);
+      Put(l, have_points ? r.points.point_px[k].y() : kNaN);
+    }
+    for (int k = 0; k < kNumTargetPoints; ++k) {
+      Put(l, r.feature_detail.uv_V_m[k].x());
+      Put(l, r.feature_detail.uv_V_m[k].y());
+    }
     csv_ << l << '\n';
     dir_.Check(csv_, "log.csv");
 
@@ -96,13 +107,18 @@ class MetricsAccumulator final : public StepObserver {
     max_pitch_ = std::max(max_pitch_, std::fabs(r.setpoint.euler_d.pitch_rad));
     solve_ms_.push_back(r.controller_solve_ms);
     if (r.frame && !r.features.valid) ++frames_lost_;
-    if (r.points.valid()) {
+    // FOV margin: detected points; where the target was lost, the true projections (so a
+    // target that left the image gives a negative margin).
+    if (r.frame) {
+      const bool detected = r.points.valid();
+      const auto& pts = detected ? r.points.point_px : r.true_points_px;
       const double W = sc_.camera.width_px - 1, H = sc_.camera.height_px - 1;
-      for (const Vec2& p : r.points.point_px) {
-        const double m = std::min({p.x(), W - p.x(), p.y(), H - p.y()});
+      for (const Vec2& p : pts) {
+        const double m = std::isfinite(p.x()) ? std::min({p.x(), W - p.x(), p.y(), H - p.y()})
+                                              : -std::numeric_limits<double>::infinity();
         min_margin_ = std::min(min_margin_, m);
-        any_point_ = true;
       }
+      any_point_ = any_point_ || detected;
     }
     if (r.features.valid) {
       const ImageMoments& s = r.features.s;
@@ -137,7 +153,8 @@ class MetricsAccumulator final : public StepObserver {
     j["final_yaw_error_rad"] = yaw_err;
     j["max_abs_roll_cmd_rad"] = max_roll_;
     j["max_abs_pitch_cmd_rad"] = max_pitch_;
-    j["min_fov_margin_px"] = any_point_ ? ordered_json(min_margin_) : ordered_json(nullptr);
+    j["min_fov_margin_px"] = any_point_ && std::isfinite(min_margin_) ? ordered_json(min_margin_)
+                                                                       : ordered_json(nullptr);
     j["frames_target_lost"] = frames_lost_;
     j["solver_failures"] = solver_failures_;
     std::vector<double> t = solve_ms_;
@@ -174,7 +191,9 @@ struct Tee final : StepObserver {
 std::string LogCsvHeader() {
   return "t,x,y,z,roll,pitch,yaw,vn_x,vn_y,vn_z,v1,v2,v3,p,q,r,status,s1,s2,s3,s4,"
          "v1_hat,v2_hat,v3_hat,psi_rate_d,f1_d,f2_d,f3_d,phi_d,theta_d,psi_d,thrust_d,"
-         "rotor1,rotor2,rotor3,rotor4";
+         "rotor1,rotor2,rotor3,rotor4,"
+         "pt1_col,pt1_row,pt2_col,pt2_row,pt3_col,pt3_row,pt4_col,pt4_row,"
+         "vp1_u,vp1_n,vp2_u,vp2_n,vp3_u,vp3_n,vp4_u,vp4_n";
 }
 
 RunResult RunScenario(const Scenario& scenario, const RunOptions& options) {

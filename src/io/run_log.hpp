@@ -9,8 +9,11 @@
 //   final_position_error_m  ‖p_NB_N − p*‖ at the end, p* = (disc-centre centroid, −Z*);
 //   final_yaw_error_rad  ψ − β at the end wrapped to (−π/2, π/2] (the target is symmetric
 //                        under a half turn; β = 0: board long axis along n1);
-//   min_fov_margin_px    smallest distance from a detected point to the image border
-//                        (null when no point was ever detected);
+//   min_fov_margin_px    smallest distance from a point to the image border over the camera
+//                        frames: the detected points, or — in frames where the target was
+//                        lost — the true projections of the disc centres (negative when the
+//                        target left the image); null when no point was ever detected or a
+//                        disc went behind the camera;
 //   frames_target_lost   camera frames without a valid measurement;
 //   controller_solve_ms  median / p99 / max wall time of the outer-loop computation.
 #pragma once

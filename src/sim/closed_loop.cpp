@@ -46,6 +46,25 @@ ClosedLoop::ClosedLoop(const Scenario& scenario) : sc_(scenario) {
   ip.gyro_bias_radps = sc_.imu_gyro_bias_radps;
   imu_ = std::make_unique<Imu>(ip, sc_.seed);
 
+  // Perception: blob tracker (Alg. 1–3) and the feature pipeline (2.20)–(2.27), (4.4)–(4.9).
+  vision::BlobExtractorParams bp;
+  bp.layout.length_m = sc_.board_size_m.x();
+  bp.layout.width_m = sc_.board_size_m.y();
+  bp.layout.disc_radius_m = sc_.disc_radius_m;
+  bp.layout.disc_center_m = sc_.disc_centres_ned;
+  tracker_ = std::make_unique<vision::BlobTracker>(bp);
+  features_.intrinsics = sc_.camera;
+  features_.z_star_m = sc_.z_star_m;
+  for (int k = 0; k < kNumTargetPoints; ++k) {
+    features_.target_N[k] = Vec3(sc_.disc_centres_ned[k].x(), sc_.disc_centres_ned[k].y(), 0.0);
+  }
+  if (sc_.a_star_m2 > 0) features_.a_star_override_m2 = sc_.a_star_m2;
+  features_.offset_mode = sc_.offset_compensation == "exact"    ? OffsetCompensation::kExact
+                          : sc_.offset_compensation == "approx" ? OffsetCompensation::kApprox
+                                                                : OffsetCompensation::kNone;
+  features_.d_C_m = sc_.camera_offset_body_m;  // C has the orientation of B
+  if (!features_.is_valid()) throw std::invalid_argument("invalid feature parameters");
+
   // Outer loop (hover hold until the MPC controllers land), inner loop and mixer.
   outer_ = std::make_unique<HoverHold>();
   pd_.kp = sc_.inner_kp;
@@ -71,6 +90,26 @@ ClosedLoop::ClosedLoop(const Scenario& scenario) : sc_(scenario) {
 
 ClosedLoop::~ClosedLoop() = default;
 
+void ClosedLoop::Perceive(StepRecord& r) {
+  // True camera pose (for the ideal mode and the FOV metric): O_c = COG + R_NB d, R_NC = R_NB.
+  const Mat3& R_NC = r.truth.R_NB;
+  const Vec3 p_NC_N = r.truth.p_NB_N + r.truth.R_NB * sc_.camera_offset_body_m;
+  for (int k = 0; k < kNumTargetPoints; ++k) {
+    const Vec3 p_C = R_NC.transpose() * (features_.target_N[k] - p_NC_N);
+    r.true_points_px[k] = p_C.z() > 0 ? ProjectToPixel(sc_.camera, p_C) : Vec2(kNaN, kNaN);
+  }
+  if (sc_.perception_mode == "ideal") {
+    r.features.s = MomentsFromPose(p_NC_N, R_NC, features_.target_N, features_);
+    r.features.valid = r.features.s.finite();
+  } else if (r.frame) {
+    r.points = tracker_->Update(r.frame->gray);
+    const FeatureResult fr = ComputeFeaturesDetailed(r.points, r.imu.euler, features_);
+    r.features = fr.measurement;
+    r.feature_detail = fr.intermediates;
+  }
+  r.features.t_s = r.t_s;
+}
+
 RunSummary ClosedLoop::Run(StepObserver* observer) {
   using Clock = std::chrono::steady_clock;
   const auto wall0 = Clock::now();
@@ -88,8 +127,9 @@ RunSummary ClosedLoop::Run(StepObserver* observer) {
     r.v_V_true = Rz(EulerFromRotation(r.truth.R_NB).yaw_rad).transpose() * r.truth.v_NB_N;
     r.imu = imu_->Measure(r.truth);
 
-    // Camera instant: render the true pose (perception plugs in here).
+    // Camera instant: render the true pose, extract the points, compute the features.
     if (renderer_) r.frame = &renderer_->Render(plant_->data());
+    Perceive(r);
 
     // Outer loop: u = (ψ̇_d, f) → (T_d, η_d), held for Ts.
     OuterLoopInput in;

@@ -17,10 +17,12 @@
 #include "control/attitude_pd.hpp"
 #include "control/mixer.hpp"
 #include "control/outer_loop.hpp"
+#include "features/feature_pipeline.hpp"
 #include "plant/plant.hpp"
 #include "sensing/imu.hpp"
 #include "sensing/renderer.hpp"
 #include "sim/scenario.hpp"
+#include "vision/blob_extractor.hpp"
 
 namespace ibvs {
 
@@ -32,7 +34,9 @@ struct StepRecord {
   Vec3 v_V_true = Vec3::Zero();  ///< true velocity expressed in V
   ImuReading imu;
   const CameraFrame* frame = nullptr;  ///< rendered image at this instant (null: camera off)
-  TargetPointsPx points;               ///< extraction result
+  TargetPointsPx points;               ///< extraction result (real image, px)
+  std::array<Vec2, kNumTargetPoints> true_points_px{};  ///< (2.15)–(2.16) of the disc centres
+  FeatureIntermediates feature_detail;  ///< metric and virtual-plane points, raw moments
   FeatureMeasurement features;         ///< measured s (valid == false when not measured)
   VelocityEstimate velocity;           ///< observer estimate
   OuterCommand command;                ///< u applied over the next period
@@ -60,12 +64,18 @@ class ClosedLoop {
   RunSummary Run(StepObserver* observer);
 
   const QuadrotorPlant& plant() const { return *plant_; }
+  const FeatureParams& feature_params() const { return features_; }
 
  private:
+  /// Perception at a camera instant: extraction → features (rendered) or the true pose (ideal).
+  void Perceive(StepRecord& r);
+
   Scenario sc_;
   std::unique_ptr<QuadrotorPlant> plant_;
   std::unique_ptr<OffscreenRenderer> renderer_;
   std::unique_ptr<Imu> imu_;
+  std::unique_ptr<vision::BlobTracker> tracker_;
+  FeatureParams features_;
   std::unique_ptr<OuterLoopController> outer_;
   AttitudePdParams pd_;
   MixerParams mixer_;

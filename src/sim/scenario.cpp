@@ -91,6 +91,11 @@ void VisitScenario(Scenario& s, V& v) {
   v.Bool("camera.reflections", s.camera_reflections);
   v.Num("camera.light_scale", s.camera_light_scale, NonNegative);
 
+  v.Str("perception.mode", s.perception_mode, Choices{"rendered", "ideal"});
+  v.Str("perception.offset_compensation", s.offset_compensation,
+        Choices{"none", "exact", "approx"});
+  v.Num("perception.a_star_m2", s.a_star_m2, NonNegative);
+
   v.Num("imu.attitude_noise_std_rad", s.imu_attitude_noise_std_rad, NonNegative);
   v.Num("imu.rate_noise_std_radps", s.imu_rate_noise_std_radps, NonNegative);
   v.Vec("imu.attitude_bias_rad", s.imu_attitude_bias_rad, AnyFinite);
@@ -350,6 +355,9 @@ void ValidateScenario(const Scenario& s, const std::string& source) {
   }
   if (s.camera.fovy_rad() >= M_PI - 1e-6) {
     fail("camera.focal_length_m", "expected a field of view below 180 degrees");
+  }
+  if (s.perception_mode == "rendered" && !s.camera_enabled) {
+    fail("perception.mode", "expected 'ideal' when camera.enabled is false");
   }
   if (!std::filesystem::is_regular_file(s.model)) {
     fail("model", "expected an existing MJCF file, got '" + s.model + "'");

@@ -64,6 +64,14 @@ struct Scenario {
   bool camera_reflections = false;
   double camera_light_scale = 1.0;
 
+  // ---- Perception (§2.4, §4.3) ----
+  /// rendered: features from the extracted points of each rendered frame; ideal: features
+  /// from the true camera pose (the thesis's simulation assumption), no image processing.
+  std::string perception_mode = "rendered";
+  /// §4.3.3 camera-offset compensation: none | exact (4.4) | approx (4.9).
+  std::string offset_compensation = "none";
+  double a_star_m2 = 0.0;  ///< a* of (2.27c); 0 = computed from the target geometry and Z*
+
   // ---- IMU ----
   double imu_attitude_noise_std_rad = 0.0;
   double imu_rate_noise_std_radps = 0.0;

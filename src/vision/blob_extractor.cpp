@@ -226,16 +226,15 @@ TargetPointsPx BlobExtractor::ExtractInRegion(const cv::Mat& image, const cv::Re
   }
   const cv::Mat& coarse = pyramid_[level_];
 
-  // Histogram of the coarse region, and how many horizontal neighbours (every second row)
-  // straddle each threshold: thresholds at which the image is mostly edges (noise, fine
-  // texture) are skipped, since contour tracing there costs tens of ms and finds no board.
+  // Histogram of the coarse region (every second row and column), and how many horizontal
+  // neighbours straddle each threshold: thresholds at which the image is mostly edges (noise,
+  // fine texture) are skipped, since contour tracing there costs tens of ms and finds no board.
   std::array<int, 256> hist{};
   std::array<int, 257> straddle{};  // difference array over thresholds
   int pairs = 0;
-  for (int y = 0; y < coarse.rows; ++y) {
+  for (int y = 0; y < coarse.rows; y += 2) {
     const uchar* row = coarse.ptr<uchar>(y);
-    for (int x = 0; x < coarse.cols; ++x) ++hist[row[x]];
-    if (y % 2) continue;
+    for (int x = 0; x < coarse.cols; x += 2) ++hist[row[x]];
     for (int x = 1; x < coarse.cols; ++x) {
       const int a = row[x - 1], b = row[x];
       ++straddle[std::min(a, b)];
@@ -244,7 +243,7 @@ TargetPointsPx BlobExtractor::ExtractInRegion(const cv::Mat& image, const cv::Re
     pairs += coarse.cols - 1;
   }
   for (int v = 1; v < 257; ++v) straddle[v] += straddle[v - 1];  // #pairs with min ≤ T < max
-  std::array<int, 257> above{};                                  // above[t] = #pixels > t
+  std::array<int, 257> above{};                                  // above[t] ≈ #pixels > t / 4
   for (int v = 255; v >= 0; --v) above[v] = above[v + 1] + (v < 255 ? hist[v + 1] : 0);
 
   const double a_img = image_area_ / (static_cast<double>(s) * s);  // image area in coarse px
@@ -255,7 +254,6 @@ TargetPointsPx BlobExtractor::ExtractInRegion(const cv::Mat& image, const cv::Re
   const bool open_l = cx0 > 0, open_t = cy0 > 0, open_r = cx1 < coarse_w, open_b = cy1 < coarse_h;
 
   // Algorithm 2: threshold, contours, best parent; ascending from threshold_start, then down.
-  int last_white = -1;
   const int n_up = P.threshold_step > 0
                        ? std::max(0, (P.threshold_max - P.threshold_start) / P.threshold_step + 1)
                        : 1;
@@ -268,14 +266,12 @@ TargetPointsPx BlobExtractor::ExtractInRegion(const cv::Mat& image, const cv::Re
     if (up && ascending_done) continue;
     const int T = up ? P.threshold_start + it * P.threshold_step
                      : P.threshold_start - (it - n_up + 1) * P.threshold_step;
-    const int white = above[std::clamp(T, 0, 255)];
-    if (white < parent_min) {
+    const int white = 4 * above[std::clamp(T, 0, 255)];
+    if (white < 0.5 * parent_min) {
       if (up) ascending_done = true;
       continue;
     }
-    if (white == last_white) continue;  // same binary image as the last failed threshold
     if (straddle[std::clamp(T, 0, 255)] > P.max_edge_fraction * pairs) continue;
-    last_white = white;
     ++diag_.thresholds_tried;
 
     cv::threshold(coarse, binary_, T, 255, cv::THRESH_BINARY);
@@ -358,7 +354,7 @@ bool BlobExtractor::TryParent(const cv::Mat& gray, int parent, const std::vector
     return false;
   }
 
-  // Refine every blob at full resolution (two passes when the first one moved the centre).
+  // Refine every blob at full resolution (a second pass when the first one moved the centre).
   std::array<Vec2, 4> blob{};
   int m = 0;
   for (const Child& k : kids) {
@@ -375,7 +371,8 @@ bool BlobExtractor::TryParent(const cv::Mat& gray, int parent, const std::vector
         fprintf(stderr, "refine fail %.2f %.2f half %.1f\n", c0.x(), c0.y(), half);
       continue;
     }
-    if ((c - c0).norm() > 0.5 && !RefineBlob(gray, valid_, c, half, P.min_contrast, &c, &mass))
+    if ((c - c0).norm() > 1.0 + 0.1 * r_est &&
+        !RefineBlob(gray, valid_, c, half, P.min_contrast, &c, &mass))
       continue;
     const double coarse_area_full = k.area_coarse * s * s;
     if (mass < 0.25 * coarse_area_full || mass > 2.0 * coarse_area_full + 4.0 * s * s) continue;

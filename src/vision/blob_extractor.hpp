@@ -12,7 +12,8 @@
 //    board corners by fitting lines to sub-pixel edge points found at full resolution.
 //  + Thresholds: 120, 130, … up to threshold_max as in Alg. 2; if that fails, downwards
 //    110, 100, … to threshold_min (the thesis' loop never finds a board darker than 120).
-//    Thresholds at which fewer pixels than the smallest admissible board are white are skipped.
+//    Thresholds at which fewer pixels than the smallest admissible board are white, or at
+//    which most of the image is edges (noise), are skipped.
 //  + Among the parents of one threshold the one with the most valid children in 2..4 is taken
 //    (the thesis takes the one with the most children and fails if that is > 4).
 //  + Sanity checks, so that a wrong point set is never reported: child area consistency
@@ -80,7 +81,7 @@ struct BlobExtractorParams {
 
   // ---- Coarse-to-fine ----
   int coarse_max_pixels = 250000;    ///< downscale by 2^L until W·H/4^L ≤ this …
-  double coarse_min_child_px = 8.0;  ///< … but keep the smallest valid child ≥ this many px
+  double coarse_min_child_px = 5.0;  ///< … but keep the smallest valid child ≥ this many px
   int max_pyramid_level = 4;
   /// Refinement window: a disc of radius scale × blob radius (+1.5 px) around the coarse blob;
   /// the layout leaves ≥ 1 radius of board around each disc, so scale < 2.

@@ -28,14 +28,13 @@ constexpr int kLapackBlock = 64;        // dsytrf workspace per row
 
 // ---- IW layout (ints) ------------------------------------------------------------------------
 // [0] magic [1] N [2] NZ [3] k (static pivots) [4] nR (dense block) [5] neg [6] singular
-// [H ..)            candidate order (N, from the analysis)
+// [H ..)            (unused)
 // [H+N ..)          factor order: k static pivots, then the nR dense indices (N)
 // [H+2N ..)         BK pivots of the dense block (N)
 // [H+3N ..)         start of each static pivot's list in the list arrays (N + 1)
 // [H+4N+1 ..)       list row indices (≤ N · kMaxStaticDegree)
 // [.. + N)          scratch: still-uneliminated flags
 constexpr int kHeader = 8;
-int IwCandidates(int) { return kHeader; }
 int IwOrder(int n) { return kHeader + n; }
 int IwIpiv(int n) { return kHeader + 2 * n; }
 int IwListStart(int n) { return kHeader + 3 * n; }
@@ -55,6 +54,10 @@ std::ptrdiff_t ASize(int n, int nz) {
   return nz + 2 * N * N + N + N * kMaxStaticDegree + kLapackBlock * N;
 }
 
+}  // namespace
+
+namespace ma27 {
+
 void Ma27id(int* icntl, double* cntl) {
   std::fill(icntl, icntl + 30, 0);
   std::fill(cntl, cntl + 5, 0.0);
@@ -62,7 +65,7 @@ void Ma27id(int* icntl, double* cntl) {
 }
 
 // Analysis: candidate order by ascending pattern degree; workspace sizes.
-void Ma27ad(int* N, int* NZ, const int* IRN, const int* ICN, int* IW, int* LIW, int* /*IKEEP*/,
+void Ma27ad(int* N, int* NZ, const int* IRN, const int* ICN, int* /*IW*/, int* /*LIW*/, int* IKEEP,
             int* /*IW1*/, int* NSTEPS, int* IFLAG, int* /*ICNTL*/, double* /*CNTL*/, int* INFO,
             double* OPS) {
   const int n = *N, nz = *NZ;
@@ -70,9 +73,8 @@ void Ma27ad(int* N, int* NZ, const int* IRN, const int* ICN, int* IW, int* LIW, 
   *NSTEPS = 1;
   *OPS = 0.0;
   *IFLAG = 0;
-  if (n <= 0 || *LIW < IwSize(n)) {
-    INFO[0] = -3;  // LIW too small
-    INFO[1] = IwSize(n);
+  if (n <= 0) {
+    INFO[0] = -1;
     return;
   }
   // Degrees of the (symmetric) pattern, duplicates counted once per entry; good enough for
@@ -89,25 +91,23 @@ void Ma27ad(int* N, int* NZ, const int* IRN, const int* ICN, int* IW, int* LIW, 
       ++degree[c];
     }
   }
-  int* cand = IW + IwCandidates(n);
+  // The analysis result lives in IKEEP (3N ints, kept by Ipopt); IW is reallocated later.
+  int* cand = IKEEP;
   std::iota(cand, cand + n, 0);
   std::stable_sort(cand, cand + n, [&](int a, int b) { return degree[a] < degree[b]; });
-  IW[0] = kMagic;
-  IW[1] = n;
-  IW[2] = nz;
   INFO[4] = static_cast<int>(ASize(n, nz));  // NRLNEC
   INFO[5] = IwSize(n);                        // NIRNEC
 }
 
 // Factorisation (see the header).
 void Ma27bd(int* N, int* NZ, const int* IRN, const int* ICN, double* A, int* LA, int* IW,
-            int* LIW, int* /*IKEEP*/, int* NSTEPS, int* MAXFRT, int* /*IW1*/, int* /*ICNTL*/,
+            int* LIW, int* IKEEP, int* NSTEPS, int* MAXFRT, int* /*IW1*/, int* /*ICNTL*/,
             double* CNTL, int* INFO) {
   const int n = *N, nz = *NZ;
   std::fill(INFO, INFO + 20, 0);
   *NSTEPS = 1;
   *MAXFRT = n;
-  if (*LIW < IwSize(n) || IW[0] != kMagic || IW[1] != n) {
+  if (*LIW < IwSize(n)) {
     INFO[0] = -3;
     INFO[1] = IwSize(n);
     return;
@@ -117,6 +117,8 @@ void Ma27bd(int* N, int* NZ, const int* IRN, const int* ICN, double* A, int* LA,
     INFO[1] = static_cast<int>(ASize(n, nz));
     return;
   }
+  IW[0] = kMagic;
+  IW[1] = n;
   IW[2] = nz;
   const std::ptrdiff_t NN = static_cast<std::ptrdiff_t>(n) * n;
   double* M = A + nz;
@@ -124,7 +126,7 @@ void Ma27bd(int* N, int* NZ, const int* IRN, const int* ICN, double* A, int* LA,
   double* d = S + NN;
   double* lval = d + n;
   double* work = lval + static_cast<std::ptrdiff_t>(n) * kMaxStaticDegree;
-  const int* cand = IW + IwCandidates(n);
+  const int* cand = IKEEP;
   int* order = IW + IwOrder(n);
   int* ipiv = IW + IwIpiv(n);
   int* lstart = IW + IwListStart(n);
@@ -264,11 +266,11 @@ void Ma27cd(int* N, double* A, int* /*LA*/, int* IW, int* /*LIW*/, double* W, in
   }
 }
 
-}  // namespace
+}  // namespace ma27
 
 void RegisterDenseKktSolver() {
   static std::once_flag once;
-  std::call_once(once, [] { LSL_setMA27(&Ma27ad, &Ma27bd, &Ma27cd, &Ma27id); });
+  std::call_once(once, [] { LSL_setMA27(&ma27::Ma27ad, &ma27::Ma27bd, &ma27::Ma27cd, &ma27::Ma27id); });
 }
 
 }  // namespace ibvs::nmpc

@@ -27,4 +27,18 @@ namespace ibvs::nmpc {
 /// Installs the dense solver as Ipopt's MA27 (process-wide, idempotent, thread-safe).
 void RegisterDenseKktSolver();
 
+/// The MA27-convention entry points (exposed for the unit test). Indices are 1-based triplets
+/// of one triangle; duplicates are summed. Workspace sizes: after Ma27ad, INFO[4] doubles for
+/// A (values in A[0..NZ)) and INFO[5] ints for IW; IKEEP holds 3N ints; W of Ma27cd holds N.
+namespace ma27 {
+void Ma27id(int* icntl, double* cntl);
+void Ma27ad(int* N, int* NZ, const int* IRN, const int* ICN, int* IW, int* LIW, int* IKEEP,
+            int* IW1, int* NSTEPS, int* IFLAG, int* ICNTL, double* CNTL, int* INFO, double* OPS);
+void Ma27bd(int* N, int* NZ, const int* IRN, const int* ICN, double* A, int* LA, int* IW,
+            int* LIW, int* IKEEP, int* NSTEPS, int* MAXFRT, int* IW1, int* ICNTL, double* CNTL,
+            int* INFO);
+void Ma27cd(int* N, double* A, int* LA, int* IW, int* LIW, double* W, int* MAXFRT, double* RHS,
+            int* IW1, int* NSTEPS, int* ICNTL, double* CNTL);
+}  // namespace ma27
+
 }  // namespace ibvs::nmpc

@@ -65,7 +65,9 @@ struct NmpcParams {
   enum class LinearSolver { kDense, kMumps };
   LinearSolver linear_solver = LinearSolver::kDense;
   int max_iter = 100;            ///< Ipopt max_iter
-  double max_cpu_time_s = 0.05;  ///< Ipopt max_cpu_time (CPU seconds)
+  /// Wall-clock budget of one solve, s (checked after each Ipopt iteration; Ipopt's own
+  /// max_cpu_time is not used: in 3.11 it accumulates over ReOptimizeTNLP calls).
+  double max_solve_time_s = 0.05;
   double tol = 1e-6;             ///< Ipopt tol
   double acceptable_tol = 1e-4;  ///< Ipopt acceptable_tol
   double constr_viol_tol = 1e-8; ///< Ipopt constr_viol_tol (and acceptable_constr_viol_tol)

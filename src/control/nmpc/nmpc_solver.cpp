@@ -6,7 +6,6 @@
 #include <chrono>
 #include <cmath>
 #include <exception>
-#include <cstdlib>
 
 #include "control/nmpc/dense_kkt_solver.hpp"
 #include "control/nmpc/nmpc_problem.hpp"
@@ -27,6 +26,8 @@ struct Iterates {
   Eigen::VectorXd w_sol, zL_sol, zU_sol, lambda_sol;     // finalize_solution
   bool solution = false;
   int iterations = 0;
+  std::chrono::steady_clock::time_point deadline;  // wall-clock budget of this solve
+  bool timed_out = false;
 };
 
 // The TNLP is a thin adapter from Ipopt's callbacks to CondensedProblem.
@@ -97,6 +98,11 @@ class NmpcTnlp final : public Ipopt::TNLP {
                              Number, Number, Number, Number, Index, const Ipopt::IpoptData*,
                              Ipopt::IpoptCalculatedQuantities*) override {
     it_->iterations = iter;
+    // Wall-clock budget (Ipopt 3.11's max_cpu_time accumulates across ReOptimizeTNLP calls)
+    if (std::chrono::steady_clock::now() > it_->deadline) {
+      it_->timed_out = true;
+      return false;
+    }
     return true;
   }
   void finalize_solution(Ipopt::SolverReturn, Index n, const Number* x, const Number* z_L,
@@ -120,7 +126,7 @@ NmpcStatus StatusFromIpopt(Ipopt::ApplicationReturnStatus s) {
     case Ipopt::Solve_Succeeded: return NmpcStatus::kSolved;
     case Ipopt::Solved_To_Acceptable_Level: return NmpcStatus::kSolvedAcceptable;
     case Ipopt::Maximum_Iterations_Exceeded: return NmpcStatus::kMaxIterations;
-    case Ipopt::Maximum_CpuTime_Exceeded: return NmpcStatus::kMaxCpuTime;
+    case Ipopt::Maximum_CpuTime_Exceeded: return NmpcStatus::kTimeLimit;
     case Ipopt::Infeasible_Problem_Detected: return NmpcStatus::kInfeasible;
     default: return NmpcStatus::kOtherFailure;
   }
@@ -142,7 +148,7 @@ const char* ToString(NmpcStatus s) {
     case NmpcStatus::kSolved: return "solved";
     case NmpcStatus::kSolvedAcceptable: return "solved_acceptable";
     case NmpcStatus::kMaxIterations: return "max_iterations";
-    case NmpcStatus::kMaxCpuTime: return "max_cpu_time";
+    case NmpcStatus::kTimeLimit: return "time_limit";
     case NmpcStatus::kInfeasible: return "infeasible";
     case NmpcStatus::kOtherFailure: return "other_failure";
     case NmpcStatus::kInvalidInput: return "invalid_input";
@@ -198,7 +204,7 @@ struct NmpcSolver::Impl {
     }
     // Termination
     o->SetIntegerValue("max_iter", params.max_iter);
-    o->SetNumericValue("max_cpu_time", params.max_cpu_time_s);
+    o->SetNumericValue("max_cpu_time", 1e6);  // see Iterates::deadline
     o->SetNumericValue("tol", params.tol);
     o->SetNumericValue("acceptable_tol", params.acceptable_tol);
     o->SetIntegerValue("acceptable_iter", 5);
@@ -207,6 +213,7 @@ struct NmpcSolver::Impl {
     o->SetNumericValue("dual_inf_tol", 1e-4);
     // Barrier strategy and warm-start pushes (tuned in bench_nmpc)
     o->SetStringValue("mu_strategy", "adaptive");
+    o->SetStringValue("mu_oracle", "probing");
     o->SetStringValue("nlp_scaling_method", "gradient-based");
     o->SetNumericValue("warm_start_bound_push", 1e-6);
     o->SetNumericValue("warm_start_slack_bound_push", 1e-6);
@@ -261,13 +268,16 @@ struct NmpcSolver::Impl {
       it.w = plan;
       it.solution = false;
       it.iterations = 0;
+      it.timed_out = false;
+      it.deadline = t0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                             std::chrono::duration<double>(params.max_solve_time_s));
       try {
         app->Options()->SetStringValue("warm_start_init_point", it.multipliers ? "yes" : "no");
         const Ipopt::ApplicationReturnStatus s =
-            (initialized && !std::getenv("NMPC_NOREOPT")) ? app->ReOptimizeTNLP(tnlp) : app->OptimizeTNLP(tnlp);
+            initialized ? app->ReOptimizeTNLP(tnlp) : app->OptimizeTNLP(tnlp);
         initialized = true;
         r->ipopt_status = static_cast<int>(s);
-        r->status = StatusFromIpopt(s);
+        r->status = it.timed_out ? NmpcStatus::kTimeLimit : StatusFromIpopt(s);
       } catch (const std::exception&) {
         r->status = NmpcStatus::kOtherFailure;
         initialized = false;

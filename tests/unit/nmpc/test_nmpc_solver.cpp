@@ -52,10 +52,13 @@ TEST(NmpcSolver, IpoptDerivativeCheckerFindsNoErrors) {
                              std::to_string(config) + ".txt";
     p.ipopt_overrides.string_options = {{"derivative_test", "second-order"},
                                         {"output_file", file}};
-    p.ipopt_overrides.numeric_options = {{"derivative_test_tol", 1e-6},
+    // Ipopt's checker uses forward differences (truncation error O(h)): its default relative
+    // tolerance 1e-4 at a 1e-7 step; the central-difference test above checks to 1e-6
+    p.ipopt_overrides.numeric_options = {{"derivative_test_tol", 1e-4},
+                                         {"derivative_test_perturbation", 1e-7},
                                          {"point_perturbation_radius", 1.0}};
     p.ipopt_overrides.integer_options = {{"file_print_level", 5}};
-    p.max_cpu_time_s = 10.0;
+    p.max_solve_time_s = 10.0;
     NmpcSolver solver(p);
     solver.Solve(ThesisX0());
     std::ifstream in(file);
@@ -212,8 +215,8 @@ TEST(NmpcSolver, FailureWithoutHistoryFallsBackToHover) {
   EXPECT_TRUE(std::isfinite(r.cost));
 }
 
-// After a success, a failed solve (non-finite x_k; then an impossible CPU budget) returns the
-// shifted previous plan; Nc = 10 so the shift is visible.
+// After a success, a failed solve (non-finite x_k) returns the shifted previous plan, projected
+// onto the input set; Nc = 10 so the shift is visible.
 TEST(NmpcSolver, FailureAfterSuccessFallsBackToShiftedPlan) {
   NmpcParams p = NmpcParams::ThesisSimulation();
   p.Nc = 10;
@@ -235,11 +238,24 @@ TEST(NmpcSolver, FailureAfterSuccessFallsBackToShiftedPlan) {
   // A second failure shifts once more
   const NmpcResult r2 = solver.Solve(bad);
   EXPECT_TRUE(r2.used_fallback);
-  EXPECT_LT((r2.u0 - r0.plan[2]).norm(), 1e-9);
+  EXPECT_LT((r2.u0 - r0.plan[2]).norm(), 1e-6);
   // And the solver recovers
   const NmpcResult r3 = solver.Solve(ThesisX0());
   EXPECT_TRUE(r3.success);
   EXPECT_NEAR(r3.cost, r0.cost, 1e-6 * r0.cost);
+}
+
+// A zero wall-clock budget stops Ipopt after its first iteration: kTimeLimit, hover fallback.
+TEST(NmpcSolver, TimeLimitReportsFailure) {
+  NmpcParams p = NmpcParams::ThesisSimulation();
+  p.max_solve_time_s = 0.0;
+  NmpcSolver solver(p);
+  NmpcResult r;
+  EXPECT_NO_THROW(r = solver.Solve(ThesisX0()));
+  EXPECT_FALSE(r.success);
+  EXPECT_TRUE(r.used_fallback);
+  EXPECT_EQ(r.status, NmpcStatus::kTimeLimit);
+  EXPECT_EQ(r.u0, Input::Zero());
 }
 
 // Tightened limits (adjustment law (3.27)) take effect on the next solve.
