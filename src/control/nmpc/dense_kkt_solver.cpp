@@ -13,8 +13,8 @@
 
 extern "C" {
 // LAPACK (Fortran ABI; the trailing size_t is gfortran's hidden length of UPLO)
-void dsytrf_(const char* uplo, const int* n, double* a, const int* lda, int* ipiv,
-             double* work, const int* lwork, int* info, std::size_t uplo_len);
+void dsytrf_(const char* uplo, const int* n, double* a, const int* lda, int* ipiv, double* work,
+             const int* lwork, int* info, std::size_t uplo_len);
 void dsytrs_(const char* uplo, const int* n, const int* nrhs, const double* a, const int* lda,
              const int* ipiv, double* b, const int* ldb, int* info, std::size_t uplo_len);
 }
@@ -22,9 +22,9 @@ void dsytrs_(const char* uplo, const int* n, const int* nrhs, const double* a, c
 namespace ibvs::nmpc {
 namespace {
 
-constexpr int kMagic = 0x4b4b5431;      // marks an IW array written by this module
-constexpr int kMaxStaticDegree = 8;     // sparse pivots are eliminated before the dense block
-constexpr int kLapackBlock = 64;        // dsytrf workspace per row
+constexpr int kMagic = 0x4b4b5431;   // marks an IW array written by this module
+constexpr int kMaxStaticDegree = 8;  // sparse pivots are eliminated before the dense block
+constexpr int kLapackBlock = 64;     // dsytrf workspace per row
 
 // ---- IW layout (ints) ------------------------------------------------------------------------
 // [0] magic [1] N [2] NZ [3] k (static pivots) [4] nR (dense block) [5] neg [6] singular
@@ -96,13 +96,13 @@ void Ma27ad(int* N, int* NZ, const int* IRN, const int* ICN, int* /*IW*/, int* /
   std::iota(cand, cand + n, 0);
   std::stable_sort(cand, cand + n, [&](int a, int b) { return degree[a] < degree[b]; });
   INFO[4] = static_cast<int>(ASize(n, nz));  // NRLNEC
-  INFO[5] = IwSize(n);                        // NIRNEC
+  INFO[5] = IwSize(n);                       // NIRNEC
 }
 
 // Factorisation (see the header).
-void Ma27bd(int* N, int* NZ, const int* IRN, const int* ICN, double* A, int* LA, int* IW,
-            int* LIW, int* IKEEP, int* NSTEPS, int* MAXFRT, int* /*IW1*/, int* /*ICNTL*/,
-            double* CNTL, int* INFO) {
+void Ma27bd(int* N, int* NZ, const int* IRN, const int* ICN, double* A, int* LA, int* IW, int* LIW,
+            int* IKEEP, int* NSTEPS, int* MAXFRT, int* /*IW1*/, int* /*ICNTL*/, double* CNTL,
+            int* INFO) {
   const int n = *N, nz = *NZ;
   std::fill(INFO, INFO + 20, 0);
   *NSTEPS = 1;
@@ -270,7 +270,8 @@ void Ma27cd(int* N, double* A, int* /*LA*/, int* IW, int* /*LIW*/, double* W, in
 
 void RegisterDenseKktSolver() {
   static std::once_flag once;
-  std::call_once(once, [] { LSL_setMA27(&ma27::Ma27ad, &ma27::Ma27bd, &ma27::Ma27cd, &ma27::Ma27id); });
+  std::call_once(once,
+                 [] { LSL_setMA27(&ma27::Ma27ad, &ma27::Ma27bd, &ma27::Ma27cd, &ma27::Ma27id); });
 }
 
 }  // namespace ibvs::nmpc

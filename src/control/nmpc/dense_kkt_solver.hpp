@@ -34,9 +34,8 @@ namespace ma27 {
 void Ma27id(int* icntl, double* cntl);
 void Ma27ad(int* N, int* NZ, const int* IRN, const int* ICN, int* IW, int* LIW, int* IKEEP,
             int* IW1, int* NSTEPS, int* IFLAG, int* ICNTL, double* CNTL, int* INFO, double* OPS);
-void Ma27bd(int* N, int* NZ, const int* IRN, const int* ICN, double* A, int* LA, int* IW,
-            int* LIW, int* IKEEP, int* NSTEPS, int* MAXFRT, int* IW1, int* ICNTL, double* CNTL,
-            int* INFO);
+void Ma27bd(int* N, int* NZ, const int* IRN, const int* ICN, double* A, int* LA, int* IW, int* LIW,
+            int* IKEEP, int* NSTEPS, int* MAXFRT, int* IW1, int* ICNTL, double* CNTL, int* INFO);
 void Ma27cd(int* N, double* A, int* LA, int* IW, int* LIW, double* W, int* MAXFRT, double* RHS,
             int* IW1, int* NSTEPS, int* ICNTL, double* CNTL);
 }  // namespace ma27

@@ -109,7 +109,8 @@ bool SatisfiesAttitudeConstraints(const Input& u, const InputLimits& lim, double
                    std::abs(ta.pitch_rad) > lim.pitch_max_rad + tol)) {
     return false;
   }
-  if (lim.thrust && (ta.thrust_N < lim.thrust_min_N - tol || ta.thrust_N > lim.thrust_max_N + tol)) {
+  if (lim.thrust &&
+      (ta.thrust_N < lim.thrust_min_N - tol || ta.thrust_N > lim.thrust_max_N + tol)) {
     return false;
   }
   return true;
@@ -131,8 +132,7 @@ Input ProjectToInputLimits(const Input& u, const InputLimits& lim) {
     ta.pitch_rad = 0.0;
   }
   if (lim.thrust) ta.thrust_N = std::clamp(ta.thrust_N, lim.thrust_min_N, lim.thrust_max_N);
-  const double psi_rate =
-      std::clamp(u[kPsiRate], -lim.yaw_rate_max_radps, lim.yaw_rate_max_radps);
+  const double psi_rate = std::clamp(u[kPsiRate], -lim.yaw_rate_max_radps, lim.yaw_rate_max_radps);
   return ThrustAttitudeToInput(psi_rate, ta, lim.mass_kg, lim.g);
 }
 

@@ -52,9 +52,9 @@ Input ThrustAttitudeToInput(double psi_rate_radps, const ThrustAttitude& ta, dou
 
 /// The input constraint set 𝕌 of (3.22), i.e. (3.25)–(3.26) plus optional input boxes.
 struct InputLimits {
-  double roll_max_rad = 0.1;          ///< φmax of (3.25), in (0, π/2)
-  double pitch_max_rad = 0.1;         ///< θmax of (3.25), in (0, π/2)
-  double yaw_rate_max_radps = 0.4;    ///< ψ̇max of (3.26)
+  double roll_max_rad = 0.1;              ///< φmax of (3.25), in (0, π/2)
+  double pitch_max_rad = 0.1;             ///< θmax of (3.25), in (0, π/2)
+  double yaw_rate_max_radps = 0.4;        ///< ψ̇max of (3.26)
   double thrust_min_N = 0.5 * 1.2 * 9.8;  ///< Tmin of (3.26), > 0
   double thrust_max_N = 1.5 * 1.2 * 9.8;  ///< Tmax of (3.26)
   double mass_kg = 1.2;

@@ -23,8 +23,8 @@ struct NmpcParams {
   static constexpr double kInf = std::numeric_limits<double>::infinity();
 
   // ---- Horizon (3.16), (3.19) ----
-  int Np = 10;             ///< prediction steps N_p
-  int Nc = 1;              ///< control horizon N_c, 1 ≤ N_c ≤ N_p; ū_j = ū_{Nc−1} for j ≥ N_c
+  int Np = 10;  ///< prediction steps N_p
+  int Nc = 1;   ///< control horizon N_c, 1 ≤ N_c ≤ N_p; ū_j = ū_{Nc−1} for j ≥ N_c
   double T_pred_s = 0.03;  ///< prediction step of (3.16), s (§4.4.1 uses 1 s)
 
   // ---- Model (3.3) and (3.23) ----
@@ -38,11 +38,11 @@ struct NmpcParams {
   nmpc::Input r_diag = nmpc::Input::Zero();                                   ///< diag R
 
   // ---- Input constraints (3.25)–(3.26) ----
-  bool tilt_constraints = true;       ///< enforce (3.25) through the smooth form
-  double roll_max_rad = 0.1;          ///< φmax, in (0, π/2)
-  double pitch_max_rad = 0.1;         ///< θmax, in (0, π/2)
-  double yaw_rate_max_radps = 0.4;    ///< ψ̇max (a variable bound)
-  bool thrust_constraints = true;     ///< enforce Tmin ≤ T ≤ Tmax of (3.26)
+  bool tilt_constraints = true;           ///< enforce (3.25) through the smooth form
+  double roll_max_rad = 0.1;              ///< φmax, in (0, π/2)
+  double pitch_max_rad = 0.1;             ///< θmax, in (0, π/2)
+  double yaw_rate_max_radps = 0.4;        ///< ψ̇max (a variable bound)
+  bool thrust_constraints = true;         ///< enforce Tmin ≤ T ≤ Tmax of (3.26)
   double thrust_min_N = 0.5 * 1.2 * 9.8;  ///< Tmin, N (0.5 m g for the default mass), > 0
   double thrust_max_N = 1.5 * 1.2 * 9.8;  ///< Tmax, N (1.5 m g for the default mass)
 
@@ -64,14 +64,14 @@ struct NmpcParams {
   /// MA27 interface (dense_kkt_solver.hpp; fast for these small systems), kMumps = MUMPS.
   enum class LinearSolver { kDense, kMumps };
   LinearSolver linear_solver = LinearSolver::kDense;
-  int max_iter = 100;            ///< Ipopt max_iter
+  int max_iter = 100;  ///< Ipopt max_iter
   /// Wall-clock budget of one solve, s (checked after each Ipopt iteration; Ipopt's own
   /// max_cpu_time is not used: in 3.11 it accumulates over ReOptimizeTNLP calls).
   double max_solve_time_s = 0.05;
-  double tol = 1e-6;             ///< Ipopt tol
-  double acceptable_tol = 1e-4;  ///< Ipopt acceptable_tol
-  double constr_viol_tol = 1e-8; ///< Ipopt constr_viol_tol (and acceptable_constr_viol_tol)
-  int print_level = 0;           ///< Ipopt print_level
+  double tol = 1e-6;              ///< Ipopt tol
+  double acceptable_tol = 1e-4;   ///< Ipopt acceptable_tol
+  double constr_viol_tol = 1e-8;  ///< Ipopt constr_viol_tol (and acceptable_constr_viol_tol)
+  int print_level = 0;            ///< Ipopt print_level
   IpoptOverrides ipopt_overrides;
 
   /// §3.8.2 simulation study: Np = 10, Nc = 1, Ts = 0.03 s, Q = diag(10,10,10,1,1,1,1),

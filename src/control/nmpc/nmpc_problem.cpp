@@ -256,8 +256,8 @@ void CondensedProblem::Gradient(const double* w, double* grad) {
     const auto x = xs_.col(j);
     const auto q = ps_.col(j + 1);
     double* gi = grad + kNu * InputIndexOfStage(j);
-    gi[kPsiRate] += T * (x[kS2] * q[kS1] - x[kS1] * q[kS2] - q[kS4] + x[kV2] * q[kV1] -
-                         x[kV1] * q[kV2]);
+    gi[kPsiRate] +=
+        T * (x[kS2] * q[kS1] - x[kS1] * q[kS2] - q[kS4] + x[kV2] * q[kV1] - x[kV1] * q[kV2]);
     gi[kF1] += T * q[kV1];
     gi[kF2] += T * q[kV2];
     gi[kF3] += T * q[kV3];
@@ -344,9 +344,8 @@ void CondensedProblem::HessianValues(const double* w, double obj_factor, const d
   const NmpcParams& p = params_;
   const double T = p.T_pred_s;
   Sensitivities(w);
-  Adjoint(obj_factor, lambda != nullptr && !bounded_states_.empty()
-                          ? lambda + first_state_row_
-                          : nullptr);
+  Adjoint(obj_factor,
+          lambda != nullptr && !bounded_states_.empty() ? lambda + first_state_row_ : nullptr);
   H_.setZero();
   // Gauss–Newton part: Σ_j S_jᵀ (2σQ) S_j
   for (int j = 1; j <= p.Np; ++j) {

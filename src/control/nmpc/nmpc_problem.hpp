@@ -50,7 +50,10 @@ class CondensedProblem {
   int num_state_rows_per_stage() const { return static_cast<int>(bounded_states_.size()); }
   const NmpcParams& params() const { return params_; }
 
-  void SetInitialState(const State& x0) { x0_ = x0; valid_ = false; }
+  void SetInitialState(const State& x0) {
+    x0_ = x0;
+    valid_ = false;
+  }
   const State& initial_state() const { return x0_; }
   /// New φmax, θmax for (3.25); both in (0, π/2).
   void SetRollPitchLimits(double roll_max_rad, double pitch_max_rad);
@@ -73,8 +76,8 @@ class CondensedProblem {
   int InputIndexOfStage(int j) const { return j < params_.Nc ? j : params_.Nc - 1; }
 
  private:
-  void Rollout(const double* w);       // x̄_j
-  void Sensitivities(const double* w); // S_j (after Rollout)
+  void Rollout(const double* w);        // x̄_j
+  void Sensitivities(const double* w);  // S_j (after Rollout)
   // Adjoint on Σ_j (σ ℓ_j + μ_jᵀ x̄_j); mu may be null.
   void Adjoint(double sigma, const double* mu);
   bool SameW(const double* w) const;
@@ -87,14 +90,14 @@ class CondensedProblem {
 
   State x0_ = State::Zero();
   // Workspace (sized once)
-  Eigen::VectorXd w_;                              // w of the cached rollout
+  Eigen::VectorXd w_;  // w of the cached rollout
   bool valid_ = false, sens_valid_ = false;
-  Eigen::Matrix<double, kNx, Eigen::Dynamic> xs_;  // x̄_0..x̄_Np
-  Eigen::Matrix<double, kNx, Eigen::Dynamic> ps_;  // p_1..p_Np in columns 1..Np
+  Eigen::Matrix<double, kNx, Eigen::Dynamic> xs_;              // x̄_0..x̄_Np
+  Eigen::Matrix<double, kNx, Eigen::Dynamic> ps_;              // p_1..p_Np in columns 1..Np
   std::vector<Eigen::Matrix<double, kNx, Eigen::Dynamic>> S_;  // S_0..S_Np
-  Eigen::MatrixXd H_;                               // dense Hessian
-  Eigen::Matrix<double, kNx, Eigen::Dynamic> tmp_;  // S-sized scratch
-  Eigen::VectorXd col_;                             // n-sized scratch
+  Eigen::MatrixXd H_;                                          // dense Hessian
+  Eigen::Matrix<double, kNx, Eigen::Dynamic> tmp_;             // S-sized scratch
+  Eigen::VectorXd col_;                                        // n-sized scratch
 };
 
 }  // namespace ibvs::nmpc

@@ -2,6 +2,8 @@
 // reused; warm start from the shifted previous plan and multipliers; documented fallback.
 #include "control/nmpc/nmpc_solver.hpp"
 
+#include <IpIpoptApplication.hpp>
+#include <IpTNLP.hpp>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -9,9 +11,6 @@
 
 #include "control/nmpc/dense_kkt_solver.hpp"
 #include "control/nmpc/nmpc_problem.hpp"
-
-#include <IpIpoptApplication.hpp>
-#include <IpTNLP.hpp>
 
 namespace ibvs {
 namespace {
@@ -21,9 +20,9 @@ using Ipopt::Number;
 
 // Starting point given to Ipopt and the solution it hands back (sized once).
 struct Iterates {
-  Eigen::VectorXd w, z_L, z_U, lambda;                   // starting point
-  bool multipliers = false;                              // z_L, z_U, lambda are meaningful
-  Eigen::VectorXd w_sol, zL_sol, zU_sol, lambda_sol;     // finalize_solution
+  Eigen::VectorXd w, z_L, z_U, lambda;                // starting point
+  bool multipliers = false;                           // z_L, z_U, lambda are meaningful
+  Eigen::VectorXd w_sol, zL_sol, zU_sol, lambda_sol;  // finalize_solution
   bool solution = false;
   int iterations = 0;
   std::chrono::steady_clock::time_point deadline;  // wall-clock budget of this solve
@@ -44,14 +43,13 @@ class NmpcTnlp final : public Ipopt::TNLP {
     index_style = C_STYLE;
     return true;
   }
-  bool get_bounds_info(Index, Number* x_l, Number* x_u, Index, Number* g_l,
-                       Number* g_u) override {
+  bool get_bounds_info(Index, Number* x_l, Number* x_u, Index, Number* g_l, Number* g_u) override {
     pb_->VariableBounds(x_l, x_u);
     pb_->ConstraintBounds(g_l, g_u);
     return true;
   }
-  bool get_starting_point(Index n, bool init_x, Number* x, bool init_z, Number* z_L,
-                          Number* z_U, Index m, bool init_lambda, Number* lambda) override {
+  bool get_starting_point(Index n, bool init_x, Number* x, bool init_z, Number* z_L, Number* z_U,
+                          Index m, bool init_lambda, Number* lambda) override {
     if (init_x) std::copy_n(it_->w.data(), n, x);
     if (init_z) {
       for (Index i = 0; i < n; ++i) {
@@ -85,8 +83,8 @@ class NmpcTnlp final : public Ipopt::TNLP {
     }
     return true;
   }
-  bool eval_h(Index, const Number* x, bool, Number obj_factor, Index, const Number* lambda,
-              bool, Index, Index* iRow, Index* jCol, Number* values) override {
+  bool eval_h(Index, const Number* x, bool, Number obj_factor, Index, const Number* lambda, bool,
+              Index, Index* iRow, Index* jCol, Number* values) override {
     if (values == nullptr) {
       pb_->HessianStructure(iRow, jCol);
     } else {
@@ -106,9 +104,8 @@ class NmpcTnlp final : public Ipopt::TNLP {
     return true;
   }
   void finalize_solution(Ipopt::SolverReturn, Index n, const Number* x, const Number* z_L,
-                         const Number* z_U, Index m, const Number*, const Number* lambda,
-                         Number, const Ipopt::IpoptData*,
-                         Ipopt::IpoptCalculatedQuantities*) override {
+                         const Number* z_U, Index m, const Number*, const Number* lambda, Number,
+                         const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
     std::copy_n(x, n, it_->w_sol.data());
     std::copy_n(z_L, n, it_->zL_sol.data());
     std::copy_n(z_U, n, it_->zU_sol.data());
@@ -123,12 +120,18 @@ class NmpcTnlp final : public Ipopt::TNLP {
 
 NmpcStatus StatusFromIpopt(Ipopt::ApplicationReturnStatus s) {
   switch (s) {
-    case Ipopt::Solve_Succeeded: return NmpcStatus::kSolved;
-    case Ipopt::Solved_To_Acceptable_Level: return NmpcStatus::kSolvedAcceptable;
-    case Ipopt::Maximum_Iterations_Exceeded: return NmpcStatus::kMaxIterations;
-    case Ipopt::Maximum_CpuTime_Exceeded: return NmpcStatus::kTimeLimit;
-    case Ipopt::Infeasible_Problem_Detected: return NmpcStatus::kInfeasible;
-    default: return NmpcStatus::kOtherFailure;
+    case Ipopt::Solve_Succeeded:
+      return NmpcStatus::kSolved;
+    case Ipopt::Solved_To_Acceptable_Level:
+      return NmpcStatus::kSolvedAcceptable;
+    case Ipopt::Maximum_Iterations_Exceeded:
+      return NmpcStatus::kMaxIterations;
+    case Ipopt::Maximum_CpuTime_Exceeded:
+      return NmpcStatus::kTimeLimit;
+    case Ipopt::Infeasible_Problem_Detected:
+      return NmpcStatus::kInfeasible;
+    default:
+      return NmpcStatus::kOtherFailure;
   }
 }
 
@@ -145,13 +148,20 @@ void ShiftBlocks(Eigen::Ref<Eigen::VectorXd> v, int block, int num_blocks, int k
 
 const char* ToString(NmpcStatus s) {
   switch (s) {
-    case NmpcStatus::kSolved: return "solved";
-    case NmpcStatus::kSolvedAcceptable: return "solved_acceptable";
-    case NmpcStatus::kMaxIterations: return "max_iterations";
-    case NmpcStatus::kTimeLimit: return "time_limit";
-    case NmpcStatus::kInfeasible: return "infeasible";
-    case NmpcStatus::kOtherFailure: return "other_failure";
-    case NmpcStatus::kInvalidInput: return "invalid_input";
+    case NmpcStatus::kSolved:
+      return "solved";
+    case NmpcStatus::kSolvedAcceptable:
+      return "solved_acceptable";
+    case NmpcStatus::kMaxIterations:
+      return "max_iterations";
+    case NmpcStatus::kTimeLimit:
+      return "time_limit";
+    case NmpcStatus::kInfeasible:
+      return "infeasible";
+    case NmpcStatus::kOtherFailure:
+      return "other_failure";
+    case NmpcStatus::kInvalidInput:
+      return "invalid_input";
   }
   return "unknown";
 }
@@ -240,15 +250,14 @@ struct NmpcSolver::Impl {
     for (int i = 0; i < params.Nc; ++i) {
       nmpc::Input u = plan.segment<nmpc::kNu>(nmpc::kNu * i);
       u = nmpc::ProjectToInputLimits(u, lim);
-      plan.segment<nmpc::kNu>(nmpc::kNu * i) =
-          u.cwiseMax(lo.segment<nmpc::kNu>(nmpc::kNu * i))
-              .cwiseMin(hi.segment<nmpc::kNu>(nmpc::kNu * i));
+      plan.segment<nmpc::kNu>(nmpc::kNu * i) = u.cwiseMax(lo.segment<nmpc::kNu>(nmpc::kNu * i))
+                                                   .cwiseMin(hi.segment<nmpc::kNu>(nmpc::kNu * i));
     }
   }
 
   void Solve(const nmpc::State& x0, NmpcResult* r) {
     const auto t0 = std::chrono::steady_clock::now();
-    const int n = problem.num_variables(), Nc = params.Nc;
+    const int Nc = params.Nc;
     problem.VariableBounds(lo.data(), hi.data());
     // Shift the previous plan (and multipliers): it is both the warm start and the fallback
     if (have_plan) {
@@ -322,9 +331,7 @@ struct NmpcSolver::Impl {
       r->cost = std::numeric_limits<double>::quiet_NaN();
       for (auto& x : r->predicted) x.setConstant(std::numeric_limits<double>::quiet_NaN());
     }
-    (void)n;
-    r->solve_time_s =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    r->solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }
 
   // Multipliers follow their inputs / stages; the dual of the bound of a shifted variable

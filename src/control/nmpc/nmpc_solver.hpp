@@ -40,12 +40,12 @@ enum class NmpcStatus {
 const char* ToString(NmpcStatus s);
 
 struct NmpcResult {
-  bool success = false;          ///< Ipopt converged (kSolved or kSolvedAcceptable)
+  bool success = false;  ///< Ipopt converged (kSolved or kSolvedAcceptable)
   NmpcStatus status = NmpcStatus::kOtherFailure;
-  int ipopt_status = 0;          ///< raw Ipopt::ApplicationReturnStatus
-  int iterations = 0;            ///< Ipopt iterations
-  double solve_time_s = 0.0;     ///< wall time of Solve (steady_clock)
-  double cost = 0.0;             ///< J of (3.19) at the returned plan
+  int ipopt_status = 0;                  ///< raw Ipopt::ApplicationReturnStatus
+  int iterations = 0;                    ///< Ipopt iterations
+  double solve_time_s = 0.0;             ///< wall time of Solve (steady_clock)
+  double cost = 0.0;                     ///< J of (3.19) at the returned plan
   nmpc::Input u0 = nmpc::Input::Zero();  ///< command to apply: (ψ̇ rad/s, f1, f2, f3 m/s²)
   std::vector<nmpc::Input> plan;         ///< ū_0..ū_{Nc−1} (the fallback plan on failure)
   std::vector<nmpc::State> predicted;    ///< x̄_0..x̄_Np for the returned plan

@@ -39,8 +39,7 @@ TEST(NmpcModel, ContinuousDynamicsMatchGeometry) {
     const Vec3 a_N = Rz(psi0) * f_V;
     auto state_at = [&](double t) {
       const double psi = psi0 + rate * t;
-      return GeometricState(p0 + v0 * t + 0.5 * a_N * t * t, v0 + a_N * t, psi, tgt, beta,
-                            z_star);
+      return GeometricState(p0 + v0 * t + 0.5 * a_N * t * t, v0 + a_N * t, psi, tgt, beta, z_star);
     };
     const double h = 1e-6;
     const State fd = (state_at(h) - state_at(-h)) / (2 * h);
@@ -155,13 +154,12 @@ TEST(NmpcModel, SmoothConstraintsAtTheBoundary) {
     const ThrustAttitude roll_in{T_mid, sgn * (lim.roll_max_rad - d), 0.5 * lim.pitch_max_rad};
     const ThrustAttitude roll_out{T_mid, sgn * (lim.roll_max_rad + d), 0.5 * lim.pitch_max_rad};
     const ThrustAttitude pitch_in{T_mid, 0.5 * lim.roll_max_rad, sgn * (lim.pitch_max_rad - d)};
-    const ThrustAttitude pitch_out{T_mid, 0.5 * lim.roll_max_rad,
-                                   sgn * (lim.pitch_max_rad + d)};
+    const ThrustAttitude pitch_out{T_mid, 0.5 * lim.roll_max_rad, sgn * (lim.pitch_max_rad + d)};
     const ThrustAttitude thr_out{lim.thrust_max_N * (1 + d), 0.0, 0.0};
     const ThrustAttitude thr_low{lim.thrust_min_N * (1 - d), 0.0, 0.0};
     auto ok = [&](const ThrustAttitude& ta) {
-      return SatisfiesSmoothConstraints(ThrustAttitudeToInput(0.0, ta, lim.mass_kg, lim.g),
-                                        lim, 0.0);
+      return SatisfiesSmoothConstraints(ThrustAttitudeToInput(0.0, ta, lim.mass_kg, lim.g), lim,
+                                        0.0);
     };
     EXPECT_TRUE(ok(roll_in));
     EXPECT_FALSE(ok(roll_out));

@@ -94,8 +94,8 @@ Eigen::MatrixXd DenseHessian(CondensedProblem& pb, const Eigen::VectorXd& w, dou
 }
 
 // ∇_w (σ J + λᵀ g)
-Eigen::VectorXd LagrangianGradient(CondensedProblem& pb, const Eigen::VectorXd& w,
-                                   double sigma, const Eigen::VectorXd& lambda) {
+Eigen::VectorXd LagrangianGradient(CondensedProblem& pb, const Eigen::VectorXd& w, double sigma,
+                                   const Eigen::VectorXd& lambda) {
   Eigen::VectorXd grad(pb.num_variables());
   pb.Gradient(w.data(), grad.data());
   return sigma * grad + DenseJacobian(pb, w).transpose() * lambda;
@@ -138,8 +138,8 @@ TEST(NmpcProblem, DerivativesMatchFiniteDifferences) {
     CondensedProblem pb(p);
     const int n = pb.num_variables(), m = pb.num_constraints();
     for (int trial = 0; trial < 8; ++trial) {
-      const std::string tag = "config " + std::to_string(config) + " trial " +
-                              std::to_string(trial) + " ";
+      const std::string tag =
+          "config " + std::to_string(config) + " trial " + std::to_string(trial) + " ";
       pb.SetInitialState(RandomState(rng));
       const Eigen::VectorXd w = RandomW(n, rng);
       Eigen::VectorXd lambda(m);

@@ -48,10 +48,9 @@ TEST(NmpcSolver, IpoptDerivativeCheckerFindsNoErrors) {
     NmpcParams p = config == 2 ? NmpcParams::ThesisExperiment() : NmpcParams::ThesisSimulation();
     if (config == 1) p.Nc = 10;
     if (config == 2) p.tilt_constraints = p.thrust_constraints = true;
-    const std::string file = ::testing::TempDir() + "nmpc_derivative_check_" +
-                             std::to_string(config) + ".txt";
-    p.ipopt_overrides.string_options = {{"derivative_test", "second-order"},
-                                        {"output_file", file}};
+    const std::string file =
+        ::testing::TempDir() + "nmpc_derivative_check_" + std::to_string(config) + ".txt";
+    p.ipopt_overrides.string_options = {{"derivative_test", "second-order"}, {"output_file", file}};
     // Ipopt's checker uses forward differences (truncation error O(h)): its default relative
     // tolerance 1e-4 at a 1e-7 step; the central-difference test above checks to 1e-6
     p.ipopt_overrides.numeric_options = {{"derivative_test_tol", 1e-4},
@@ -135,8 +134,9 @@ TEST(NmpcSolver, ThesisSolutionIsOptimalAgainstBruteForce) {
     const Eigen::Vector4d lo0(-p.yaw_rate_max_radps, p.thrust_min_N, -p.roll_max_rad,
                               -p.pitch_max_rad);
     lo = (best - half).cwiseMax(lo0);
-    hi = (best + half).cwiseMin(Eigen::Vector4d(p.yaw_rate_max_radps, p.thrust_max_N,
-                                                p.roll_max_rad, p.pitch_max_rad));
+    hi = (best + half)
+             .cwiseMin(Eigen::Vector4d(p.yaw_rate_max_radps, p.thrust_max_N, p.roll_max_rad,
+                                       p.pitch_max_rad));
   }
   EXPECT_LE(r.cost, best_cost * (1.0 + 1e-9)) << "grid best " << best.transpose();
   // Feasible perturbations around Ipopt's solution (in the box coordinates)
@@ -144,8 +144,7 @@ TEST(NmpcSolver, ThesisSolutionIsOptimalAgainstBruteForce) {
   const Eigen::Vector4d q_star(r.u0[0], ta.thrust_N, ta.roll_rad, ta.pitch_rad);
   const Eigen::Vector4d lo0(-p.yaw_rate_max_radps, p.thrust_min_N, -p.roll_max_rad,
                             -p.pitch_max_rad);
-  const Eigen::Vector4d hi0(p.yaw_rate_max_radps, p.thrust_max_N, p.roll_max_rad,
-                            p.pitch_max_rad);
+  const Eigen::Vector4d hi0(p.yaw_rate_max_radps, p.thrust_max_N, p.roll_max_rad, p.pitch_max_rad);
   std::mt19937 rng(17);
   std::uniform_real_distribution<double> U(-1e-3, 1e-3);
   for (int k = 0; k < 2000; ++k) {
@@ -308,6 +307,32 @@ TEST(NmpcSolver, ExperimentSettingsSolveAndConverge) {
   }
   EXPECT_EQ(failures, 0);
   EXPECT_LT((x - p.x_ref).cwiseAbs().maxCoeff(), 1e-2) << x.transpose();
+}
+
+}  // namespace
+}  // namespace ibvs
+
+namespace ibvs {
+namespace {
+
+// The dense KKT solver and MUMPS give the same solutions (§3.8.2 with Nc = 1 and 10, §4.4.1).
+TEST(NmpcSolver, DenseAndMumpsLinearSolversAgree) {
+  for (int config = 0; config < 3; ++config) {
+    NmpcParams p = config == 2 ? NmpcParams::ThesisExperiment() : NmpcParams::ThesisSimulation();
+    if (config == 1) p.Nc = 10;
+    NmpcParams q = p;
+    q.linear_solver = NmpcParams::LinearSolver::kMumps;
+    NmpcSolver dense(p), mumps(q);
+    State x = ThesisX0();
+    if (config == 2) x << 0.8, -0.6, 2.2, 0.6, 0.0, 0.0, 0.0;
+    for (int k = 0; k < 20; ++k) {
+      const NmpcResult a = dense.Solve(x), b = mumps.Solve(x);
+      ASSERT_TRUE(a.success && b.success) << "config " << config << " k " << k;
+      EXPECT_NEAR(a.cost, b.cost, 1e-7 * (1.0 + b.cost));
+      EXPECT_LT((a.u0 - b.u0).norm(), 1e-4);
+      x = nmpc::DiscreteStep(x, a.u0, config == 2 ? 0.1 : p.T_pred_s, p.z_star_m);
+    }
+  }
 }
 
 }  // namespace
