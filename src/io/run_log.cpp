@@ -80,7 +80,10 @@ class LogWriter final : public StepObserver {
       char name[32];
       std::snprintf(name, sizeof name, "%06ld.png", r.step / frames_every_);
       const std::string path = (frames_dir_ / name).string();
-      if (!cv::imwrite(path, r.frame->gray)) throw OutputError("cannot write frame '" + path + "'");
+      // PNG compression level 1: faster to write than the default 3, files a little larger.
+      if (!cv::imwrite(path, r.frame->gray, {cv::IMWRITE_PNG_COMPRESSION, 1})) {
+        throw OutputError("cannot write frame '" + path + "'");
+      }
     }
   }
 
