@@ -65,6 +65,16 @@ ClosedLoop::ClosedLoop(const Scenario& scenario) : sc_(scenario) {
   features_.d_C_m = sc_.camera_offset_body_m;  // C has the orientation of B
   if (!features_.is_valid()) throw std::invalid_argument("invalid feature parameters");
 
+  // High-gain observer of the velocity in V.
+  HighGainObserverParams op;
+  op.epsilon = sc_.observer_epsilon;
+  op.alpha1 = sc_.observer_alpha1;
+  op.alpha2 = sc_.observer_alpha2;
+  op.z_star_m = sc_.z_star_m;
+  op.init = sc_.observer_init == "zero" ? HighGainObserverParams::Init::kZero
+                                        : HighGainObserverParams::Init::kFirstMeasurement;
+  observer_ = std::make_unique<HighGainObserver>(op);
+
   // Outer loop (hover hold until the MPC controllers land), inner loop and mixer.
   outer_ = std::make_unique<HoverHold>();
   pd_.kp = sc_.inner_kp;
@@ -90,6 +100,12 @@ ClosedLoop::ClosedLoop(const Scenario& scenario) : sc_(scenario) {
 
 ClosedLoop::~ClosedLoop() = default;
 
+ImageMoments ClosedLoop::IdealMoments() const {
+  const PlantState x = plant_->state();
+  return MomentsFromPose(x.p_NB_N + x.R_NB * sc_.camera_offset_body_m, x.R_NB,
+                         features_.target_N, features_);
+}
+
 void ClosedLoop::Perceive(StepRecord& r) {
   // True camera pose (for the ideal mode and the FOV metric): O_c = COG + R_NB d, R_NC = R_NB.
   const Mat3& R_NC = r.truth.R_NB;
@@ -99,7 +115,7 @@ void ClosedLoop::Perceive(StepRecord& r) {
     r.true_points_px[k] = p_C.z() > 0 ? ProjectToPixel(sc_.camera, p_C) : Vec2(kNaN, kNaN);
   }
   if (sc_.perception_mode == "ideal") {
-    r.features.s = MomentsFromPose(p_NC_N, R_NC, features_.target_N, features_);
+    r.features.s = IdealMoments();
     r.features.valid = r.features.s.finite();
   } else if (r.frame) {
     r.points = tracker_->Update(r.frame->gray);
@@ -118,6 +134,7 @@ RunSummary ClosedLoop::Run(StepObserver* observer) {
   const long outer_steps = total_physics / physics_per_outer;
 
   RunSummary summary;
+  OuterCommand applied;  // u applied over the previous period (hover before the first)
   for (long k = 0; k < outer_steps; ++k) {
     StepRecord r;
     r.step = k;
@@ -130,6 +147,14 @@ RunSummary ClosedLoop::Run(StepObserver* observer) {
     // Camera instant: render the true pose, extract the points, compute the features.
     if (renderer_) r.frame = &renderer_->Render(plant_->data());
     Perceive(r);
+
+    // Observer: rendered frames update it once per camera period (dt = Ts, with the command
+    // applied over that period); in ideal mode it was updated at the inner rate below.
+    const bool ideal = sc_.perception_mode == "ideal";
+    const Vec3 y = r.features.valid ? Vec3(r.features.s.s1, r.features.s.s2, r.features.s.s3)
+                                    : Vec3::Constant(kNaN);
+    if (k == 0 || !ideal) observer_->Update(sc_.outer_period_s, y, applied);
+    r.velocity = observer_->estimate();
 
     // Outer loop: u = (ψ̇_d, f) → (T_d, η_d), held for Ts.
     OuterLoopInput in;
@@ -153,7 +178,13 @@ RunSummary ClosedLoop::Run(StepObserver* observer) {
       w.tau_B = AttitudePdTorque(pd_, r.setpoint, imu);
       const RotorCommand rotors = MixWithSaturation(mixer_, w);
       for (long p = 0; p < physics_per_inner_; ++p) plant_->Step(rotors);
+      // Ideal measurements (thesis simulation assumption): the observer runs at the inner rate.
+      if (sc_.perception_mode == "ideal") {
+        const ImageMoments s = IdealMoments();
+        observer_->Update(sc_.inner_period_s, Vec3(s.s1, s.s2, s.s3), r.command);
+      }
     }
+    applied = r.command;
   }
   summary.outer_steps = outer_steps;
   summary.sim_time_s = static_cast<double>(outer_steps * physics_per_outer) * sc_.physics_dt_s;

@@ -17,6 +17,7 @@
 #include "control/attitude_pd.hpp"
 #include "control/mixer.hpp"
 #include "control/outer_loop.hpp"
+#include "estimation/high_gain_observer.hpp"
 #include "features/feature_pipeline.hpp"
 #include "plant/plant.hpp"
 #include "sensing/imu.hpp"
@@ -69,6 +70,8 @@ class ClosedLoop {
  private:
   /// Perception at a camera instant: extraction → features (rendered) or the true pose (ideal).
   void Perceive(StepRecord& r);
+  /// Ideal features of the current true state (perception.mode = ideal).
+  ImageMoments IdealMoments() const;
 
   Scenario sc_;
   std::unique_ptr<QuadrotorPlant> plant_;
@@ -76,6 +79,7 @@ class ClosedLoop {
   std::unique_ptr<Imu> imu_;
   std::unique_ptr<vision::BlobTracker> tracker_;
   FeatureParams features_;
+  std::unique_ptr<HighGainObserver> observer_;
   std::unique_ptr<OuterLoopController> outer_;
   AttitudePdParams pd_;
   MixerParams mixer_;

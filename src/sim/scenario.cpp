@@ -96,6 +96,11 @@ void VisitScenario(Scenario& s, V& v) {
         Choices{"none", "exact", "approx"});
   v.Num("perception.a_star_m2", s.a_star_m2, NonNegative);
 
+  v.Num("observer.epsilon", s.observer_epsilon, Positive);
+  v.Vec("observer.alpha1", s.observer_alpha1, Positive);
+  v.Vec("observer.alpha2", s.observer_alpha2, Positive);
+  v.Str("observer.init", s.observer_init, Choices{"zero", "first_measurement"});
+
   v.Num("imu.attitude_noise_std_rad", s.imu_attitude_noise_std_rad, NonNegative);
   v.Num("imu.rate_noise_std_radps", s.imu_rate_noise_std_radps, NonNegative);
   v.Vec("imu.attitude_bias_rad", s.imu_attitude_bias_rad, AnyFinite);

@@ -72,6 +72,12 @@ struct Scenario {
   std::string offset_compensation = "none";
   double a_star_m2 = 0.0;  ///< a* of (2.27c); 0 = computed from the target geometry and Z*
 
+  // ---- High-gain observer (3.8)–(3.11), §3.8.2 ----
+  double observer_epsilon = 0.01;
+  Vec3 observer_alpha1{10, 10, 10};
+  Vec3 observer_alpha2{9, 9, 9};
+  std::string observer_init = "first_measurement";  ///< zero (Fig. 3.6) | first_measurement (3.7)
+
   // ---- IMU ----
   double imu_attitude_noise_std_rad = 0.0;
   double imu_rate_noise_std_radps = 0.0;

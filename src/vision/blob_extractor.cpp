@@ -2,8 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <limits>
 #include <numeric>
 #include <opencv2/calib3d.hpp>
@@ -366,19 +364,13 @@ bool BlobExtractor::TryParent(const cv::Mat& gray, int parent, const std::vector
     const double half = P.refine_window_scale * r_est + 1.5;
     Vec2 c;
     double mass = 0.0;
-    if (!RefineBlob(gray, valid_, c0, half, P.min_contrast, &c, &mass)) {
-      if (getenv("VDBG"))
-        fprintf(stderr, "refine fail %.2f %.2f half %.1f\n", c0.x(), c0.y(), half);
+    if (!RefineBlob(gray, valid_, c0, half, P.min_contrast, &c, &mass)) continue;
+    if ((c - c0).norm() > 1.0 + 0.1 * r_est &&
+        !RefineBlob(gray, valid_, c, half, P.min_contrast, &c, &mass)) {
       continue;
     }
-    if ((c - c0).norm() > 1.0 + 0.1 * r_est &&
-        !RefineBlob(gray, valid_, c, half, P.min_contrast, &c, &mass))
-      continue;
     const double coarse_area_full = k.area_coarse * s * s;
     if (mass < 0.25 * coarse_area_full || mass > 2.0 * coarse_area_full + 4.0 * s * s) continue;
-    if (getenv("VDBG"))
-      fprintf(stderr, "blob c0 %.2f %.2f -> %.3f %.3f mass %.1f coarse %.1f half %.1f\n", c0.x(),
-              c0.y(), c.x(), c.y(), mass, coarse_area_full, half);
     blob[m++] = c;
   }
   diag_.num_measured = m;
@@ -412,7 +404,7 @@ bool BlobExtractor::TryParent(const cv::Mat& gray, int parent, const std::vector
         }
         corner[i] = ToFull(quad[i]);
       }
-      corners_ok = corners_ok && RefineCorners(gray, pc, &corner);
+      corners_ok = corners_ok && RefineCorners(gray, &corner);
     }
   }
 
@@ -475,9 +467,6 @@ bool BlobExtractor::TryParent(const cv::Mat& gray, int parent, const std::vector
   int inliers = 0;
   for (int a = 0; a < m; ++a) {
     const int j = best_perm[a];
-    if (getenv("VDBG"))
-      fprintf(stderr, "blob %d label %d err %.3f tol %.3f\n", a, j,
-              (blob[a] - ApplyH(best_H, B.disc_center_m[j])).norm(), tol);
     if ((blob[a] - EllipseCentre(best_H, B.disc_center_m[j], B.disc_radius_m)).norm() <=
         2.0 * tol) {
       measured[j] = true;
@@ -550,9 +539,10 @@ bool BlobExtractor::TryParent(const cv::Mat& gray, int parent, const std::vector
   return true;
 }
 
-bool BlobExtractor::RefineCorners(const cv::Mat& gray, const std::vector<cv::Point>& contour,
-                                  std::array<Vec2, 4>* corners) {
-  (void)contour;
+// Sub-pixel board corners: along each side of the Alg. 3 quad, points where the grey profile
+// across the edge (at full resolution) crosses the board/ground mid level, a robust line fit per
+// side, and the intersections of adjacent lines.
+bool BlobExtractor::RefineCorners(const cv::Mat& gray, std::array<Vec2, 4>* corners) {
   const int s = scale_;
   std::array<Vec2, 4> q = *corners;
   if (!SortCyclic(&q)) return false;

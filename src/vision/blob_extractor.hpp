@@ -138,8 +138,7 @@ class BlobExtractor {
   };
   bool TryParent(const cv::Mat& gray, int parent, const std::vector<Child>& kids,
                  const Vec2& ref_dir_px, TargetPointsPx* out);
-  bool RefineCorners(const cv::Mat& gray, const std::vector<cv::Point>& contour,
-                     std::array<Vec2, 4>* corners);
+  bool RefineCorners(const cv::Mat& gray, std::array<Vec2, 4>* corners);
   Vec2 ToFull(const cv::Point2d& coarse) const;
 
   BlobExtractorParams params_;

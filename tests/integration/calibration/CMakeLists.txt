@@ -1,0 +1,1 @@
+ibvs_add_test(test_calibration SOURCES test_calibration.cpp LIBS ibvs_calibration LABELS integration)
