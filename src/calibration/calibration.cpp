@@ -5,11 +5,11 @@
 #include <cstdio>
 #include <filesystem>
 #include <limits>
-#include <random>
 #include <nlohmann/json.hpp>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <random>
 #include <sstream>
 #include <stdexcept>
 
@@ -106,7 +106,8 @@ std::vector<SampledPose> SamplePoses(const CalibrationOptions& o) {
   ideal.k1 = ideal.k2 = ideal.p1 = ideal.p2 = ideal.k3 = 0.0;
   std::vector<Vec3> outline;
   for (double sx : {-1.0, 1.0}) {
-    for (double sy : {-1.0, 1.0}) outline.emplace_back(sx * kBackingHalfX_m, sy * kBackingHalfY_m, 0.0);
+    for (double sy : {-1.0, 1.0})
+      outline.emplace_back(sx * kBackingHalfX_m, sy * kBackingHalfY_m, 0.0);
   }
   const double short_px = std::min(K.width_px, K.height_px);
   const double margin_px = std::max(2.0, 0.01 * short_px);
@@ -138,10 +139,10 @@ std::vector<SampledPose> SamplePoses(const CalibrationOptions& o) {
       if (found) poses.push_back(pose);
     }
     if (!found) {
-      throw std::runtime_error("calibration: cannot find a camera pose that frames the whole "
-                               "checkerboard in a " +
-                               std::to_string(K.width_px) + "x" + std::to_string(K.height_px) +
-                               " image");
+      throw std::runtime_error(
+          "calibration: cannot find a camera pose that frames the whole "
+          "checkerboard in a " +
+          std::to_string(K.width_px) + "x" + std::to_string(K.height_px) + " image");
     }
   }
   return poses;
@@ -169,7 +170,9 @@ IntrinsicsEstimate FromCv(const cv::Mat& K, const cv::Mat& dist) {
   e.fy_px = K.at<double>(1, 1);
   e.cx_px = K.at<double>(0, 2);
   e.cy_px = K.at<double>(1, 2);
-  const auto coeff = [&](int i) { return i < static_cast<int>(dist.total()) ? dist.at<double>(i) : 0.0; };
+  const auto coeff = [&](int i) {
+    return i < static_cast<int>(dist.total()) ? dist.at<double>(i) : 0.0;
+  };
   e.k1 = coeff(0);
   e.k2 = coeff(1);
   e.p1 = coeff(2);
@@ -179,9 +182,9 @@ IntrinsicsEstimate FromCv(const cv::Mat& K, const cv::Mat& dist) {
 }
 
 nlohmann::ordered_json Json(const IntrinsicsEstimate& e) {
-  return {{"fx_px", e.fx_px}, {"fy_px", e.fy_px}, {"cx_px", e.cx_px}, {"cy_px", e.cy_px},
-          {"k1", e.k1},       {"k2", e.k2},       {"p1", e.p1},       {"p2", e.p2},
-          {"k3", e.k3}};
+  return {{"fx_px", e.fx_px}, {"fy_px", e.fy_px}, {"cx_px", e.cx_px},
+          {"cy_px", e.cy_px}, {"k1", e.k1},       {"k2", e.k2},
+          {"p1", e.p1},       {"p2", e.p2},       {"k3", e.k3}};
 }
 
 }  // namespace
@@ -314,13 +317,14 @@ CalibrationReport RunCalibration(const CalibrationOptions& o) {
     }
 
     std::vector<cv::Point2f> corners;
-    view.detected = cv::findChessboardCorners(
-        frame.gray, cv::Size(kCols, kRows), corners,
-        cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE);
+    view.detected =
+        cv::findChessboardCorners(frame.gray, cv::Size(kCols, kRows), corners,
+                                  cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE);
     if (view.detected) {
       const int hw = SubPixHalfWindow(corners);
-      cv::cornerSubPix(frame.gray, corners, cv::Size(hw, hw), cv::Size(-1, -1),
-                       cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 100, 1e-4));
+      cv::cornerSubPix(
+          frame.gray, corners, cv::Size(hw, hw), cv::Size(-1, -1),
+          cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 100, 1e-4));
       // Ground truth: each detected corner against the nearest exact projection (the detector's
       // starting corner is arbitrary, the nearest projection is not: squares are > 10 px).
       double view_err2 = 0.0;
@@ -370,7 +374,8 @@ CalibrationReport RunCalibration(const CalibrationOptions& o) {
   rep.stddev.p1 = std_int.at<double>(6);
   rep.stddev.p2 = std_int.at<double>(7);
   rep.stddev.k3 = std_int.at<double>(8);
-  for (size_t i = 0; i < used.size(); ++i) rep.views[used[i]].rms_px = per_view.at<double>(static_cast<int>(i));
+  for (size_t i = 0; i < used.size(); ++i)
+    rep.views[used[i]].rms_px = per_view.at<double>(static_cast<int>(i));
   return rep;
 }
 

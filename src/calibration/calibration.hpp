@@ -43,11 +43,11 @@ struct CalibrationOptions {
 
 /// One rendered view: the true camera pose and what the detector found.
 struct CalibrationView {
-  Vec3 p_NC_N = Vec3::Zero();  ///< camera origin in N, m
-  EulerRPY euler;              ///< camera attitude R_NC = Rz(ψ) Ry(θ) Rx(φ), rad
-  double tilt_rad = 0.0;       ///< angle between the optical axis and the board normal
-  bool detected = false;       ///< all 9 × 6 inner corners found
-  double rms_px = 0.0;         ///< reprojection RMS of this view after calibration
+  Vec3 p_NC_N = Vec3::Zero();    ///< camera origin in N, m
+  EulerRPY euler;                ///< camera attitude R_NC = Rz(ψ) Ry(θ) Rx(φ), rad
+  double tilt_rad = 0.0;         ///< angle between the optical axis and the board normal
+  bool detected = false;         ///< all 9 × 6 inner corners found
+  double rms_px = 0.0;           ///< reprojection RMS of this view after calibration
   double corner_error_px = 0.0;  ///< RMS of detected corners − exact projection (truth)
 };
 

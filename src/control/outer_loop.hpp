@@ -14,11 +14,23 @@ struct OuterLoopInput {
   TargetPointsPx points;        ///< real-image points (used by the FOV adjustment law)
 };
 
+/// What the last Compute did (logged per step; counted in metrics.json).
+struct OuterLoopDiagnostics {
+  const char* mode = "hover";   ///< active law: nmpc, empc, yaw, hold (target lost), hover
+  bool solver_failed = false;   ///< the optimiser did not converge (a fallback was applied)
+  int iterations = 0;           ///< optimiser iterations
+  double roll_max_rad = kNaN;   ///< roll/pitch bounds in force (3.25), (3.27)
+  double pitch_max_rad = kNaN;
+  double scaling_factor = kNaN; ///< SF of the adjustment law (3.28), when enabled
+};
+
 class OuterLoopController {
  public:
   virtual ~OuterLoopController() = default;
   virtual const char* name() const = 0;
+  /// Never throws and never returns non-finite values.
   virtual OuterCommand Compute(const OuterLoopInput& in) = 0;
+  virtual OuterLoopDiagnostics diagnostics() const { return {}; }
 };
 
 /// Placeholder outer loop until perception and MPC land: f = 0, ψ̇ = 0, i.e. by (3.23)

@@ -50,6 +50,11 @@ class LogWriter final : public StepObserver {
     for (int i = 0; i < 3; ++i) Put(l, r.v_V_true[i]);
     for (int i = 0; i < 3; ++i) Put(l, r.truth.w_NB_B[i]);
     Put(l, ToString(r.points.status));
+    Put(l, r.outer.mode);
+    Put(l, r.outer.solver_failed ? 1.0 : 0.0);
+    Put(l, r.outer.roll_max_rad);
+    Put(l, r.outer.pitch_max_rad);
+    Put(l, r.outer.scaling_factor);
     const bool v = r.features.valid;
     Put(l, v ? r.features.s.s1 : kNaN);
     Put(l, v ? r.features.s.s2 : kNaN);
@@ -109,6 +114,7 @@ class MetricsAccumulator final : public StepObserver {
     max_roll_ = std::max(max_roll_, std::fabs(r.setpoint.euler_d.roll_rad));
     max_pitch_ = std::max(max_pitch_, std::fabs(r.setpoint.euler_d.pitch_rad));
     solve_ms_.push_back(r.controller_solve_ms);
+    if (r.outer.solver_failed) ++solver_failures_;
     if (r.frame && !r.features.valid) ++frames_lost_;
     // FOV margin: detected points; where the target was lost, the true projections (so a
     // target that left the image gives a negative margin).
@@ -192,7 +198,8 @@ struct Tee final : StepObserver {
 }  // namespace
 
 std::string LogCsvHeader() {
-  return "t,x,y,z,roll,pitch,yaw,vn_x,vn_y,vn_z,v1,v2,v3,p,q,r,status,s1,s2,s3,s4,"
+  return "t,x,y,z,roll,pitch,yaw,vn_x,vn_y,vn_z,v1,v2,v3,p,q,r,status,controller,solver_failed,"
+         "roll_max,pitch_max,scaling_factor,s1,s2,s3,s4,"
          "v1_hat,v2_hat,v3_hat,psi_rate_d,f1_d,f2_d,f3_d,phi_d,theta_d,psi_d,thrust_d,"
          "rotor1,rotor2,rotor3,rotor4,"
          "pt1_col,pt1_row,pt2_col,pt2_row,pt3_col,pt3_row,pt4_col,pt4_row,"

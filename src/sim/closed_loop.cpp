@@ -76,7 +76,26 @@ ClosedLoop::ClosedLoop(const Scenario& scenario) : sc_(scenario) {
   observer_ = std::make_unique<HighGainObserver>(op);
 
   // Outer loop (hover hold until the MPC controllers land), inner loop and mixer.
-  outer_ = std::make_unique<HoverHold>();
+  if (sc_.controller_type == "nmpc") {
+    NmpcOuterLoopParams np;
+    np.nmpc = sc_.nmpc;
+    np.nmpc.mass_kg = sc_.mass_kg;
+    np.nmpc.g = sc_.gravity_mps2;
+    np.nmpc.z_star_m = sc_.z_star_m;
+    np.nmpc.T_pred_s = sc_.nmpc_prediction_step_s > 0 ? sc_.nmpc_prediction_step_s : sc_.outer_period_s;
+    np.nmpc.thrust_min_N = sc_.nmpc_thrust_min_mg * sc_.mass_kg * sc_.gravity_mps2;
+    np.nmpc.thrust_max_N = sc_.nmpc_thrust_max_mg * sc_.mass_kg * sc_.gravity_mps2;
+    np.fov_adjustment = sc_.fov_adjustment;
+    np.fov = sc_.fov;
+    np.fov.image_centre_px = Vec2(sc_.camera.cx_px(), sc_.camera.cy_px());
+    if (np.fov.boundary_px <= 0) {
+      np.fov.boundary_px = 0.5 * std::min(sc_.camera.width_px, sc_.camera.height_px);
+    }
+    np.lost_hold_s = sc_.lost_hold_s;
+    outer_ = std::make_unique<NmpcOuterLoop>(np);
+  } else {
+    outer_ = std::make_unique<HoverHold>();
+  }
   pd_.kp = sc_.inner_kp;
   pd_.kd = sc_.inner_kd;
   pd_.inertia_B = sc_.inertia_diag_kgm2.asDiagonal();
@@ -166,6 +185,7 @@ RunSummary ClosedLoop::Run(StepObserver* observer) {
     const auto c0 = Clock::now();
     r.command = outer_->Compute(in);
     r.controller_solve_ms = std::chrono::duration<double, std::milli>(Clock::now() - c0).count();
+    r.outer = outer_->diagnostics();
     r.setpoint = SetpointFromOuterCommand(r.command, sc_.mass_kg, sc_.gravity_mps2,
                                           r.imu.euler.yaw_rad, sc_.outer_period_s);
     if (observer) observer->OnStep(r);

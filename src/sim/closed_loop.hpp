@@ -16,6 +16,7 @@
 #include "common/signals.hpp"
 #include "control/attitude_pd.hpp"
 #include "control/mixer.hpp"
+#include "control/nmpc_outer_loop.hpp"
 #include "control/outer_loop.hpp"
 #include "estimation/high_gain_observer.hpp"
 #include "features/feature_pipeline.hpp"
@@ -42,6 +43,7 @@ struct StepRecord {
   VelocityEstimate velocity;           ///< observer estimate
   OuterCommand command;                ///< u applied over the next period
   AttitudeSetpoint setpoint;           ///< (3.23)–(3.24) applied over the next period
+  OuterLoopDiagnostics outer;          ///< active law, solver status, roll/pitch bounds
   double controller_solve_ms = 0.0;    ///< wall time of the outer-loop computation
 };
 

@@ -28,6 +28,7 @@ const Choices kAnyString{};
 /// Shortest decimal text that reads back as exactly `v`.
 std::string FormatDouble(double v) {
   char buf[40];
+  if (std::isinf(v)) return v > 0 ? ".inf" : "-.inf";
   if (v == std::floor(v) && std::fabs(v) < 1e15) {  // integral values without an exponent
     std::snprintf(buf, sizeof buf, "%.0f", v == 0.0 ? 0.0 : v);
     return buf;
@@ -106,8 +107,39 @@ void VisitScenario(Scenario& s, V& v) {
   v.Vec("imu.attitude_bias_rad", s.imu_attitude_bias_rad, AnyFinite);
   v.Vec("imu.gyro_bias_radps", s.imu_gyro_bias_radps, AnyFinite);
 
-  v.Str("controller.type", s.controller_type, Choices{"hover"});
+  v.Str("controller.type", s.controller_type, Choices{"nmpc", "hover"});
   v.Num("controller.z_star_m", s.z_star_m, Positive);
+  v.Num("controller.lost_hold_s", s.lost_hold_s, NonNegative);
+  NmpcParams& n = s.nmpc;
+  v.Int("controller.nmpc.Np", n.Np, PositiveInt);
+  v.Int("controller.nmpc.Nc", n.Nc, PositiveInt);
+  v.Num("controller.nmpc.prediction_step_s", s.nmpc_prediction_step_s, NonNegative);
+  v.Vec("controller.nmpc.q_diag", n.q_diag, NonNegative);
+  v.Vec("controller.nmpc.r_diag", n.r_diag, NonNegative);
+  v.Vec("controller.nmpc.x_ref", n.x_ref, AnyFinite);
+  v.Bool("controller.nmpc.tilt_constraints", n.tilt_constraints);
+  v.Num("controller.nmpc.roll_max_rad", n.roll_max_rad, Positive);
+  v.Num("controller.nmpc.pitch_max_rad", n.pitch_max_rad, Positive);
+  v.Num("controller.nmpc.yaw_rate_max_radps", n.yaw_rate_max_radps, Positive);
+  v.Bool("controller.nmpc.thrust_constraints", n.thrust_constraints);
+  v.Num("controller.nmpc.thrust_min_mg", s.nmpc_thrust_min_mg, Positive);
+  v.Num("controller.nmpc.thrust_max_mg", s.nmpc_thrust_max_mg, Positive);
+  v.Bounds("controller.nmpc.state_min", n.x_min);
+  v.Bounds("controller.nmpc.state_max", n.x_max);
+  v.Bounds("controller.nmpc.input_min", n.u_min);
+  v.Bounds("controller.nmpc.input_max", n.u_max);
+  v.Int("controller.nmpc.warm_start_shift", n.warm_start_shift, NonNegativeInt);
+  v.Int("controller.nmpc.max_iter", n.max_iter, PositiveInt);
+  v.Num("controller.nmpc.max_solve_time_s", n.max_solve_time_s, Positive);
+  v.Num("controller.nmpc.tol", n.tol, Positive);
+  v.Bool("controller.fov_adjustment.enabled", s.fov_adjustment);
+  v.Num("controller.fov_adjustment.p", s.fov.p, Positive);
+  v.Num("controller.fov_adjustment.q", s.fov.q, Positive);
+  v.Num("controller.fov_adjustment.boundary_px", s.fov.boundary_px, NonNegative);
+  v.Num("controller.fov_adjustment.roll_max_initial_rad", s.fov.roll_max_initial_rad, Positive);
+  v.Num("controller.fov_adjustment.pitch_max_initial_rad", s.fov.pitch_max_initial_rad, Positive);
+  v.Num("controller.fov_adjustment.max_scaling_factor", s.fov.max_scaling_factor, Positive);
+  v.Bool("controller.fov_adjustment.average_with_previous", s.fov.average_with_previous);
   v.Vec("inner_loop.kp", s.inner_kp, Positive);
   v.Vec("inner_loop.kd", s.inner_kd, Positive);
   v.Bool("inner_loop.feedforward", s.inner_feedforward);
@@ -193,6 +225,20 @@ class Loader {
       for (int i = 0; i < N; ++i) out[i] = ToDouble(path, n[i], check, what.c_str());
     }
   }
+  template <int N>
+  void Bounds(const std::string& path, Eigen::Matrix<double, N, 1>& out) {
+    if (YAML::Node n = Find(path)) {
+      const std::string what = "a list of " + std::to_string(N) + " numbers (.inf / -.inf = none)";
+      if (!n.IsSequence() || n.size() != N) Fail(path, what, n);
+      for (int i = 0; i < N; ++i) {
+        double v = 0;
+        if (!n[i].IsScalar() || !YAML::convert<double>::decode(n[i], v) || std::isnan(v)) {
+          Fail(path, what, n[i]);
+        }
+        out[i] = v;
+      }
+    }
+  }
   void Points(const std::string& path, std::array<Vec2, kNumTargetPoints>& out) {
     if (YAML::Node n = Find(path)) {
       const char* what = "a list of 4 [x, y] pairs (m)";
@@ -269,6 +315,8 @@ struct KeyCollector {
   void Vec(const std::string& p, A&&...) { keys.insert(p); }
   template <class... A>
   void Points(const std::string& p, A&&...) { keys.insert(p); }
+  template <class... A>
+  void Bounds(const std::string& p, A&&...) { keys.insert(p); }
 };
 
 /// Writes `key: value` lines, opening a section whenever the dotted prefix changes.
@@ -303,6 +351,10 @@ struct YamlWriter {
     std::string s = "[";
     for (int i = 0; i < N; ++i) s += (i ? ", " : "") + FormatDouble(v[i]);
     Key(p, s + "]");
+  }
+  template <int N>
+  void Bounds(const std::string& p, Eigen::Matrix<double, N, 1>& v) {
+    Vec(p, v, AnyFinite);
   }
   void Points(const std::string& p, std::array<Vec2, kNumTargetPoints>& pts) {
     std::string s = "[";
@@ -360,6 +412,19 @@ void ValidateScenario(const Scenario& s, const std::string& source) {
   }
   if (s.camera.fovy_rad() >= M_PI - 1e-6) {
     fail("camera.focal_length_m", "expected a field of view below 180 degrees");
+  }
+  if (s.nmpc.Nc > s.nmpc.Np) fail("controller.nmpc.Nc", "expected <= controller.nmpc.Np");
+  if (!(s.nmpc_thrust_max_mg > s.nmpc_thrust_min_mg)) {
+    fail("controller.nmpc.thrust_max_mg", "expected > controller.nmpc.thrust_min_mg");
+  }
+  if (s.nmpc.roll_max_rad >= 0.5 * M_PI || s.nmpc.pitch_max_rad >= 0.5 * M_PI) {
+    fail("controller.nmpc.roll_max_rad", "expected roll and pitch bounds below pi/2");
+  }
+  if ((s.nmpc.x_min.array() > s.nmpc.x_max.array()).any()) {
+    fail("controller.nmpc.state_min", "expected state_min <= state_max");
+  }
+  if ((s.nmpc.u_min.array() > s.nmpc.u_max.array()).any()) {
+    fail("controller.nmpc.input_min", "expected input_min <= input_max");
   }
   if (s.perception_mode == "rendered" && !s.camera_enabled) {
     fail("perception.mode", "expected 'ideal' when camera.enabled is false");

@@ -14,6 +14,7 @@
 
 #include "common/camera_model.hpp"
 #include "common/signals.hpp"
+#include "control/nmpc_outer_loop.hpp"
 
 namespace ibvs {
 
@@ -85,8 +86,17 @@ struct Scenario {
   Vec3 imu_gyro_bias_radps = Vec3::Zero();
 
   // ---- Control ----
-  std::string controller_type = "hover";  ///< outer loop: hover (until MPC lands)
+  std::string controller_type = "nmpc";   ///< outer loop: nmpc | hover
   double z_star_m = 1.0;                   ///< desired height Z* (§3.8.1)
+  double lost_hold_s = 0.5;                ///< hold the last command this long when the target is lost
+  /// NMPC (3.18)–(3.26); mass, g and Z* come from the vehicle and controller keys.
+  NmpcParams nmpc = NmpcParams::ThesisSimulation();
+  double nmpc_prediction_step_s = 0.0;     ///< 0 = the outer period Ts
+  double nmpc_thrust_min_mg = 0.5;         ///< Tmin / (m g), (3.26)
+  double nmpc_thrust_max_mg = 1.5;         ///< Tmax / (m g)
+  /// Roll/pitch limit adjustment law (3.27)–(3.29); boundary 0 = half the smaller image side.
+  bool fov_adjustment = false;
+  FovAdjustmentParams fov;
   Vec3 inner_kp{3600, 3600, 3600};         ///< (3.41)
   Vec3 inner_kd{100, 100, 100};
   bool inner_feedforward = false;

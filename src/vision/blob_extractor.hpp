@@ -25,7 +25,15 @@
 //    four blobs is reported.
 //
 // Area limits are fractions of the image area (pixel count W·H), so they mean the same at any
-// resolution; the thesis numbers were for 856×480 = 410 880 px.
+// resolution and at any pyramid level; the thesis numbers were for 856×480 = 410 880 px. The
+// level L is the smallest with W·H/4^L ≤ coarse_max_pixels, limited so that the smallest valid
+// child keeps ≥ coarse_min_child_px coarse pixels (defaults: L = 1 at 640×480 and 700×700,
+// L = 3 at 2800×2800).
+//
+// Measured blob points are area centroids of the dark blobs (= centres of the disc images,
+// which under perspective differ from the projected disc centres by up to ≈ 0.3 px at 640×480
+// for 1.2–3 m and 0.3 rad tilt); completed points are the centres of the predicted disc images
+// (conic H⁻ᵀ C H⁻¹), so both kinds are the same quantity.
 //
 // Point order (TargetPointsPx::point_px[k]): the board discs at (+a,+b), (−a,+b), (−a,−b),
 // (+a,−b) in board coordinates — the thesis list (0.25,0.2), (−0.25,0.2), (−0.25,−0.2),

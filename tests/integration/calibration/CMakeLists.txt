@@ -1,1 +1,1 @@
-ibvs_add_test(test_calibration SOURCES test_calibration.cpp LIBS ibvs_calibration LABELS integration)
+ibvs_add_test(test_calibration SOURCES test_calibration.cpp LIBS ibvs_calibration nlohmann_json::nlohmann_json LABELS integration)

@@ -1,0 +1,51 @@
+#include "control/nmpc_outer_loop.hpp"
+
+namespace ibvs {
+
+NmpcOuterLoop::NmpcOuterLoop(const NmpcOuterLoopParams& params) : params_(params) {
+  if (params_.fov_adjustment) {
+    params_.nmpc.roll_max_rad = params_.fov.roll_max_initial_rad;
+    params_.nmpc.pitch_max_rad = params_.fov.pitch_max_initial_rad;
+  }
+  solver_ = std::make_unique<NmpcSolver>(params_.nmpc);
+}
+
+OuterCommand NmpcOuterLoop::Compute(const OuterLoopInput& in) {
+  diag_ = {};
+  diag_.roll_max_rad = params_.nmpc.roll_max_rad;
+  diag_.pitch_max_rad = params_.nmpc.pitch_max_rad;
+
+  // No measurement: hold the last command for a bounded time, then hover.
+  if (!in.features.valid || !in.features.s.finite() || !in.velocity.v_V.allFinite()) {
+    if (in.t_s - last_valid_t_s_ <= params_.lost_hold_s) {
+      diag_.mode = "hold";
+      return last_;
+    }
+    diag_.mode = "hover";
+    last_ = OuterCommand{};
+    return last_;
+  }
+  last_valid_t_s_ = in.t_s;
+
+  // Adjustment law (3.27)–(3.29): new roll/pitch bounds from the real-image points.
+  if (params_.fov_adjustment) {
+    const FovAdjustmentOutput a = UpdateFovAdjustment(params_.fov, fov_state_, in.points);
+    solver_->SetRollPitchLimits(a.roll_max_rad, a.pitch_max_rad);
+    diag_.roll_max_rad = a.roll_max_rad;
+    diag_.pitch_max_rad = a.pitch_max_rad;
+    diag_.scaling_factor = a.sf;
+  }
+
+  // x_k = (s, v̂) (3.21) → ū_0.
+  nmpc::State x0;
+  x0 << in.features.s.s1, in.features.s.s2, in.features.s.s3, in.features.s.s4,
+      in.velocity.v_V.x(), in.velocity.v_V.y(), in.velocity.v_V.z();
+  solver_->Solve(x0, &result_);
+  diag_.mode = "nmpc";
+  diag_.solver_failed = !result_.success;
+  diag_.iterations = result_.iterations;
+  last_ = result_.u0.allFinite() ? ToOuterCommand(result_.u0) : OuterCommand{};
+  return last_;
+}
+
+}  // namespace ibvs
