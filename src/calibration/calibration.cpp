@@ -101,9 +101,12 @@ bool InsideImage(const CameraIntrinsics& K, const SampledPose& pose, const std::
 /// inside the renderer's ideal pre-remap image).
 std::vector<SampledPose> SamplePoses(const CalibrationOptions& o) {
   const CameraIntrinsics& K = o.camera;
+  // The renderer's ideal image: centred, undistorted, square pixels of the height that gives
+  // MuJoCo's fovy (equal to K's pixels unless K's pixels are not square).
   CameraIntrinsics ideal = K;
   ideal.principal_offset_col_px = ideal.principal_offset_row_px = 0.0;
   ideal.k1 = ideal.k2 = ideal.p1 = ideal.p2 = ideal.k3 = 0.0;
+  ideal.pixel_size_m = 2.0 * K.focal_length_m * std::tan(0.5 * K.fovy_rad()) / K.height_px;
   std::vector<Vec3> outline;
   for (double sx : {-1.0, 1.0}) {
     for (double sy : {-1.0, 1.0})
@@ -232,6 +235,14 @@ std::string CalibrationReport::ToText() const {
   drow("p1", estimate.p1, truth.p1, stddev.p1, false);
   drow("p2", estimate.p2, truth.p2, stddev.p2, false);
   drow("k3", estimate.k3, truth.k3, stddev.k3, fix_k3);
+  os << "  view  height_m  tilt_rad   yaw_rad  detected  rms_px  corner_err_px\n";
+  for (size_t i = 0; i < views.size(); ++i) {
+    const CalibrationView& v = views[i];
+    std::snprintf(line, sizeof(line), "  %4zu  %8.3f  %8.3f  %+8.3f  %8s  %6.3f  %13.3f\n", i,
+                  -v.p_NC_N.z(), v.tilt_rad, v.euler.yaw_rad, v.detected ? "yes" : "no", v.rms_px,
+                  v.corner_error_px);
+    os << line;
+  }
   return os.str();
 }
 

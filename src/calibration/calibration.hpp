@@ -9,15 +9,18 @@
 // which are compared with the ground truth of the CameraIntrinsics the images were rendered with
 // (fx = λ / pixel, cx = (W − 1)/2 + principal offset, OpenCV pixel-index convention).
 //
-// Poses: the camera looks at a point near the board centre from a distance that makes the board
-// fill 45–90 % of the shorter image side, with the optical axis tilted from the board normal by
-// up to `max_tilt_rad` in a random direction, a random roll about the optical axis, and a small
-// pan so the board also lands off-centre; a pose is kept only when every inner corner (plus a
-// margin) projects inside the image, both before and after the renderer's remap.
+// Poses: the camera looks at a point near the board centre from a distance at which the
+// pattern's long side spans 45–90 % of the shorter image side, with the optical axis tilted from
+// the board normal by up to `max_tilt_rad` in a random direction, a random roll about the optical
+// axis, and a small pan so the board also lands off-centre; a pose is kept only when every inner
+// corner (plus a margin) projects inside the image, both before and after the renderer's remap.
 //
 // k3 is fixed at zero by default (`fix_k3`): with a planar target and corners inside the image
 // it is poorly observable and trades off against k1, k2 (OpenCV's documentation recommends
 // fixing it for non-fisheye lenses); the renderer's distortion model is the same polynomial.
+//
+// Rendering uses 4x multisampling by default: on aliased edges (multisamples = 0) cornerSubPix
+// is off by ≈ 0.25 px RMS and the 0.2 px reprojection target is missed; with 4x it is ≈ 0.07 px.
 #pragma once
 
 #include <cstdint>

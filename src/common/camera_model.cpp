@@ -5,15 +5,15 @@
 namespace ibvs {
 
 double CameraIntrinsics::fovy_rad() const {
-  return 2.0 * std::atan(0.5 * height_px * pixel_size_m / focal_length_m);
+  return 2.0 * std::atan(0.5 * height_px * pixel_h() / focal_length_m);
 }
 
 Vec2 SensorFromPixel(const CameraIntrinsics& K, const Vec2& px) {
-  return {(px.x() - K.cx_px()) * K.pixel_size_m, (px.y() - K.cy_px()) * K.pixel_size_m};
+  return {(px.x() - K.cx_px()) * K.pixel_size_m, (px.y() - K.cy_px()) * K.pixel_h()};
 }
 
 Vec2 PixelFromSensor(const CameraIntrinsics& K, const Vec2& uv_m) {
-  return {K.cx_px() + uv_m.x() / K.pixel_size_m, K.cy_px() + uv_m.y() / K.pixel_size_m};
+  return {K.cx_px() + uv_m.x() / K.pixel_size_m, K.cy_px() + uv_m.y() / K.pixel_h()};
 }
 
 Vec2 Distort(const CameraIntrinsics& K, const Vec2& xn) {

@@ -14,7 +14,8 @@ namespace ibvs {
 
 struct CameraIntrinsics {
   double focal_length_m = 2.8e-3;  ///< λ, thesis §3.8.1
-  double pixel_size_m = 1.4e-6;    ///< square pixel side
+  double pixel_size_m = 1.4e-6;    ///< pixel width (along c1); also its height when square
+  double pixel_height_m = 0.0;     ///< pixel height (along c2); 0 = square pixels
   int width_px = 2800;             ///< image columns (along c1)
   int height_px = 2800;            ///< image rows (along c2)
   /// Principal point offset from the image centre, px (0 = centred).
@@ -24,12 +25,18 @@ struct CameraIntrinsics {
   double k1 = 0.0, k2 = 0.0, p1 = 0.0, p2 = 0.0, k3 = 0.0;
 
   double fx_px() const { return focal_length_m / pixel_size_m; }
-  double fy_px() const { return focal_length_m / pixel_size_m; }
+  double fy_px() const { return focal_length_m / pixel_h(); }
+  double pixel_h() const { return pixel_height_m > 0 ? pixel_height_m : pixel_size_m; }
   double cx_px() const { return 0.5 * (width_px - 1) + principal_offset_col_px; }
   double cy_px() const { return 0.5 * (height_px - 1) + principal_offset_row_px; }
   /// Vertical field of view of the ideal centred pinhole, rad (what MuJoCo's fovy needs).
   double fovy_rad() const;
   bool has_distortion() const { return k1 != 0 || k2 != 0 || p1 != 0 || p2 != 0 || k3 != 0; }
+  /// True when rendering needs a post-render remap (offset, distortion or non-square pixels).
+  bool needs_remap() const {
+    return has_distortion() || principal_offset_col_px != 0 || principal_offset_row_px != 0 ||
+           (pixel_height_m > 0 && pixel_height_m != pixel_size_m);
+  }
 };
 
 /// Sensor-plane point in metres (u^c, n^c) of (2.16).

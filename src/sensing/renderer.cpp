@@ -74,11 +74,13 @@ OffscreenRenderer::OffscreenRenderer(const mjModel* m, int camera_id, const Came
   }
   gl_->viewport = {0, 0, W, H};
 
-  // Principal-point offset and distortion: output pixel → ideal centred-pinhole pixel.
-  remap_ = K.has_distortion() || K.principal_offset_col_px != 0 || K.principal_offset_row_px != 0;
+  // Principal-point offset, distortion, non-square pixels: output pixel → ideal pixel.
+  remap_ = K.needs_remap();
   if (remap_) {
+    // The ideal image MuJoCo renders: centred, square pixels of the configured height.
     CameraIntrinsics ideal = K;
     ideal.principal_offset_col_px = ideal.principal_offset_row_px = 0;
+    ideal.pixel_size_m = ideal.pixel_height_m = K.pixel_h();
     map1_.create(H, W, CV_32FC1);
     map2_.create(H, W, CV_32FC1);
     for (int r = 0; r < H; ++r) {

@@ -1,9 +1,10 @@
 // Downward camera: off-screen OSMesa rendering of the MuJoCo scene (no display, no GPU).
 //
 // Pinhole model (2.15)–(2.16) from CameraIntrinsics: MuJoCo's fixed cameras only have a vertical
-// field of view, so the ideal centred pinhole is rendered with fovy = 2 atan(H p / 2λ) and
-// square pixels; a principal-point offset and Brown–Conrady distortion, when configured, are
-// applied afterwards by one cv::remap (identity by default, and then skipped).
+// field of view, so the ideal centred pinhole is rendered with fovy = 2 atan(H p_h / 2λ) and
+// square pixels; a principal-point offset, Brown–Conrady distortion and non-square pixels
+// (fx ≠ fy), when configured, are applied afterwards by one cv::remap (identity by default,
+// and then skipped).
 // Image axes follow (2.16): column along c1, row along c2, origin top-left.
 //
 // Speed (DESIGN.md §5): the scene is drawn straight into memory we own — the OSMesa colour

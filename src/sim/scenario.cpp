@@ -79,6 +79,7 @@ void VisitScenario(Scenario& s, V& v) {
   v.Int("camera.height", K.height_px, PositiveInt);
   v.Num("camera.focal_length_m", K.focal_length_m, Positive);
   v.Num("camera.pixel_size_m", K.pixel_size_m, Positive);
+  v.Num("camera.pixel_height_m", K.pixel_height_m, NonNegative);
   v.Num("camera.principal_offset_col_px", K.principal_offset_col_px, AnyFinite);
   v.Num("camera.principal_offset_row_px", K.principal_offset_row_px, AnyFinite);
   v.Num("camera.distortion.k1", K.k1, AnyFinite);

@@ -183,5 +183,34 @@ TEST(Camera, PrincipalPointOffsetShiftsTheImage) {
   EXPECT_NEAR(b.y() - a.y(), -7.0, 0.1);
 }
 
+// Non-square pixels and an offset principal point (the Bebop 2 intrinsics (4.3): fx = 535.32,
+// fy = 525.75, (cx, cy) = (434.46, 238.34) at 856×480): rendered discs match (2.16) with
+// those intrinsics.
+TEST(Camera, BebopIntrinsicsNonSquarePixels) {
+  QuadrotorPlant plant(Params());
+  InitialState x0;
+  x0.p_NB_N = Vec3(0.05, -0.02, -1.35);
+  x0.euler = {0.05, -0.04, 0.2};
+  plant.Reset(x0);
+  CameraIntrinsics K;
+  K.width_px = 856;
+  K.height_px = 480;
+  K.focal_length_m = 2.8e-3;
+  K.pixel_size_m = K.focal_length_m / 535.32;
+  K.pixel_height_m = K.focal_length_m / 525.75;
+  K.principal_offset_col_px = 434.46 - 0.5 * (856 - 1);
+  K.principal_offset_row_px = 238.34 - 0.5 * (480 - 1);
+  OffscreenRenderer renderer(plant.model(), plant.camera_id(), K);
+  const CameraFrame& f = renderer.Render(plant.data());
+  const std::vector<Blob> blobs = DarkBlobs(f.gray);
+  ASSERT_EQ(blobs.size(), 4u);
+  for (const Vec2& c : plant.params().target.disc_centres_N) {
+    const Vec2 expected = ProjectToPixel(K, f.R_NC.transpose() * (Vec3(c.x(), c.y(), 0) - f.p_NC_N));
+    double best = 1e9;
+    for (const Blob& b : blobs) best = std::min(best, (b.centroid_px - expected).norm());
+    EXPECT_LT(best, 0.5);
+  }
+}
+
 }  // namespace
 }  // namespace ibvs
