@@ -2,14 +2,17 @@
 //
 //   ibvs run [SCENARIO.yaml] [--out DIR] [--set key=value]... [--frames]
 //   ibvs resolve [SCENARIO.yaml] [--set key=value]...
+//   ibvs calibrate [SCENARIO.yaml] [--set key=value]... [--views N] [--seed S] [--json FILE]
 //
 // Exit codes: 0 the run completed (converged or not); 2 invalid input (scenario, key, value,
 // output location); 3 a simulation error (MuJoCo, rendering).
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 
+#include "calibration/calibration.hpp"
 #include "io/output_dir.hpp"
 #include "io/run_log.hpp"
 #include "plant/mujoco_support.hpp"
@@ -67,10 +70,44 @@ int main(int argc, char** argv) {
   resolve->add_option("--set", resolve_sets, "Override a key (as for run); repeatable")
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
 
+  std::string calib_path, calib_json, calib_views_dir;
+  std::vector<std::string> calib_sets;
+  int calib_views = 20;
+  std::uint64_t calib_seed = 1;
+  CLI::App* calibrate = app.add_subcommand(
+      "calibrate",
+      "Render checkerboard views with a scenario's camera, run cv::calibrateCamera and report "
+      "the reprojection error and the recovered intrinsics against the ground truth (§4.3.1)");
+  calibrate->add_option("scenario", calib_path, "Scenario whose camera is calibrated (default: embedded)");
+  calibrate->add_option("--set", calib_sets, "Override a scenario key; repeatable")
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  calibrate->add_option("--views", calib_views, "Number of rendered views (default 20)")
+      ->check(CLI::Range(5, 500));
+  calibrate->add_option("--seed", calib_seed, "Pose sampler seed (default 1)");
+  calibrate->add_option("--save-views", calib_views_dir, "Write the rendered views as PNGs here");
+  calibrate->add_option("--json", calib_json, "Also write the report as JSON to this file");
+
   CLI11_PARSE(app, argc, argv);
 
   try {
     if (*run) return RunCommand(scenario, out, sets, frames);
+    if (*calibrate) {
+      const ibvs::Scenario s = calib_path.empty() ? ibvs::DefaultScenario(calib_sets)
+                                                  : ibvs::LoadScenarioFile(calib_path, calib_sets);
+      ibvs::CalibrationOptions o;
+      o.camera = s.camera;
+      o.views = calib_views;
+      o.seed = calib_seed;
+      o.save_views_dir = calib_views_dir;
+      const ibvs::CalibrationReport r = ibvs::RunCalibration(o);
+      std::fputs(r.ToText().c_str(), stdout);
+      if (!calib_json.empty()) {
+        std::ofstream j(calib_json);
+        j << r.ToJson();
+        if (!j) throw ibvs::OutputError("cannot write '" + calib_json + "'");
+      }
+      return 0;
+    }
     if (*resolve) {
       const ibvs::Scenario s = resolve_path.empty()
                                    ? ibvs::DefaultScenario(resolve_sets)
