@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -110,7 +111,17 @@ class MetricsAccumulator final : public StepObserver {
   explicit MetricsAccumulator(const Scenario& s) : sc_(s) {}
 
   void OnStep(const StepRecord& r) override {
+    // After the §4.4.1 termination (landing) the servoing metrics are frozen; the final pose
+    // metrics still use the last step.
+    const bool servoing = std::strcmp(r.outer.mode, "landing") != 0 &&
+                          std::strcmp(r.outer.mode, "landed") != 0;
     last_ = r;
+    if (servoing) last_servo_ = r;
+    if (!servoing) {
+      if (!landing_started_) landing_t_ = r.t_s;
+      landing_started_ = true;
+      return;
+    }
     max_roll_ = std::max(max_roll_, std::fabs(r.setpoint.euler_d.roll_rad));
     max_pitch_ = std::max(max_pitch_, std::fabs(r.setpoint.euler_d.pitch_rad));
     solve_ms_.push_back(r.controller_solve_ms);
@@ -147,19 +158,24 @@ class MetricsAccumulator final : public StepObserver {
   nlohmann::ordered_json Json(const RunSummary& sum) {
     using nlohmann::ordered_json;
     ordered_json j;
-    const bool converged = last_valid_converged_;
+    // With a termination rule, reaching it is convergence (the run then lands).
+    const bool converged = last_valid_converged_ || landing_started_;
     j["converged"] = converged;
-    j["convergence_time_s"] = converged ? ordered_json(converged_since_) : ordered_json(nullptr);
+    const double t_conv = landing_started_ && converged_since_ < 0 ? landing_t_ : converged_since_;
+    j["convergence_time_s"] = converged ? ordered_json(t_conv) : ordered_json(nullptr);
     ordered_json fe = ordered_json::array();
     for (double e : last_error_) fe.push_back(have_error_ ? ordered_json(e) : ordered_json(nullptr));
     j["final_feature_error"] = fe;
     Vec2 c = Vec2::Zero();
     for (const Vec2& p : sc_.disc_centres_ned) c += p / kNumTargetPoints;
     const Vec3 p_des(c.x(), c.y(), -sc_.z_star_m);
-    j["final_position_error_m"] = (last_.truth.p_NB_N - p_des).norm();
-    const double yaw = EulerFromRotation(last_.truth.R_NB).yaw_rad;
+    j["final_position_error_m"] = (last_servo_.truth.p_NB_N - p_des).norm();
+    const double yaw = EulerFromRotation(last_servo_.truth.R_NB).yaw_rad;
     double yaw_err = WrapAngle(2.0 * yaw) / 2.0;  // (−π/2, π/2]
     j["final_yaw_error_rad"] = yaw_err;
+    if (landing_started_) {
+      j["landing_position_error_m"] = (last_.truth.p_NB_N.head<2>() - c).norm();
+    }
     j["max_abs_roll_cmd_rad"] = max_roll_;
     j["max_abs_pitch_cmd_rad"] = max_pitch_;
     j["min_fov_margin_px"] = any_point_ && std::isfinite(min_margin_) ? ordered_json(min_margin_)
@@ -179,9 +195,11 @@ class MetricsAccumulator final : public StepObserver {
 
  private:
   const Scenario& sc_;
-  StepRecord last_;
+  StepRecord last_, last_servo_;
   double max_roll_ = 0, max_pitch_ = 0, min_margin_ = 1e300, converged_since_ = -1;
   bool any_point_ = false, have_error_ = false, last_valid_converged_ = false;
+  bool landing_started_ = false;
+  double landing_t_ = 0.0;
   std::array<double, 4> last_error_{};
   long frames_lost_ = 0, solver_failures_ = 0;
   std::vector<double> solve_ms_;
@@ -225,7 +243,11 @@ RunResult RunScenario(const Scenario& scenario, const RunOptions& options) {
   result.summary = loop.Run(&tee);
   log.Close();
 
-  result.metrics_json = metrics.Json(result.summary).dump(2) + "\n";
+  nlohmann::ordered_json mj = metrics.Json(result.summary);
+  mj["terminated_at_s"] = loop.terminated_at_s() >= 0 ? nlohmann::ordered_json(loop.terminated_at_s())
+                                                      : nlohmann::ordered_json(nullptr);
+  mj["landed"] = loop.landed();
+  result.metrics_json = mj.dump(2) + "\n";
   {
     std::ofstream m = dir.Open("metrics.json");
     m << result.metrics_json;

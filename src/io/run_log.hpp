@@ -15,7 +15,12 @@
 //                        target left the image); null when no point was ever detected or a
 //                        disc went behind the camera;
 //   frames_target_lost   camera frames without a valid measurement;
-//   controller_solve_ms  median / p99 / max wall time of the outer-loop computation.
+//   controller_solve_ms  median / p99 / max wall time of the outer-loop computation;
+//   terminated_at_s, landed, landing_position_error_m (horizontal, at the end)  the §4.4.1
+//                        termination rule and the landing after it. With a
+//                        termination rule the servoing metrics above cover the servoing phase
+//                        only, and reaching the rule counts as converged (convergence_time_s is
+//                        the tolerance time if it was reached, else the termination time).
 #pragma once
 
 #include <string>

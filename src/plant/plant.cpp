@@ -50,8 +50,8 @@ void QuadrotorPlant::ApplyParams() {
   CheckPositive(p.mass_kg, "mass_kg");
   for (int i = 0; i < 3; ++i) CheckPositive(p.inertia_diag_kgm2[i], "inertia_diag_kgm2");
   CheckPositive(p.arm_length_m, "arm_length_m");
-  if (!(p.rotor_thrust_max_N > p.rotor_thrust_min_N) || p.rotor_thrust_min_N < 0) {
-    throw std::invalid_argument("rotor thrust range must satisfy 0 <= min < max");
+  if (!(p.rotor_thrust_max_N > p.rotor_thrust_min_N)) {
+    throw std::invalid_argument("rotor thrust range must satisfy min < max");
   }
   if (!(p.motor_time_constant_s >= 0)) {
     throw std::invalid_argument("motor_time_constant_s must be >= 0");

@@ -34,7 +34,7 @@ struct PlantParams {
   Vec3 inertia_diag_kgm2{0.013, 0.013, 0.023};  ///< §3.8.1, principal axes = B
   double arm_length_m = 0.225;   ///< l of (2.12): COG to rotor axis
   double yaw_moment_per_thrust_m = 0.016;  ///< K_τ / K_T of (2.13)
-  double rotor_thrust_min_N = 0.0;
+  double rotor_thrust_min_N = 0.0;          ///< < 0 only for idealised (reversible) rotors
   double rotor_thrust_max_N = 5.88;        ///< per rotor: thrust-to-weight 2 at 1.2 kg
   double motor_time_constant_s = 0.0;      ///< 0 = thrust follows the command instantly
   Vec3 camera_offset_B_m = Vec3::Zero();   ///< d: camera origin relative to the COG, in B (§4.3.3)

@@ -94,7 +94,7 @@ ClosedLoop::ClosedLoop(const Scenario& scenario) : sc_(scenario) {
     np.lost_hold_s = sc_.lost_hold_s;
     outer_ = std::make_unique<NmpcOuterLoop>(np);
   } else {
-    outer_ = std::make_unique<HoverHold>();
+    outer_ = std::make_unique<HoverHold>();  // hover, and attitude_square_wave's thrust
   }
   pd_.kp = sc_.inner_kp;
   pd_.kd = sc_.inner_kd;
@@ -174,6 +174,7 @@ RunSummary ClosedLoop::Run(StepObserver* observer) {
                                     : Vec3::Constant(kNaN);
     if (k == 0 || !ideal) observer_->Update(sc_.outer_period_s, y, applied);
     r.velocity = observer_->estimate();
+    if (sc_.velocity_source == "true") r.velocity.v_V = r.v_V_true;
 
     // Outer loop: u = (ψ̇_d, f) → (T_d, η_d), held for Ts.
     OuterLoopInput in;
@@ -183,11 +184,31 @@ RunSummary ClosedLoop::Run(StepObserver* observer) {
     in.imu = r.imu;
     in.points = r.points;
     const auto c0 = Clock::now();
-    r.command = outer_->Compute(in);
+    if (phase_ == Phase::kServoing) {
+      r.command = outer_->Compute(in);
+      r.outer = outer_->diagnostics();
+      // §4.4.1 termination: the weighted error of (3.19) below the threshold → land.
+      if (sc_.termination_weighted_error > 0 && r.features.valid &&
+          WeightedStateError(r.features.s, r.velocity.v_V, sc_.nmpc.q_diag, sc_.nmpc.x_ref) <
+              sc_.termination_weighted_error) {
+        phase_ = Phase::kLanding;
+        terminated_at_s_ = r.t_s;
+      }
+    } else {
+      r.command = LandingCommand(sc_.landing, r.velocity.v_V);
+      const double height_m = -r.truth.p_NB_N.z() - kGroundDepthM;
+      if (height_m < sc_.landing.touchdown_height_m) phase_ = Phase::kLanded;
+      r.outer.mode = phase_ == Phase::kLanded ? "landed" : "landing";
+    }
     r.controller_solve_ms = std::chrono::duration<double, std::milli>(Clock::now() - c0).count();
-    r.outer = outer_->diagnostics();
     r.setpoint = SetpointFromOuterCommand(r.command, sc_.mass_kg, sc_.gravity_mps2,
                                           r.imu.euler.yaw_rad, sc_.outer_period_s);
+    if (phase_ == Phase::kLanded) r.setpoint = AttitudeSetpoint{};  // motors off, level
+    if (sc_.controller_type == "attitude_square_wave") {
+      r.setpoint = SquareWaveSetpoint(sc_.square_wave, r.t_s);
+      r.setpoint.thrust_N = sc_.mass_kg * sc_.gravity_mps2;
+      r.outer.mode = "attitude_square_wave";
+    }
     if (observer) observer->OnStep(r);
 
     // Inner loop at Ts/10 with the physics in between.

@@ -15,6 +15,8 @@
 
 #include "common/signals.hpp"
 #include "control/attitude_pd.hpp"
+#include "control/attitude_reference.hpp"
+#include "control/landing.hpp"
 #include "control/mixer.hpp"
 #include "control/nmpc_outer_loop.hpp"
 #include "control/outer_loop.hpp"
@@ -67,6 +69,9 @@ class ClosedLoop {
   RunSummary Run(StepObserver* observer);
 
   const QuadrotorPlant& plant() const { return *plant_; }
+  /// Time the §4.4.1 termination rule fired (negative: never).
+  double terminated_at_s() const { return terminated_at_s_; }
+  bool landed() const { return phase_ == Phase::kLanded; }
   const FeatureParams& feature_params() const { return features_; }
 
  private:
@@ -75,7 +80,13 @@ class ClosedLoop {
   /// Ideal features of the current true state (perception.mode = ideal).
   ImageMoments IdealMoments() const;
 
+  /// The ground plane lies 2 mm below the target plane (models/quadrotor_scene.xml).
+  static constexpr double kGroundDepthM = 0.002;
+  enum class Phase { kServoing, kLanding, kLanded };
+
   Scenario sc_;
+  Phase phase_ = Phase::kServoing;
+  double terminated_at_s_ = -1.0;
   std::unique_ptr<QuadrotorPlant> plant_;
   std::unique_ptr<OffscreenRenderer> renderer_;
   std::unique_ptr<Imu> imu_;

@@ -60,7 +60,7 @@ void VisitScenario(Scenario& s, V& v) {
   v.Num("vehicle.gravity_mps2", s.gravity_mps2, Positive);
   v.Num("vehicle.arm_length_m", s.arm_length_m, Positive);
   v.Num("vehicle.yaw_moment_per_thrust_m", s.yaw_moment_per_thrust_m, Positive);
-  v.Num("vehicle.rotor_thrust_min_N", s.rotor_thrust_min_N, NonNegative);
+  v.Num("vehicle.rotor_thrust_min_N", s.rotor_thrust_min_N, AnyFinite);  // < 0: reversible
   v.Num("vehicle.rotor_thrust_max_N", s.rotor_thrust_max_N, Positive);
   v.Num("vehicle.motor_time_constant_s", s.motor_time_constant_s, NonNegative);
 
@@ -102,13 +102,20 @@ void VisitScenario(Scenario& s, V& v) {
   v.Vec("observer.alpha1", s.observer_alpha1, Positive);
   v.Vec("observer.alpha2", s.observer_alpha2, Positive);
   v.Str("observer.init", s.observer_init, Choices{"zero", "first_measurement"});
+  v.Str("observer.velocity_source", s.velocity_source, Choices{"high_gain", "true"});
 
   v.Num("imu.attitude_noise_std_rad", s.imu_attitude_noise_std_rad, NonNegative);
   v.Num("imu.rate_noise_std_radps", s.imu_rate_noise_std_radps, NonNegative);
   v.Vec("imu.attitude_bias_rad", s.imu_attitude_bias_rad, AnyFinite);
   v.Vec("imu.gyro_bias_radps", s.imu_gyro_bias_radps, AnyFinite);
 
-  v.Str("controller.type", s.controller_type, Choices{"nmpc", "hover"});
+  v.Str("controller.type", s.controller_type, Choices{"nmpc", "hover", "attitude_square_wave"});
+  v.Num("controller.square_wave.amplitude_rad", s.square_wave.amplitude_rad, NonNegative);
+  v.Num("controller.square_wave.period_s", s.square_wave.period_s, Positive);
+  v.Num("controller.termination_weighted_error", s.termination_weighted_error, NonNegative);
+  v.Num("controller.landing.descent_rate_mps", s.landing.descent_rate_mps, Positive);
+  v.Num("controller.landing.velocity_gain_per_s", s.landing.velocity_gain_per_s, Positive);
+  v.Num("controller.landing.touchdown_height_m", s.landing.touchdown_height_m, Positive);
   v.Num("controller.z_star_m", s.z_star_m, Positive);
   v.Num("controller.lost_hold_s", s.lost_hold_s, NonNegative);
   NmpcParams& n = s.nmpc;

@@ -14,6 +14,8 @@
 
 #include "common/camera_model.hpp"
 #include "common/signals.hpp"
+#include "control/attitude_reference.hpp"
+#include "control/landing.hpp"
 #include "control/nmpc_outer_loop.hpp"
 
 namespace ibvs {
@@ -78,6 +80,9 @@ struct Scenario {
   Vec3 observer_alpha1{10, 10, 10};
   Vec3 observer_alpha2{9, 9, 9};
   std::string observer_init = "first_measurement";  ///< zero (Fig. 3.6) | first_measurement (3.7)
+  /// Velocity used by the controller: high_gain (the observer) | true (the true v in V, as the
+  /// Bebop experiment of §4.4, where the observer was not deployed, used the drone's own).
+  std::string velocity_source = "high_gain";
 
   // ---- IMU ----
   double imu_attitude_noise_std_rad = 0.0;
@@ -86,7 +91,13 @@ struct Scenario {
   Vec3 imu_gyro_bias_radps = Vec3::Zero();
 
   // ---- Control ----
-  std::string controller_type = "nmpc";   ///< outer loop: nmpc | hover
+  /// Outer loop: nmpc | hover | attitude_square_wave (§3.8.5: square-wave η_d, no servoing).
+  std::string controller_type = "nmpc";
+  SquareWaveReferenceParams square_wave;
+  /// §4.4.1: stop servoing when (x − x_ref)ᵀQ(x − x_ref) of (3.19) falls below this (0 = never),
+  /// then land with `landing`.
+  double termination_weighted_error = 0.0;
+  LandingParams landing;
   double z_star_m = 1.0;                   ///< desired height Z* (§3.8.1)
   double lost_hold_s = 0.5;                ///< hold the last command this long when the target is lost
   /// NMPC (3.18)–(3.26); mass, g and Z* come from the vehicle and controller keys.
