@@ -1,5 +1,6 @@
 # Thesis §3.8.5: inner-loop dynamics-inversion PD (3.38)–(3.41), Kp = 3600, Kd = 100, tracking
-# the same square wave on φ_d, θ_d and ψ_d (thesis Fig. 3.14) at Ts/10 = 3 ms, thrust m g.
+# the same square wave on φ_d, θ_d and ψ_d (thesis Fig. 3.14) at Ts/10 = 3 ms; the thrust
+# m g / (cos φ_d cos θ_d) holds the altitude.
 # No servoing and no camera. The thesis applies the PD torques directly: a 0.1-rad step with
 # Kp = 3600 asks for I·Kp·e ≈ 4.7 N·m of roll torque (60 N of differential rotor thrust) and
 # 8.3 N·m of yaw torque, far beyond real rotors at hover thrust (≈ 1.9 and 0.19 N·m). To study

@@ -1,6 +1,7 @@
 # Thesis §3.8.3: the NMPC of §3.8.2 with the roll/pitch constraints adjustment law
 # (3.27)–(3.29): φmax, θmax = 0.3 rad / SF, SF from the largest real-image point coordinate
-# (boundary 1400 px, p = 10, q = 5), averaged with the previous value (thesis Fig. 3.10–3.11).
+# (boundary = half the image side, 1400 px; p = 10, q = 5), averaged with the previous value
+# (thesis Fig. 3.10–3.11).
 name: thesis_nmpc_adaptive
 duration_s: 20
 seed: 1
@@ -13,7 +14,7 @@ controller:
     enabled: true
     p: 10
     q: 5
-    boundary_px: 1400
+    boundary_px: 0            # 0 = half the image side: 1400 px at 2800 px
     roll_max_initial_rad: 0.3
     pitch_max_initial_rad: 0.3
     average_with_previous: true

@@ -2,6 +2,7 @@
 //
 //   ibvs run [SCENARIO.yaml] [--out DIR] [--set key=value]... [--frames]
 //   ibvs resolve [SCENARIO.yaml] [--set key=value]...
+//   ibvs regress GOLDEN.json... [--update] [--out DIR]
 //   ibvs calibrate [SCENARIO.yaml] [--set key=value]... [--views N] [--seed S] [--json FILE]
 //
 // Exit codes: 0 the run completed (converged or not); 2 invalid input (scenario, key, value,
@@ -14,6 +15,7 @@
 
 #include "calibration/calibration.hpp"
 #include "io/output_dir.hpp"
+#include "io/regression.hpp"
 #include "io/run_log.hpp"
 #include "plant/mujoco_support.hpp"
 #include "sim/scenario.hpp"
@@ -87,6 +89,17 @@ int main(int argc, char** argv) {
   calibrate->add_option("--save-views", calib_views_dir, "Write the rendered views as PNGs here");
   calibrate->add_option("--json", calib_json, "Also write the report as JSON to this file");
 
+  std::vector<std::string> golden_files;
+  std::string regress_out = "out/regress";
+  bool regress_update = false;
+  CLI::App* regress = app.add_subcommand(
+      "regress", "Run golden-file regression cases and check their metrics (exit 1 on failure)");
+  regress->add_option("golden", golden_files, "Golden files (tests/regression/golden/*.json)")
+      ->required();
+  regress->add_option("--out", regress_out, "Folder for the runs (default out/regress)");
+  regress->add_flag("--update", regress_update,
+                    "Record new golden values from fresh runs and print what changed");
+
   CLI11_PARSE(app, argc, argv);
 
   try {
@@ -107,6 +120,18 @@ int main(int argc, char** argv) {
         if (!j) throw ibvs::OutputError("cannot write '" + calib_json + "'");
       }
       return 0;
+    }
+    if (*regress) {
+      bool all = true;
+      for (const std::string& f : golden_files) {
+        const std::string stem = std::filesystem::path(f).stem().string();
+        const ibvs::RegressionOutcome r =
+            ibvs::RunRegression(f, regress_out + "/" + stem, regress_update);
+        std::printf("%s %s\n%s", r.passed ? (regress_update ? "UPDATED" : "PASS") : "FAIL",
+                    f.c_str(), r.report.c_str());
+        all = all && r.passed;
+      }
+      return all ? 0 : 1;
     }
     if (*resolve) {
       const ibvs::Scenario s = resolve_path.empty()

@@ -8,7 +8,6 @@ AttitudeSetpoint SquareWaveSetpoint(const SquareWaveReferenceParams& p, double t
   const double phase = std::fmod(t_s, p.period_s) / p.period_s;
   const double a = phase < 0.5 ? p.amplitude_rad : -p.amplitude_rad;
   AttitudeSetpoint sp;
-  sp.thrust_N = p.thrust_N;
   sp.euler_d = {a, a, a};
   return sp;
 }

@@ -1,5 +1,6 @@
 #include "disturbance/dryden.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -137,12 +138,12 @@ DrydenTurbulence::DrydenTurbulence(const DrydenScales& scales, double airspeed_m
 }
 
 void DrydenTurbulence::SetFlightCondition(const DrydenScales& s, double airspeed_mps) {
-  f_u_ = DiscretizeDrydenAxis(DrydenAxisForm::kLongitudinal, s.L_u_m, s.sigma_u_mps,
-                              airspeed_mps, dt_s_);
-  f_v_ = DiscretizeDrydenAxis(DrydenAxisForm::kTransverse, s.L_v_m, s.sigma_v_mps,
-                              airspeed_mps, dt_s_);
-  f_w_ = DiscretizeDrydenAxis(DrydenAxisForm::kTransverse, s.L_w_m, s.sigma_w_mps,
-                              airspeed_mps, dt_s_);
+  f_u_ = DiscretizeDrydenAxis(DrydenAxisForm::kLongitudinal, s.L_u_m, s.sigma_u_mps, airspeed_mps,
+                              dt_s_);
+  f_v_ = DiscretizeDrydenAxis(DrydenAxisForm::kTransverse, s.L_v_m, s.sigma_v_mps, airspeed_mps,
+                              dt_s_);
+  f_w_ = DiscretizeDrydenAxis(DrydenAxisForm::kTransverse, s.L_w_m, s.sigma_w_mps, airspeed_mps,
+                              dt_s_);
   scales_ = s;
   airspeed_mps_ = airspeed_mps;
 }
@@ -154,11 +155,14 @@ void DrydenTurbulence::Reset(std::uint64_t seed) {
   x_w_.setZero();
   if (!start_stationary_) return;
   // x_0 ~ N(0, P_stat) per axis.
-  Eigen::Vector2d n;
-  for (auto [x, f] : {std::pair{&x_u_, &f_u_}, {&x_v_, &f_v_}, {&x_w_, &f_w_}}) {
-    n << rng_.Normal(), rng_.Normal();
-    *x = f->P_chol * n;
-  }
+  const auto draw = [this](Eigen::Vector2d& x, const DrydenAxisFilter& f) {
+    const double n0 = rng_.Normal();
+    const double n1 = rng_.Normal();
+    x = f.P_chol * Eigen::Vector2d(n0, n1);
+  };
+  draw(x_u_, f_u_);
+  draw(x_v_, f_v_);
+  draw(x_w_, f_w_);
 }
 
 void DrydenTurbulence::Step() {
@@ -167,8 +171,8 @@ void DrydenTurbulence::Step() {
     const double n0 = rng_.Normal();
     const double n1 = rng_.Normal();
     const double x0 = f.A_d(0, 0) * x(0) + f.Q_chol(0, 0) * n0;
-    const double x1 = f.A_d(1, 0) * x(0) + f.A_d(1, 1) * x(1) + f.Q_chol(1, 0) * n0 +
-                      f.Q_chol(1, 1) * n1;
+    const double x1 =
+        f.A_d(1, 0) * x(0) + f.A_d(1, 1) * x(1) + f.Q_chol(1, 0) * n0 + f.Q_chol(1, 1) * n1;
     x << x0, x1;
   };
   advance(x_u_, f_u_);

@@ -36,9 +36,8 @@
 // v = n3 × u (to the right of the wind, looking downwind), w = n3 (down).
 #pragma once
 
-#include <cstdint>
-
 #include <Eigen/Core>
+#include <cstdint>
 
 #include "common/frames.hpp"
 #include "disturbance/gaussian.hpp"
@@ -73,12 +72,12 @@ double DrydenAutocorrTransverse(double lag_s, double L_m, double sigma_mps, doub
 
 /// One forming filter discretised exactly at step h (see the header comment).
 struct DrydenAxisFilter {
-  Eigen::Matrix2d A_d = Eigen::Matrix2d::Identity();    ///< state transition over h
-  Eigen::Matrix2d Q_d = Eigen::Matrix2d::Zero();        ///< process-noise covariance over h
-  Eigen::Matrix2d Q_chol = Eigen::Matrix2d::Zero();     ///< lower Cholesky factor of Q_d
-  Eigen::Matrix2d P_stat = Eigen::Matrix2d::Zero();     ///< stationary covariance of x
-  Eigen::Matrix2d P_chol = Eigen::Matrix2d::Zero();     ///< lower Cholesky factor of P_stat
-  Eigen::RowVector2d C = Eigen::RowVector2d::Zero();    ///< output y = C x, m/s
+  Eigen::Matrix2d A_d = Eigen::Matrix2d::Identity();  ///< state transition over h
+  Eigen::Matrix2d Q_d = Eigen::Matrix2d::Zero();      ///< process-noise covariance over h
+  Eigen::Matrix2d Q_chol = Eigen::Matrix2d::Zero();   ///< lower Cholesky factor of Q_d
+  Eigen::Matrix2d P_stat = Eigen::Matrix2d::Zero();   ///< stationary covariance of x
+  Eigen::Matrix2d P_chol = Eigen::Matrix2d::Zero();   ///< lower Cholesky factor of P_stat
+  Eigen::RowVector2d C = Eigen::RowVector2d::Zero();  ///< output y = C x, m/s
 };
 enum class DrydenAxisForm { kLongitudinal, kTransverse };
 /// Throws std::invalid_argument unless L, V, h > 0 and σ ≥ 0 (all finite).

@@ -22,12 +22,12 @@
 namespace ibvs {
 
 struct GustParams {
-  double amplitude_mps = 1.0;         ///< v_m, peak air speed of the gust along direction_N, m/s
-  Vec3 direction_N = Vec3::UnitX();   ///< direction of the air motion in N (normalised on use)
-  double start_s = 0.0;               ///< time at which the gust starts to rise, s
-  double length_m = 0.0;              ///< d_m, rise length, m (> 0 to use; else duration_s)
-  double duration_s = 2.0;            ///< T = rise + fall time, s (used when length_m == 0)
-  double hold_s = 0.0;                ///< time spent at the peak between rise and fall, s
+  double amplitude_mps = 1.0;        ///< v_m, peak air speed of the gust along direction_N, m/s
+  Vec3 direction_N = Vec3::UnitX();  ///< direction of the air motion in N (normalised on use)
+  double start_s = 0.0;              ///< time at which the gust starts to rise, s
+  double length_m = 0.0;             ///< d_m, rise length, m (> 0 to use; else duration_s)
+  double duration_s = 2.0;           ///< T = rise + fall time, s (used when length_m == 0)
+  double hold_s = 0.0;               ///< time spent at the peak between rise and fall, s
 };
 
 /// A gust with its timing resolved (length converted to time with the airspeed).

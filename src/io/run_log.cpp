@@ -122,10 +122,27 @@ class MetricsAccumulator final : public StepObserver {
       landing_started_ = true;
       return;
     }
+    // Inner-loop health: attitude error once the set-point has been constant for 0.3 s.
+    const Vec3 eta_d = r.setpoint.euler_d.vec();
+    if ((eta_d - last_eta_d_).cwiseAbs().maxCoeff() > 1e-3) last_change_t_ = r.t_s;
+    last_eta_d_ = eta_d;
+    if (r.t_s - last_change_t_ >= kSettleS && r.step > 0) {
+      Vec3 e = r.imu.euler.vec() - prev_eta_d_;
+      e.z() = WrapAngle(e.z());
+      att_settled_max_ = std::max(att_settled_max_, e.cwiseAbs().maxCoeff());
+    }
+    prev_eta_d_ = eta_d;
     max_roll_ = std::max(max_roll_, std::fabs(r.setpoint.euler_d.roll_rad));
     max_pitch_ = std::max(max_pitch_, std::fabs(r.setpoint.euler_d.pitch_rad));
     solve_ms_.push_back(r.controller_solve_ms);
     if (r.outer.solver_failed) ++solver_failures_;
+    // Observer error after its transient (velocity estimate vs the true velocity in V).
+    if (r.t_s >= kObserverTransientS) {
+      const double e = (r.velocity.v_V - r.v_V_true).norm();
+      obs_err_sq_ += e * e;
+      obs_err_max_ = std::max(obs_err_max_, e);
+      ++obs_n_;
+    }
     if (r.frame && !r.features.valid) ++frames_lost_;
     // FOV margin: detected points; where the target was lost, the true projections (so a
     // target that left the image gives a negative margin).
@@ -186,6 +203,9 @@ class MetricsAccumulator final : public StepObserver {
     std::sort(t.begin(), t.end());
     auto q = [&](double f) { return t.empty() ? 0.0 : t[std::min(t.size() - 1, size_t(f * t.size()))]; };
     j["controller_solve_ms"] = {{"median", q(0.5)}, {"p99", q(0.99)}, {"max", t.empty() ? 0.0 : t.back()}};
+    j["attitude_error_settled_max_rad"] = att_settled_max_;
+    j["observer_error_rms_mps"] = obs_n_ ? std::sqrt(obs_err_sq_ / obs_n_) : 0.0;
+    j["observer_error_max_mps"] = obs_err_max_;
     j["outer_steps"] = sum.outer_steps;
     j["sim_time_s"] = sum.sim_time_s;
     j["wall_time_s"] = sum.wall_time_s;
@@ -199,6 +219,12 @@ class MetricsAccumulator final : public StepObserver {
   double max_roll_ = 0, max_pitch_ = 0, min_margin_ = 1e300, converged_since_ = -1;
   bool any_point_ = false, have_error_ = false, last_valid_converged_ = false;
   bool landing_started_ = false;
+  static constexpr double kObserverTransientS = 1.0;
+  static constexpr double kSettleS = 0.3;
+  Vec3 last_eta_d_ = Vec3::Constant(1e9), prev_eta_d_ = Vec3::Zero();
+  double last_change_t_ = 0.0, att_settled_max_ = 0.0;
+  double obs_err_sq_ = 0.0, obs_err_max_ = 0.0;
+  long obs_n_ = 0;
   double landing_t_ = 0.0;
   std::array<double, 4> last_error_{};
   long frames_lost_ = 0, solver_failures_ = 0;

@@ -16,6 +16,10 @@
 //                        disc went behind the camera;
 //   frames_target_lost   camera frames without a valid measurement;
 //   controller_solve_ms  median / p99 / max wall time of the outer-loop computation;
+//   attitude_error_settled_max_rad  largest |η − η_d| (IMU vs the set-point of the previous
+//                        step) once η_d has been constant (within 1e-3 rad) for 0.3 s;
+//   observer_error_rms_mps, observer_error_max_mps  ‖v̂ − v‖ (V frame) over t ≥ 1 s (after the
+//                        observer's transient), while servoing;
 //   terminated_at_s, landed, landing_position_error_m (horizontal, at the end)  the §4.4.1
 //                        termination rule and the landing after it. With a
 //                        termination rule the servoing metrics above cover the servoing phase

@@ -205,8 +205,10 @@ RunSummary ClosedLoop::Run(StepObserver* observer) {
                                           r.imu.euler.yaw_rad, sc_.outer_period_s);
     if (phase_ == Phase::kLanded) r.setpoint = AttitudeSetpoint{};  // motors off, level
     if (sc_.controller_type == "attitude_square_wave") {
+      // Thrust that keeps the altitude at the set-point tilt: m g / (cos φ_d cos θ_d).
       r.setpoint = SquareWaveSetpoint(sc_.square_wave, r.t_s);
-      r.setpoint.thrust_N = sc_.mass_kg * sc_.gravity_mps2;
+      r.setpoint.thrust_N = sc_.mass_kg * sc_.gravity_mps2 /
+                            (std::cos(r.setpoint.euler_d.roll_rad) * std::cos(r.setpoint.euler_d.pitch_rad));
       r.outer.mode = "attitude_square_wave";
     }
     if (observer) observer->OnStep(r);

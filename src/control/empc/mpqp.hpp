@@ -87,6 +87,7 @@ struct SearchTree {
   std::vector<int> node_left, node_right;  ///< ≥ 0: node index; < 0: leaf −1−id
   std::vector<int> leaf_begin;             ///< leaves: [leaf_begin[i], leaf_begin[i+1])
   std::vector<int> leaf_regions;
+  int root = -1;  ///< node index, or leaf code (−1 = leaf 0) when there is no node
   int depth = 0;
 };
 

@@ -1,0 +1,1 @@
+ibvs_add_benchmark(bench_disturbance SOURCES bench_disturbance.cpp LIBS ibvs_disturbance)
