@@ -8,13 +8,13 @@ namespace {
 
 ibvs::WindFieldParams DrydenPlusGusts(int n_gusts) {
   ibvs::WindFieldParams p;
-  p.components.push_back(ibvs::ConstantWindParams{ibvs::Vec3(3.0, 1.0, 0.0)});
-  p.components.push_back(ibvs::DrydenParams{});
+  p.constant.push_back(ibvs::ConstantWindParams{ibvs::Vec3(3.0, 1.0, 0.0)});
+  p.dryden.push_back(ibvs::DrydenParams{});
   for (int i = 0; i < n_gusts; ++i) {
     ibvs::GustParams g;
     g.start_s = 1.0 + 2.0 * i;
     g.length_m = 5.0;
-    p.components.push_back(g);
+    p.gusts.push_back(g);
   }
   return p;
 }

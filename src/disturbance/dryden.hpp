@@ -16,9 +16,9 @@
 //   L_w = h,   L_u = L_v = h / (0.177 + 0.000823 h)^1.2            [ft; converted to m]
 //   σ_w = 0.1 W20,   σ_u = σ_v = σ_w / (0.177 + 0.000823 h)^0.4       [any speed unit; m/s here]
 // W20 is the mean wind speed at 20 ft (6.096 m); the standard's guide values are 15 kt light,
-// 30 kt moderate, 45 kt severe (1 kt = 0.514444 m/s). Below 10 ft the 10-ft values are used
-// (as the standard's plots do); h > 1000 ft is rejected (medium/high-altitude forms are not
-// implemented).
+// 30 kt moderate, 45 kt severe (1 kt = 0.514444 m/s). Below 10 ft the formulas are evaluated at
+// 10 ft (the lower end of the standard's range); h > 1000 ft is rejected (the medium/high-
+// altitude forms are not implemented).
 //
 // State space of one axis, a = V / L, double pole at −a (the u axis uses x1 only):
 //   ẋ1 = −a x1 + η,   ẋ2 = −a x2 + x1          ⇒ X1 = η/(s+a), X2 = η/(s+a)²

@@ -24,35 +24,36 @@ WindField::WindField(const WindFieldParams& params, std::uint64_t seed)
   if (!(std::isfinite(params_.reference_airspeed_mps) && params_.reference_airspeed_mps >= 0.0))
     throw std::invalid_argument("WindFieldParams: reference_airspeed_mps must be >= 0");
 
-  // Mean wind = sum of the constant components; it sets V_ref and the turbulence axes.
-  for (const auto& c : params_.components) {
-    if (const auto* w = std::get_if<ConstantWindParams>(&c)) {
-      if (!w->velocity_N_mps.allFinite())
-        throw std::invalid_argument("ConstantWindParams: velocity_N_mps must be finite");
-      mean_wind_N_ += w->velocity_N_mps;
-    }
+  // Mean wind = sum of the constant winds; it sets V_ref and the turbulence axes.
+  for (std::size_t i = 0; i < params_.constant.size(); ++i) {
+    if (!params_.constant[i].velocity_N_mps.allFinite())
+      throw std::invalid_argument("constant[" + std::to_string(i) +
+                                  "]: velocity_N_mps must be finite");
+    mean_wind_N_ += params_.constant[i].velocity_N_mps;
   }
   reference_airspeed_mps_ = params_.reference_airspeed_mps > 0.0
                                 ? params_.reference_airspeed_mps
                                 : std::max(mean_wind_N_.norm(), params_.min_airspeed_mps);
 
-  // Resolve gusts and build the turbulence filters, in component order.
-  for (std::size_t i = 0; i < params_.components.size(); ++i) {
-    const auto& c = params_.components[i];
-    const std::string where = "wind component " + std::to_string(i) + ": ";
+  // Gusts: timing resolved with V_ref.
+  for (std::size_t i = 0; i < params_.gusts.size(); ++i) {
     try {
-      if (const auto* g = std::get_if<GustParams>(&c)) {
-        gusts_.push_back(ResolveGust(*g, reference_airspeed_mps_));
-      } else if (const auto* d = std::get_if<DrydenParams>(&c)) {
-        const double V = d->airspeed_mps > 0.0 ? d->airspeed_mps : reference_airspeed_mps_;
-        const Vec3 axis = d->u_axis_N.squaredNorm() > 0.0 ? d->u_axis_N : mean_wind_N_;
-        dryden_.emplace_back(ScalesOf(*d, d->altitude_m), V, axis, params_.dt_s, MixSeed(seed_, i),
-                             d->start_stationary);
-        dryden_params_.push_back(*d);
-        dryden_stream_.push_back(i);
-      }
+      gusts_.push_back(ResolveGust(params_.gusts[i], reference_airspeed_mps_));
     } catch (const std::invalid_argument& e) {
-      throw std::invalid_argument(where + e.what());
+      throw std::invalid_argument("gusts[" + std::to_string(i) + "]: " + e.what());
+    }
+  }
+  // Turbulence: one filter set per entry, each with its own seed stream.
+  dryden_.reserve(params_.dryden.size());
+  for (std::size_t j = 0; j < params_.dryden.size(); ++j) {
+    const DrydenParams& d = params_.dryden[j];
+    try {
+      const double V = d.airspeed_mps > 0.0 ? d.airspeed_mps : reference_airspeed_mps_;
+      const Vec3 axis = d.u_axis_N.squaredNorm() > 0.0 ? d.u_axis_N : mean_wind_N_;
+      dryden_.emplace_back(ScalesOf(d, d.altitude_m), V, axis, params_.dt_s, MixSeed(seed_, j),
+                           d.start_stationary);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument("dryden[" + std::to_string(j) + "]: " + e.what());
     }
   }
   Evaluate();
@@ -63,8 +64,7 @@ void WindField::Reset() { Reset(seed_); }
 void WindField::Reset(std::uint64_t seed) {
   seed_ = seed;
   step_ = 0;
-  for (std::size_t j = 0; j < dryden_.size(); ++j)
-    dryden_[j].Reset(MixSeed(seed_, dryden_stream_[j]));
+  for (std::size_t j = 0; j < dryden_.size(); ++j) dryden_[j].Reset(MixSeed(seed_, j));
   Evaluate();
 }
 
@@ -92,7 +92,7 @@ void WindField::SetFlightCondition(double altitude_m, double airspeed_mps) {
   for (std::size_t j = 0; j < dryden_.size(); ++j) {
     const double V = airspeed_mps > 0.0 ? std::max(airspeed_mps, params_.min_airspeed_mps)
                                         : dryden_[j].airspeed_mps();
-    dryden_[j].SetFlightCondition(ScalesOf(dryden_params_[j], altitude_m), V);
+    dryden_[j].SetFlightCondition(ScalesOf(params_.dryden[j], altitude_m), V);
   }
   Evaluate();
 }

@@ -8,13 +8,13 @@
 //     and returns the wind there; a t that would need going backwards throws std::logic_error.
 // The deterministic parts (constant, gusts) are evaluated at t_k exactly; the turbulence
 // filters are discretised exactly for dt (dryden.hpp), so stepping at dt reproduces the
-// continuous-time statistics at the sample instants. Each Dryden component draws from its own
-// generator seeded with MixSeed(seed, component index): the same seed gives the same sequence,
-// adding a gust does not change the turbulence.
+// continuous-time statistics at the sample instants. Dryden entry j draws from its own
+// generator seeded with MixSeed(seed, j): the same seed gives the same sequence, and adding a
+// gust or a constant wind does not change the turbulence sequence.
 //
 // Airspeed V (for Dryden's L/V and for gust length → duration, gust.hpp): V_ref =
 // reference_airspeed_mps when > 0, else max(|mean wind|, min_airspeed_mps), where the mean wind
-// is the sum of the constant components. The floor (default 1 m/s) avoids L/V → ∞ for a calm,
+// is the sum of the constant winds. The floor (default 1 m/s) avoids L/V → ∞ for a calm,
 // hovering case; below about 1 m/s Taylor's frozen-turbulence hypothesis, on which the
 // time-domain Dryden model rests, is not meaningful anyway. The vehicle's own speed (≤ 0.5 m/s
 // in the thesis scenarios) is neglected by default; SetFlightCondition() can update V (and the
@@ -24,7 +24,6 @@
 #pragma once
 
 #include <cstdint>
-#include <variant>
 #include <vector>
 
 #include "common/frames.hpp"
@@ -54,18 +53,20 @@ struct DrydenParams {
   bool start_stationary = true;  ///< draw x_0 from the stationary distribution (else x_0 = 0)
 };
 
-using WindComponent = std::variant<ConstantWindParams, GustParams, DrydenParams>;
-
+/// The wind is the sum of every entry of the three lists (all empty = calm air).
 struct WindFieldParams {
-  double dt_s = 0.001;                    ///< step of the field = physics step, s
-  double reference_airspeed_mps = 0.0;    ///< V_ref, m/s; 0 = max(|mean wind|, min_airspeed_mps)
-  double min_airspeed_mps = 1.0;          ///< floor on V for the automatic V_ref, m/s
-  std::vector<WindComponent> components;  ///< summed; empty = calm air
+  double dt_s = 0.001;                  ///< step of the field = physics step, s
+  double reference_airspeed_mps = 0.0;  ///< V_ref, m/s; 0 = max(|mean wind|, min_airspeed_mps)
+  double min_airspeed_mps = 1.0;        ///< floor on V for the automatic V_ref, m/s
+  std::vector<ConstantWindParams> constant;
+  std::vector<GustParams> gusts;
+  std::vector<DrydenParams> dryden;
 };
 
 class WindField {
  public:
-  /// Validates and resolves every component; throws std::invalid_argument naming it.
+  /// Validates and resolves every entry; throws std::invalid_argument naming it (e.g.
+  /// "gusts[1]: ...").
   WindField(const WindFieldParams& params, std::uint64_t seed);
 
   /// Back to t = 0 (same seed, or a new one): the sequence restarts identically.
@@ -82,13 +83,13 @@ class WindField {
   double time_s() const { return static_cast<double>(step_) * params_.dt_s; }
   std::int64_t step_index() const { return step_; }
   const WindFieldParams& params() const { return params_; }
-  /// Sum of the constant components, m/s in N.
+  /// Sum of the constant winds, m/s in N.
   const Vec3& mean_wind_N() const { return mean_wind_N_; }
   double reference_airspeed_mps() const { return reference_airspeed_mps_; }
   const std::vector<ResolvedGust>& gusts() const { return gusts_; }
   const std::vector<DrydenTurbulence>& dryden() const { return dryden_; }
 
-  /// Updates the Dryden components: low-altitude scales for the new altitude, and the airspeed
+  /// Updates the Dryden entries: low-altitude scales for the new altitude, and the airspeed
   /// (airspeed_mps ≤ 0 keeps each component's V; otherwise max(airspeed_mps, min_airspeed_mps)).
   /// Gust timings are fixed at construction. Filter states are kept.
   void SetFlightCondition(double altitude_m, double airspeed_mps);
@@ -103,8 +104,6 @@ class WindField {
   double reference_airspeed_mps_ = 1.0;
   std::vector<ResolvedGust> gusts_;
   std::vector<DrydenTurbulence> dryden_;
-  std::vector<DrydenParams> dryden_params_;
-  std::vector<std::uint64_t> dryden_stream_;  ///< component index of each Dryden entry
   Vec3 current_N_ = Vec3::Zero();
 };
 

@@ -5,8 +5,9 @@
 // Deviation coordinates x̃ = x − x_ref (x_ref = (0, 0, 1, 0, 0, 0) is an equilibrium with u = 0),
 // control horizon = prediction horizon = N, decision U = (u_0, …, u_{N−1}) ∈ R^{3N}:
 //   min_U  Σ_{j=1..N−1} x̃_jᵀQx̃_j + x̃_Nᵀ P x̃_N + Σ_{j=0..N−1} u_jᵀRu_j,
-//          P = Q (penalize_terminal_state, default) or 0 (MPT3's default without terminal
-//          penalty); the j = 0 state term is a constant and is left out;
+//          P = 0 (default: MPT3's MPCController without a terminal penalty, whose cost is
+//          Σ_{j=0..N−1} of the stage cost) or P = Q (penalize_terminal_state: Σ_{j=1..N});
+//          the j = 0 state term is a constant and is left out;
 //   s.t.   x_min ≤ x_j ≤ x_max  for j = 1..N (constrain_terminal_state, default) or 1..N−1,
 //          u_min ≤ u_j ≤ u_max  for j = 0..N−1,
 //          x_0 ∈ [x_min, x_max] (the exploration box: the partition covers only this box).
@@ -39,7 +40,9 @@ struct EmpcSettings {
   Vector6d q_diag = (Vector6d() << 100, 100, 100, 10, 10, 10).finished();  ///< diag Q
   Eigen::Vector3d r_diag = Eigen::Vector3d(1, 1, 1);                        ///< diag R
   Vector6d x_ref = (Vector6d() << 0, 0, 1, 0, 0, 0).finished();            ///< x_ref
-  bool penalize_terminal_state = true;  ///< Q on x̃_N (else x̃_N is only constrained)
+  /// Q on x̃_N. Default off: reproduces the thesis's 3825 regions (15 × 15 × 17); with it on
+  /// the s3 subproblem has 19 regions (15 × 15 × 19 = 4275).
+  bool penalize_terminal_state = false;
 
   // ---- Constraints ----
   Vector6d x_min = (Vector6d() << -2, -2, -5, -0.5, -0.5, -0.5).finished();  ///< s, v lower

@@ -8,7 +8,7 @@
 namespace ibvs::empc {
 namespace {
 
-constexpr double kPivotTol = 1e-11;
+constexpr double kPivotTol = 1e-9;
 constexpr double kCostTol = 1e-11;
 
 // Tableau rows: d equality rows of the dual; columns 0..n-1 variables, column n = rhs.
@@ -25,7 +25,7 @@ struct Tableau {
     basis[static_cast<size_t>(row)] = col;
   }
 
-  // Minimises cost over columns [0, n_allowed) (others never enter). Bland's rule.
+  // Minimises cost over columns [0, n_allowed) (others never enter). Entering: Bland's rule.
   // Returns false when unbounded.
   bool Minimise(const Eigen::VectorXd& cost, int n_allowed, int max_iter) {
     const int rows = static_cast<int>(t.rows());
@@ -43,14 +43,16 @@ struct Tableau {
       }
       if (enter < 0) return true;
       // Leaving row: minimum ratio, ties broken by the smallest basic index.
+      // Leaving row: minimum ratio; among (near-)ties the largest pivot, for stability
+      // (ties are the rule here: most right-hand sides of the dual are 0).
       double best = std::numeric_limits<double>::infinity();
       for (int r = 0; r < rows; ++r) {
         if (t(r, enter) > kPivotTol) best = std::min(best, t(r, rhs) / t(r, enter));
       }
       int leave = -1;
       for (int r = 0; r < rows; ++r) {
-        if (t(r, enter) > kPivotTol && t(r, rhs) / t(r, enter) <= best + 1e-13 &&
-            (leave < 0 || basis[static_cast<size_t>(r)] < basis[static_cast<size_t>(leave)])) {
+        if (t(r, enter) > kPivotTol && t(r, rhs) / t(r, enter) <= best + 1e-12 * (1.0 + best) &&
+            (leave < 0 || t(r, enter) > t(leave, enter))) {
           leave = r;
         }
       }
@@ -67,13 +69,16 @@ LpResult SolveLp(const Eigen::VectorXd& c, const Eigen::MatrixXd& A, const Eigen
   const int m = static_cast<int>(A.rows());
   const int d = static_cast<int>(A.cols());
   LpResult result;
+  // Round-off noise in the rows (|a| ≪ 1 on unit-norm rows) only makes pivots ill-conditioned.
+  const double amax = A.size() > 0 ? A.cwiseAbs().maxCoeff() : 1.0;
+  const Eigen::MatrixXd Ac = (A.cwiseAbs().array() < 1e-13 * amax).select(0.0, A);
   // Phase 1 tableau: Aᵀλ + art = c (rows sign-flipped so that c ≥ 0).
   Tableau tab;
   tab.t.setZero(d, m + d + 1);
   tab.basis.resize(static_cast<size_t>(d));
   for (int r = 0; r < d; ++r) {
     const double sign = c(r) < 0.0 ? -1.0 : 1.0;
-    tab.t.block(r, 0, 1, m) = sign * A.col(r).transpose();
+    tab.t.block(r, 0, 1, m) = sign * Ac.col(r).transpose();
     tab.t(r, m + r) = 1.0;
     tab.t(r, m + d) = sign * c(r);
     tab.basis[static_cast<size_t>(r)] = m + r;

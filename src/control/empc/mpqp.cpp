@@ -6,6 +6,7 @@
 #include <cmath>
 #include <deque>
 #include <functional>
+#include <limits>
 #include <map>
 #include <stdexcept>
 
@@ -256,6 +257,7 @@ class Explorer {
       Eigen::VectorXd c = Eigen::VectorXd::Zero(nx + 1);
       c(nx) = 1.0;
       const LpResult cheb = Lp(c, Ac, bc);
+      if (cheb.status == LpResult::kOptimal) out->radius = cheb.y(nx);
       if (cheb.status != LpResult::kOptimal || cheb.y(nx) < opt_.min_radius) return false;
       out->center = cheb.y.head(nx);
       out->radius = cheb.y(nx);

@@ -62,8 +62,9 @@ TEST(DrydenSpectra, IntegrateToVariance) {
   EXPECT_NEAR(sv / (sigma * sigma), 1.0, 1e-6);
 }
 
-// π |C (jωI − A)^{-1} B|², the output spectrum of the state-space realisation, equals the analytic
-// one-sided PSD (tolerance 1e-12 relative).
+// |H(jω)|² = |C (jωI − A)^{-1} B|² of the state-space realisation equals the analytic
+// one-sided PSD (noise of intensity q gives the variance (q/π)∫_0^∞ |H|² dω; here q = π),
+// tolerance 1e-12 relative.
 TEST(DrydenFilter, RealisationMatchesSpectrum) {
   const double L = 7.0, sigma = 0.8, V = 3.0, a = V / L;
   for (auto form : {DrydenAxisForm::kLongitudinal, DrydenAxisForm::kTransverse}) {
@@ -72,7 +73,7 @@ TEST(DrydenFilter, RealisationMatchesSpectrum) {
       const std::complex<double> s(0.0, w);
       // (sI − A)^{-1} B with A = [−a 0; 1 −a], B = [1; 0]: [1/(s+a); 1/(s+a)²].
       const std::complex<double> g = f.C(0) / (s + a) + f.C(1) / ((s + a) * (s + a));
-      const double phi_ss = kPi * std::norm(g);
+      const double phi_ss = std::norm(g);
       const double phi = form == DrydenAxisForm::kLongitudinal
                              ? DrydenPsdLongitudinal(w, L, sigma, V)
                              : DrydenPsdTransverse(w, L, sigma, V);

@@ -11,14 +11,14 @@ namespace {
 
 WindFieldParams GustyTurbulentField() {
   WindFieldParams p;
-  p.components.push_back(ConstantWindParams{Vec3(3.0, -1.0, 0.0)});
+  p.constant.push_back(ConstantWindParams{Vec3(3.0, -1.0, 0.0)});
   GustParams g;
   g.amplitude_mps = 2.0;
   g.direction_N = Vec3(0, 1, 0);
   g.start_s = 0.2;
   g.duration_s = 0.4;
-  p.components.push_back(g);
-  p.components.push_back(DrydenParams{});
+  p.gusts.push_back(g);
+  p.dryden.push_back(DrydenParams{});
   return p;
 }
 
@@ -39,8 +39,8 @@ TEST(WindField, CalmByDefault) {
 TEST(WindField, SumsConstantAndGusts) {
   WindFieldParams p;
   p.dt_s = 0.01;
-  p.components.push_back(ConstantWindParams{Vec3(4.0, 0.0, 0.0)});
-  p.components.push_back(ConstantWindParams{Vec3(0.0, 0.0, 0.5)});
+  p.constant.push_back(ConstantWindParams{Vec3(4.0, 0.0, 0.0)});
+  p.constant.push_back(ConstantWindParams{Vec3(0.0, 0.0, 0.5)});
   GustParams g1;  // length mode: V_ref = |mean wind| = √(16.25) m/s
   g1.amplitude_mps = 1.5;
   g1.length_m = 6.0;
@@ -50,8 +50,8 @@ TEST(WindField, SumsConstantAndGusts) {
   g2.direction_N = Vec3(0, -1, 0);
   g2.duration_s = 1.0;
   g2.start_s = 1.0;
-  p.components.push_back(g1);
-  p.components.push_back(g2);
+  p.gusts.push_back(g1);
+  p.gusts.push_back(g2);
   WindField f(p, 0);
   const double V = std::sqrt(16.25);
   EXPECT_DOUBLE_EQ(f.reference_airspeed_mps(), V);
@@ -86,14 +86,14 @@ TEST(WindField, SameSeedSameSequenceOtherSeedDifferent) {
   EXPECT_EQ(Sequence(a, 5000), sc);
 }
 
-// Adding a gust changes the wind by exactly the gust: turbulence streams are per component.
+// Adding a gust changes the wind by exactly the gust: the turbulence has its own streams.
 TEST(WindField, TurbulenceIndependentOfOtherComponents) {
   WindFieldParams p;
-  p.components.push_back(DrydenParams{});
+  p.dryden.push_back(DrydenParams{});
   WindFieldParams q = p;
   GustParams g;
   g.start_s = 0.1;
-  q.components.insert(q.components.begin() + 1, g);  // after the Dryden entry
+  q.gusts.push_back(g);
   WindField a(p, 9), b(q, 9);
   const ResolvedGust r = ResolveGust(g, 1.0);
   for (int k = 1; k <= 3000; ++k) {
@@ -117,8 +117,8 @@ TEST(WindField, VelocityAtTimeMatchesStepping) {
 
 TEST(WindField, TurbulenceAxesFollowMeanWind) {
   WindFieldParams p;
-  p.components.push_back(ConstantWindParams{Vec3(0.0, 6.0, 0.0)});  // towards east, 6 m/s
-  p.components.push_back(DrydenParams{});
+  p.constant.push_back(ConstantWindParams{Vec3(0.0, 6.0, 0.0)});  // towards east, 6 m/s
+  p.dryden.push_back(DrydenParams{});
   WindField f(p, 3);
   ASSERT_EQ(f.dryden().size(), 1u);
   const DrydenTurbulence& d = f.dryden()[0];
@@ -131,17 +131,17 @@ TEST(WindField, TurbulenceAxesFollowMeanWind) {
   EXPECT_DOUBLE_EQ(f.dryden()[0].airspeed_mps(), 1.0);
 }
 
-TEST(WindField, RejectsInvalidWithComponentIndex) {
+TEST(WindField, RejectsInvalidWithEntryIndex) {
   WindFieldParams p;
-  p.components.push_back(ConstantWindParams{});
+  p.gusts.push_back(GustParams{});
   GustParams g;
   g.duration_s = -1.0;
-  p.components.push_back(g);
+  p.gusts.push_back(g);
   try {
     WindField f(p, 0);
     FAIL() << "expected std::invalid_argument";
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("component 1"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("gusts[1]"), std::string::npos) << e.what();
   }
   WindFieldParams q;
   q.dt_s = 0.0;
@@ -149,7 +149,7 @@ TEST(WindField, RejectsInvalidWithComponentIndex) {
   DrydenParams d;
   d.altitude_m = 400.0;  // > 1000 ft
   WindFieldParams r;
-  r.components.push_back(d);
+  r.dryden.push_back(d);
   EXPECT_THROW(WindField(r, 0), std::invalid_argument);
 }
 
