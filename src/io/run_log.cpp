@@ -69,6 +69,7 @@ class LogWriter final : public StepObserver {
     Put(l, r.setpoint.euler_d.yaw_rad);
     Put(l, r.setpoint.thrust_N);
     for (int i = 0; i < kNumRotors; ++i) Put(l, r.truth.rotor_thrust_N[i]);
+    for (int i = 0; i < 3; ++i) Put(l, r.wind_N[i]);
     // Extracted points (real image, px; NaN when not found) and virtual-plane points (m).
     const bool have_points = r.points.valid();
     for (int k = 0; k < kNumTargetPoints; ++k) {
@@ -108,7 +109,10 @@ class LogWriter final : public StepObserver {
 /// Accumulates the metrics of metrics.json over the run.
 class MetricsAccumulator final : public StepObserver {
  public:
-  explicit MetricsAccumulator(const Scenario& s) : sc_(s) {}
+  MetricsAccumulator(const Scenario& s, std::vector<double> gust_ends)
+      : sc_(s), gust_end_s_(std::move(gust_ends)), gust_recovery_s_(gust_end_s_.size(), -1.0) {
+    for (const Vec2& p : sc_.disc_centres_ned) centroid_ += p / kNumTargetPoints;
+  }
 
   void OnStep(const StepRecord& r) override {
     // After the §4.4.1 termination (landing) the servoing metrics are frozen; the final pose
@@ -163,13 +167,26 @@ class MetricsAccumulator final : public StepObserver {
       have_error_ = true;
       const double e = std::max({std::fabs(s.s1), std::fabs(s.s2), std::fabs(s.s3 - 1.0),
                                  std::fabs(s.s4)});
-      if (e < sc_.convergence_tolerance) {
+      const bool within = e < sc_.convergence_tolerance;
+      if (within) {
         if (converged_since_ < 0) converged_since_ = r.t_s;
+        ever_converged_ = true;
+        // Recovery after each gust: first step within tolerance after the gust has passed.
+        for (size_t g = 0; g < gust_end_s_.size(); ++g) {
+          if (gust_recovery_s_[g] < 0 && r.t_s >= gust_end_s_[g]) {
+            gust_recovery_s_[g] = r.t_s - gust_end_s_[g];
+          }
+        }
       } else {
         converged_since_ = -1;
       }
     }
     last_valid_converged_ = r.features.valid && converged_since_ >= 0;
+    // Wind: largest position deviation from the desired point after the first convergence.
+    if (ever_converged_) {
+      const Vec3 p_des(centroid_.x(), centroid_.y(), -sc_.z_star_m);
+      max_dev_after_conv_ = std::max(max_dev_after_conv_, (r.truth.p_NB_N - p_des).norm());
+    }
   }
 
   nlohmann::ordered_json Json(const RunSummary& sum) {
@@ -204,6 +221,11 @@ class MetricsAccumulator final : public StepObserver {
     auto q = [&](double f) { return t.empty() ? 0.0 : t[std::min(t.size() - 1, size_t(f * t.size()))]; };
     j["controller_solve_ms"] = {{"median", q(0.5)}, {"p99", q(0.99)}, {"max", t.empty() ? 0.0 : t.back()}};
     j["attitude_error_settled_max_rad"] = att_settled_max_;
+    j["max_position_deviation_after_convergence_m"] =
+        ever_converged_ ? ordered_json(max_dev_after_conv_) : ordered_json(nullptr);
+    ordered_json rec = ordered_json::array();
+    for (double g : gust_recovery_s_) rec.push_back(g >= 0 ? ordered_json(g) : ordered_json(nullptr));
+    j["gust_recovery_s"] = rec;
     j["observer_error_rms_mps"] = obs_n_ ? std::sqrt(obs_err_sq_ / obs_n_) : 0.0;
     j["observer_error_max_mps"] = obs_err_max_;
     j["outer_steps"] = sum.outer_steps;
@@ -215,6 +237,10 @@ class MetricsAccumulator final : public StepObserver {
 
  private:
   const Scenario& sc_;
+  std::vector<double> gust_end_s_, gust_recovery_s_;
+  Vec2 centroid_ = Vec2::Zero();
+  bool ever_converged_ = false;
+  double max_dev_after_conv_ = 0.0;
   StepRecord last_, last_servo_;
   double max_roll_ = 0, max_pitch_ = 0, min_margin_ = 1e300, converged_since_ = -1;
   bool any_point_ = false, have_error_ = false, last_valid_converged_ = false;
@@ -245,7 +271,7 @@ std::string LogCsvHeader() {
   return "t,x,y,z,roll,pitch,yaw,vn_x,vn_y,vn_z,v1,v2,v3,p,q,r,status,controller,solver_failed,"
          "roll_max,pitch_max,scaling_factor,s1,s2,s3,s4,"
          "v1_hat,v2_hat,v3_hat,psi_rate_d,f1_d,f2_d,f3_d,phi_d,theta_d,psi_d,thrust_d,"
-         "rotor1,rotor2,rotor3,rotor4,"
+         "rotor1,rotor2,rotor3,rotor4,wind_n,wind_e,wind_d,"
          "pt1_col,pt1_row,pt2_col,pt2_row,pt3_col,pt3_row,pt4_col,pt4_row,"
          "vp1_u,vp1_n,vp2_u,vp2_n,vp3_u,vp3_n,vp4_u,vp4_n";
 }
@@ -262,7 +288,7 @@ RunResult RunScenario(const Scenario& scenario, const RunOptions& options) {
 
   ClosedLoop loop(scenario);
   LogWriter log(dir, options.write_frames, scenario.frames_every);
-  MetricsAccumulator metrics(scenario);
+  MetricsAccumulator metrics(scenario, loop.gust_end_times_s());
   Tee tee;
   tee.sinks = {&log, &metrics};
   RunResult result;

@@ -18,6 +18,10 @@
 //   controller_solve_ms  median / p99 / max wall time of the outer-loop computation;
 //   attitude_error_settled_max_rad  largest |η − η_d| (IMU vs the set-point of the previous
 //                        step) once η_d has been constant (within 1e-3 rad) for 0.3 s;
+//   max_position_deviation_after_convergence_m  largest ‖p_NB_N − p*‖ after the first step
+//                        with |e|∞ < tol (wind rejection; null if never within tolerance);
+//   gust_recovery_s      per 1-cosine gust: time from the gust's end to the first step with
+//                        |e|∞ < tol (null: never recovered);
 //   observer_error_rms_mps, observer_error_max_mps  ‖v̂ − v‖ (V frame) over t ≥ 1 s (after the
 //                        observer's transient), while servoing;
 //   terminated_at_s, landed, landing_position_error_m (horizontal, at the end)  the §4.4.1

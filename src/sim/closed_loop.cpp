@@ -46,6 +46,17 @@ ClosedLoop::ClosedLoop(const Scenario& scenario) : sc_(scenario) {
   ip.gyro_bias_radps = sc_.imu_gyro_bias_radps;
   imu_ = std::make_unique<Imu>(ip, sc_.seed);
 
+  // Wind field sampled at the physics rate (its own seed stream, so IMU noise draws do not
+  // change the wind).
+  if (sc_.wind_configured()) {
+    WindFieldParams wp;
+    wp.dt_s = sc_.physics_dt_s;
+    if (!sc_.wind_constant_ned_mps.isZero()) wp.constant.push_back({sc_.wind_constant_ned_mps});
+    wp.gusts = sc_.wind_gusts;
+    if (sc_.dryden_enabled) wp.dryden.push_back(sc_.dryden);
+    wind_ = std::make_unique<WindField>(wp, sc_.seed ^ 0x77696e64ULL);  // "wind"
+  }
+
   // Perception: blob tracker (Alg. 1–3) and the feature pipeline (2.20)–(2.27), (4.4)–(4.9).
   vision::BlobExtractorParams bp;
   bp.layout.length_m = sc_.board_size_m.x();
@@ -119,6 +130,36 @@ ClosedLoop::ClosedLoop(const Scenario& scenario) : sc_(scenario) {
 
 ClosedLoop::~ClosedLoop() = default;
 
+double ClosedLoop::StepTime(long physics_steps) const {
+  // n / rate is correctly rounded when the rate 1/dt is an integer (5520 / 1000 = 5.52), where
+  // n · dt is not (5520 · 0.001 = 5.5200000000000005).
+  const double rate = std::round(1.0 / sc_.physics_dt_s);
+  if (std::fabs(rate * sc_.physics_dt_s - 1.0) < 1e-12) return static_cast<double>(physics_steps) / rate;
+  return static_cast<double>(physics_steps) * sc_.physics_dt_s;
+}
+
+std::vector<double> ClosedLoop::gust_end_times_s() const {
+  std::vector<double> t;
+  if (wind_) {
+    for (const ResolvedGust& g : wind_->gusts()) t.push_back(g.end_s());
+  }
+  return t;
+}
+
+void ClosedLoop::PhysicsStep(const RotorCommand& rotors) {
+  // Aerodynamic drag from the velocity relative to the air, through xfrc_applied (the plant's
+  // external wrench): MuJoCo 2.2.2's own wind/fluid model has one global wind and no
+  // per-axis quadratic drag.
+  if (sc_.drag_enabled) {
+    const Vec3 wind_N = wind_ ? wind_->current_N() : Vec3::Zero();
+    const PlantState x = plant_->state();
+    const AeroWrench w = ComputeAeroDrag(sc_.drag, x.R_NB, x.v_NB_N, wind_N);
+    plant_->SetExternalWrench(w.force_N, w.torque_B);
+  }
+  plant_->Step(rotors);
+  if (wind_) wind_->Step();
+}
+
 ImageMoments ClosedLoop::IdealMoments() const {
   const PlantState x = plant_->state();
   return MomentsFromPose(x.p_NB_N + x.R_NB * sc_.camera_offset_body_m, x.R_NB,
@@ -158,10 +199,11 @@ RunSummary ClosedLoop::Run(StepObserver* observer) {
     StepRecord r;
     r.step = k;
     r.truth = plant_->state();
-    r.t_s = static_cast<double>(k * physics_per_outer) * sc_.physics_dt_s;
+    r.t_s = StepTime(k * physics_per_outer);
     r.truth.t_s = r.t_s;
     r.v_V_true = Rz(EulerFromRotation(r.truth.R_NB).yaw_rad).transpose() * r.truth.v_NB_N;
     r.imu = imu_->Measure(r.truth);
+    if (wind_) r.wind_N = wind_->current_N();
 
     // Camera instant: render the true pose, extract the points, compute the features.
     if (renderer_) r.frame = &renderer_->Render(plant_->data());
@@ -220,7 +262,7 @@ RunSummary ClosedLoop::Run(StepObserver* observer) {
       w.thrust_N = r.setpoint.thrust_N;
       w.tau_B = AttitudePdTorque(pd_, r.setpoint, imu);
       const RotorCommand rotors = MixWithSaturation(mixer_, w);
-      for (long p = 0; p < physics_per_inner_; ++p) plant_->Step(rotors);
+      for (long p = 0; p < physics_per_inner_; ++p) PhysicsStep(rotors);
       // Ideal measurements (thesis simulation assumption): the observer runs at the inner rate.
       if (sc_.perception_mode == "ideal") {
         const ImageMoments s = IdealMoments();
@@ -230,7 +272,7 @@ RunSummary ClosedLoop::Run(StepObserver* observer) {
     applied = r.command;
   }
   summary.outer_steps = outer_steps;
-  summary.sim_time_s = static_cast<double>(outer_steps * physics_per_outer) * sc_.physics_dt_s;
+  summary.sim_time_s = StepTime(outer_steps * physics_per_outer);
   summary.wall_time_s = std::chrono::duration<double>(Clock::now() - wall0).count();
   return summary;
 }

@@ -36,6 +36,7 @@ struct StepRecord {
   double t_s = 0.0;
   PlantState truth;              ///< true state at the instant
   Vec3 v_V_true = Vec3::Zero();  ///< true velocity expressed in V
+  Vec3 wind_N = Vec3::Zero();    ///< air velocity at the vehicle, m/s in N
   ImuReading imu;
   const CameraFrame* frame = nullptr;  ///< rendered image at this instant (null: camera off)
   TargetPointsPx points;               ///< extraction result (real image, px)
@@ -72,11 +73,17 @@ class ClosedLoop {
   /// Time the §4.4.1 termination rule fired (negative: never).
   double terminated_at_s() const { return terminated_at_s_; }
   bool landed() const { return phase_ == Phase::kLanded; }
+  /// End times of the configured 1-cosine gusts, s (for the recovery metric).
+  std::vector<double> gust_end_times_s() const;
   const FeatureParams& feature_params() const { return features_; }
 
  private:
   /// Perception at a camera instant: extraction → features (rendered) or the true pose (ideal).
   void Perceive(StepRecord& r);
+  /// Simulated time after a number of physics steps.
+  double StepTime(long physics_steps) const;
+  /// One physics step with the aerodynamic wrench of the current wind (when drag is on).
+  void PhysicsStep(const RotorCommand& rotors);
   /// Ideal features of the current true state (perception.mode = ideal).
   ImageMoments IdealMoments() const;
 
@@ -90,6 +97,7 @@ class ClosedLoop {
   std::unique_ptr<QuadrotorPlant> plant_;
   std::unique_ptr<OffscreenRenderer> renderer_;
   std::unique_ptr<Imu> imu_;
+  std::unique_ptr<WindField> wind_;  ///< null without wind
   std::unique_ptr<vision::BlobTracker> tracker_;
   FeatureParams features_;
   std::unique_ptr<HighGainObserver> observer_;

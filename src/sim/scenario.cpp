@@ -104,6 +104,18 @@ void VisitScenario(Scenario& s, V& v) {
   v.Str("observer.init", s.observer_init, Choices{"zero", "first_measurement"});
   v.Str("observer.velocity_source", s.velocity_source, Choices{"high_gain", "true"});
 
+  v.Bool("drag.enabled", s.drag_enabled);
+  v.Num("drag.air_density_kgpm3", s.drag.air_density_kgpm3, Positive);
+  v.Vec("drag.cd_area_body_m2", s.drag.cd_area_B_m2, NonNegative);
+  v.Vec("drag.linear_body_Nspm", s.drag.linear_drag_B_Nspm, NonNegative);
+  v.Vec("drag.center_of_pressure_body_m", s.drag.center_of_pressure_B_m, AnyFinite);
+  v.Vec("wind.constant_ned_mps", s.wind_constant_ned_mps, AnyFinite);
+  v.Gusts("wind.gusts", s.wind_gusts);
+  v.Bool("wind.dryden.enabled", s.dryden_enabled);
+  v.Num("wind.dryden.altitude_m", s.dryden.altitude_m, Positive);
+  v.Num("wind.dryden.wind_speed_20ft_mps", s.dryden.wind_speed_20ft_mps, NonNegative);
+  v.Num("wind.dryden.airspeed_mps", s.dryden.airspeed_mps, NonNegative);
+
   v.Num("imu.attitude_noise_std_rad", s.imu_attitude_noise_std_rad, NonNegative);
   v.Num("imu.rate_noise_std_radps", s.imu_rate_noise_std_radps, NonNegative);
   v.Vec("imu.attitude_bias_rad", s.imu_attitude_bias_rad, AnyFinite);
@@ -247,6 +259,36 @@ class Loader {
       }
     }
   }
+  void Gusts(const std::string& path, std::vector<GustParams>& out) {
+    if (YAML::Node n = Find(path)) {
+      const char* what =
+          "a list of gusts {amplitude_mps, direction_ned, start_s, duration_s | length_m, hold_s}";
+      if (!n.IsSequence()) Fail(path, what, n);
+      out.clear();
+      for (size_t i = 0; i < n.size(); ++i) {
+        const std::string item = path + "[" + std::to_string(i) + "]";
+        if (!n[i].IsMap()) Fail(item, what, n[i]);
+        GustParams g;
+        for (const auto& kv : n[i]) {
+          const std::string k = kv.first.as<std::string>();
+          const std::string kp = item + "." + k;
+          if (k == "amplitude_mps") g.amplitude_mps = ToDouble(kp, kv.second, NonNegative);
+          else if (k == "start_s") g.start_s = ToDouble(kp, kv.second, NonNegative);
+          else if (k == "duration_s") g.duration_s = ToDouble(kp, kv.second, Positive);
+          else if (k == "length_m") g.length_m = ToDouble(kp, kv.second, Positive);
+          else if (k == "hold_s") g.hold_s = ToDouble(kp, kv.second, NonNegative);
+          else if (k == "direction_ned") {
+            if (!kv.second.IsSequence() || kv.second.size() != 3) Fail(kp, "a list of 3 numbers", kv.second);
+            for (int a = 0; a < 3; ++a) g.direction_N[a] = ToDouble(kp, kv.second[a], AnyFinite);
+            if (g.direction_N.norm() < 1e-9) Fail(kp, "a non-zero direction", kv.second);
+          } else {
+            throw ScenarioError(source_ + ": unknown key '" + kp + "'");
+          }
+        }
+        out.push_back(g);
+      }
+    }
+  }
   void Points(const std::string& path, std::array<Vec2, kNumTargetPoints>& out) {
     if (YAML::Node n = Find(path)) {
       const char* what = "a list of 4 [x, y] pairs (m)";
@@ -325,6 +367,8 @@ struct KeyCollector {
   void Points(const std::string& p, A&&...) { keys.insert(p); }
   template <class... A>
   void Bounds(const std::string& p, A&&...) { keys.insert(p); }
+  template <class... A>
+  void Gusts(const std::string& p, A&&...) { keys.insert(p); }
 };
 
 /// Writes `key: value` lines, opening a section whenever the dotted prefix changes.
@@ -363,6 +407,19 @@ struct YamlWriter {
   template <int N>
   void Bounds(const std::string& p, Eigen::Matrix<double, N, 1>& v) {
     Vec(p, v, AnyFinite);
+  }
+  void Gusts(const std::string& p, std::vector<GustParams>& gusts) {
+    std::string s = "[";
+    for (size_t i = 0; i < gusts.size(); ++i) {
+      const GustParams& g = gusts[i];
+      s += std::string(i ? ", " : "") + "{amplitude_mps: " + FormatDouble(g.amplitude_mps) +
+           ", direction_ned: [" + FormatDouble(g.direction_N.x()) + ", " +
+           FormatDouble(g.direction_N.y()) + ", " + FormatDouble(g.direction_N.z()) +
+           "], start_s: " + FormatDouble(g.start_s) + ", duration_s: " +
+           FormatDouble(g.duration_s) + ", length_m: " + FormatDouble(g.length_m) +
+           ", hold_s: " + FormatDouble(g.hold_s) + "}";
+    }
+    Key(p, s + "]");
   }
   void Points(const std::string& p, std::array<Vec2, kNumTargetPoints>& pts) {
     std::string s = "[";
@@ -433,6 +490,9 @@ void ValidateScenario(const Scenario& s, const std::string& source) {
   }
   if ((s.nmpc.u_min.array() > s.nmpc.u_max.array()).any()) {
     fail("controller.nmpc.input_min", "expected input_min <= input_max");
+  }
+  if (s.wind_configured() && !s.drag_enabled) {
+    fail("drag.enabled", "expected true when a wind is configured (wind acts through drag)");
   }
   if (s.perception_mode == "rendered" && !s.camera_enabled) {
     fail("perception.mode", "expected 'ideal' when camera.enabled is false");

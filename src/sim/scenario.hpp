@@ -7,6 +7,7 @@
 #pragma once
 
 #include <array>
+#include <vector>
 #include <cstdint>
 #include <stdexcept>
 #include <string>
@@ -17,6 +18,8 @@
 #include "control/attitude_reference.hpp"
 #include "control/landing.hpp"
 #include "control/nmpc_outer_loop.hpp"
+#include "disturbance/drag.hpp"
+#include "disturbance/wind.hpp"
 
 namespace ibvs {
 
@@ -83,6 +86,19 @@ struct Scenario {
   /// Velocity used by the controller: high_gain (the observer) | true (the true v in V, as the
   /// Bebop experiment of §4.4, where the observer was not deployed, used the drone's own).
   std::string velocity_source = "high_gain";
+
+  // ---- Wind and aerodynamic drag (§3.6, §4.4: wind gusts) ----
+  /// Drag acts on the velocity relative to the air; off by default (the thesis model has none),
+  /// required whenever a wind is configured.
+  bool drag_enabled = false;
+  DragParams drag;
+  Vec3 wind_constant_ned_mps = Vec3::Zero();
+  std::vector<GustParams> wind_gusts;   ///< 1-cosine gusts
+  bool dryden_enabled = false;          ///< Dryden turbulence (MIL-HDBK-1797 low altitude)
+  DrydenParams dryden;
+  bool wind_configured() const {
+    return !wind_constant_ned_mps.isZero() || !wind_gusts.empty() || dryden_enabled;
+  }
 
   // ---- IMU ----
   double imu_attitude_noise_std_rad = 0.0;

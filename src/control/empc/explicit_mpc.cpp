@@ -237,11 +237,12 @@ void SaveExplicitController(const ExplicitController& c, const std::string& path
     const SearchTree& t = p.tree;
     const size_t planes = t.planes.size() / static_cast<size_t>(p.nx + 1);
     o << "tree " << planes << " " << t.node_plane.size() << " "
-      << (t.leaf_begin.empty() ? 0 : t.leaf_begin.size() - 1) << " " << t.leaf_regions.size()
-      << " " << t.root << " " << t.depth << "\n";
+      << (t.leaf_begin.empty() ? 0 : t.leaf_begin.size() - 1) << " " << t.leaf_regions.size() << " "
+      << t.root << " " << t.depth << "\n";
     for (size_t i = 0; i < planes; ++i) {
       for (int j = 0; j <= p.nx; ++j) {
-        o << (j ? " " : "") << Num(t.planes[i * static_cast<size_t>(p.nx + 1) + static_cast<size_t>(j)]);
+        o << (j ? " " : "")
+          << Num(t.planes[i * static_cast<size_t>(p.nx + 1) + static_cast<size_t>(j)]);
       }
       o << "\n";
     }
@@ -259,7 +260,8 @@ void SaveExplicitController(const ExplicitController& c, const std::string& path
   char sum[32];
   std::snprintf(sum, sizeof(sum), "%016llx", static_cast<unsigned long long>(Fnv1a64(payload)));
   std::ofstream f(path, std::ios::binary | std::ios::trunc);
-  if (!f) throw std::runtime_error("SaveExplicitController: cannot open '" + path + "' for writing");
+  if (!f)
+    throw std::runtime_error("SaveExplicitController: cannot open '" + path + "' for writing");
   f << kMagic << "\nversion " << kVersion << "\npayload_bytes " << payload.size()
     << "\nchecksum_fnv1a64 " << sum << "\n"
     << payload;
@@ -310,8 +312,7 @@ class Reader {
 
 }  // namespace
 
-ExplicitController LoadExplicitController(const std::string& path,
-                                          const EmpcSettings& expected) {
+ExplicitController LoadExplicitController(const std::string& path, const EmpcSettings& expected) {
   const std::string where = "LoadExplicitController: '" + path + "': ";
   std::ifstream f(path, std::ios::binary);
   if (!f) throw std::runtime_error(where + "cannot open file");
@@ -320,7 +321,8 @@ ExplicitController LoadExplicitController(const std::string& path,
   size_t pos = 0;
   auto line = [&](const char* what) {
     const size_t nl = data.find('\n', pos);
-    if (nl == std::string::npos) throw std::runtime_error(where + "truncated header (" + what + ")");
+    if (nl == std::string::npos)
+      throw std::runtime_error(where + "truncated header (" + what + ")");
     std::string l = data.substr(pos, nl - pos);
     pos = nl + 1;
     return l;
@@ -391,14 +393,16 @@ ExplicitController LoadExplicitController(const std::string& path,
   }
   r.Expect("partitions");
   const int n_parts = r.Count("partitions", 3);
-  if (n_parts != (form == EmpcForm::kJoint ? 1 : 3)) r.Fail("partition count does not fit the form");
+  if (n_parts != (form == EmpcForm::kJoint ? 1 : 3))
+    r.Fail("partition count does not fit the form");
   std::vector<Partition> parts(static_cast<size_t>(n_parts));
   for (Partition& p : parts) {
     r.Expect("partition");
     p.nx = r.Count("nx", 6);
     p.nu = r.Count("nu", 3);
     const int expect_nx = form == EmpcForm::kJoint ? 6 : 2;
-    if (p.nx != expect_nx || p.nu != expect_nx / 2) r.Fail("partition dimensions do not fit the form");
+    if (p.nx != expect_nx || p.nu != expect_nx / 2)
+      r.Fail("partition dimensions do not fit the form");
     const int n_regions = r.Count("regions", 10000000);
     p.regions.resize(static_cast<size_t>(n_regions));
     for (Region& g : p.regions) {

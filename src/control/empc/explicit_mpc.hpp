@@ -38,7 +38,7 @@ struct EmpcSettings {
 
   // ---- Cost ----
   Vector6d q_diag = (Vector6d() << 100, 100, 100, 10, 10, 10).finished();  ///< diag Q
-  Eigen::Vector3d r_diag = Eigen::Vector3d(1, 1, 1);                        ///< diag R
+  Eigen::Vector3d r_diag = Eigen::Vector3d(1, 1, 1);                       ///< diag R
   Vector6d x_ref = (Vector6d() << 0, 0, 1, 0, 0, 0).finished();            ///< x_ref
   /// Q on x̃_N. Default off: reproduces the thesis's 3825 regions (15 × 15 × 17); with it on
   /// the s3 subproblem has 19 regions (15 × 15 × 19 = 4275).
@@ -76,7 +76,7 @@ struct EmpcEval {
 
 struct BuildReport {
   EmpcForm form = EmpcForm::kSeparated;
-  std::vector<int> region_counts;  ///< per partition (joint: 1 entry; separated: s1, s2, s3)
+  std::vector<int> region_counts;    ///< per partition (joint: 1 entry; separated: s1, s2, s3)
   long long joint_region_count = 0;  ///< joint: its count; separated: product of the three
   std::vector<ExploreStats> explore;
   std::vector<int> tree_lps;

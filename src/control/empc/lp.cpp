@@ -136,8 +136,8 @@ LpResult SolveLp(const Eigen::VectorXd& c, const Eigen::MatrixXd& A, const Eigen
   result.value = c.dot(result.y);
   // Guard against an iteration cap or round-off: the vertex must be (nearly) feasible.
   const double viol = m > 0 ? (A * result.y - b).maxCoeff() : 0.0;
-  result.status = viol <= 1e-7 * (1.0 + b.cwiseAbs().maxCoeff()) ? LpResult::kOptimal
-                                                                  : LpResult::kNumerical;
+  result.status =
+      viol <= 1e-7 * (1.0 + b.cwiseAbs().maxCoeff()) ? LpResult::kOptimal : LpResult::kNumerical;
   return result;
 }
 

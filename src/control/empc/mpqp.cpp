@@ -406,8 +406,7 @@ class Explorer {
           const int got = TryAdd(xn);
           if (got == -1) {
             resolved = true;  // infeasible beyond: boundary of the feasible set
-          } else if (got >= 0 &&
-                     regions_[static_cast<size_t>(got)].Violation(xn.data()) <= 1e-7) {
+          } else if (got >= 0 && regions_[static_cast<size_t>(got)].Violation(xn.data()) <= 1e-7) {
             resolved = true;
           }
         }
@@ -440,8 +439,9 @@ int Partition::Locate(const double* x, double tol) const {
   if (!tree.leaf_begin.empty()) {
     int node = tree.root;
     while (node >= 0) {
-      const double* a = &tree.planes[static_cast<size_t>(tree.node_plane[static_cast<size_t>(node)]) *
-                                     static_cast<size_t>(nx + 1)];
+      const double* a =
+          &tree.planes[static_cast<size_t>(tree.node_plane[static_cast<size_t>(node)]) *
+                       static_cast<size_t>(nx + 1)];
       double s = 0.0;
       for (int j = 0; j < nx; ++j) s += a[j] * x[j];
       node = s <= a[nx] ? tree.node_left[static_cast<size_t>(node)]
@@ -517,7 +517,8 @@ int BuildSearchTree(Partition* part) {
   }
   // Side of region r w.r.t. plane p: −1 (in aᵀx ≤ b), +1 (in aᵀx ≥ b), 0 (cut).
   auto side_of = [&](int r, int p) -> int {
-    signed char& c = cache[static_cast<size_t>(r) * static_cast<size_t>(P) + static_cast<size_t>(p)];
+    signed char& c =
+        cache[static_cast<size_t>(r) * static_cast<size_t>(P) + static_cast<size_t>(p)];
     if (c != 2) return c;
     const Region& reg = part->regions[static_cast<size_t>(r)];
     const double* a = &T.planes[static_cast<size_t>(p) * static_cast<size_t>(nx + 1)];

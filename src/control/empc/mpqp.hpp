@@ -59,21 +59,21 @@ struct Region {
 };
 
 struct ExploreOptions {
-  double min_radius = 1e-7;   ///< regions with a smaller Chebyshev radius are not kept
-  double facet_step = 1e-6;   ///< step beyond a facet's Chebyshev centre (then 10x, 100x)
-  int coverage_samples = 0;   ///< random QP checks after exploration (re-seed if uncovered)
-  std::uint64_t seed = 1;     ///< for the coverage samples
+  double min_radius = 1e-7;  ///< regions with a smaller Chebyshev radius are not kept
+  double facet_step = 1e-6;  ///< step beyond a facet's Chebyshev centre (then 10x, 100x)
+  int coverage_samples = 0;  ///< random QP checks after exploration (re-seed if uncovered)
+  std::uint64_t seed = 1;    ///< for the coverage samples
 };
 
 struct ExploreStats {
   int regions = 0;
   int qp_solves = 0;
   int lp_solves = 0;
-  int degenerate_points = 0;    ///< QP solutions with more active rows than the working set
-  int rejected_low_dim = 0;     ///< working sets whose region had radius < min_radius
-  int duplicates = 0;           ///< working sets describing an already-found region
-  int unresolved_facets = 0;    ///< facets whose neighbour could not be identified
-  int coverage_new_regions = 0; ///< regions found only by the coverage samples (should be 0)
+  int degenerate_points = 0;     ///< QP solutions with more active rows than the working set
+  int rejected_low_dim = 0;      ///< working sets whose region had radius < min_radius
+  int duplicates = 0;            ///< working sets describing an already-found region
+  int unresolved_facets = 0;     ///< facets whose neighbour could not be identified
+  int coverage_new_regions = 0;  ///< regions found only by the coverage samples (should be 0)
   double seconds = 0.0;
 };
 

@@ -9,7 +9,8 @@ namespace ibvs::empc {
 
 DenseQp::DenseQp(const Eigen::MatrixXd& H) {
   Eigen::LLT<Eigen::MatrixXd> llt(H);
-  if (llt.info() != Eigen::Success) throw std::invalid_argument("DenseQp: H is not positive definite");
+  if (llt.info() != Eigen::Success)
+    throw std::invalid_argument("DenseQp: H is not positive definite");
   Hinv_ = llt.solve(Eigen::MatrixXd::Identity(H.rows(), H.cols()));
   Hinv_ = 0.5 * (Hinv_ + Hinv_.transpose()).eval();
 }

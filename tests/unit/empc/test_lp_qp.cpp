@@ -20,7 +20,7 @@ double BruteForceLp2(const Eigen::Vector2d& c, const Eigen::MatrixXd& A, const E
       Eigen::Matrix2d M;
       M << A.row(i), A.row(j);
       if (std::abs(M.determinant()) < 1e-12) continue;
-      const Eigen::Vector2d y = M.solve(Eigen::Vector2d(b(i), b(j)));
+      const Eigen::Vector2d y = M.partialPivLu().solve(Eigen::Vector2d(b(i), b(j)));
       if ((A * y - b).maxCoeff() <= 1e-9) {
         *feasible = true;
         best = std::max(best, c.dot(y));
@@ -74,8 +74,7 @@ TEST(Lp, DegenerateVertexAndUnbounded) {
   // y1 unbounded above.
   Eigen::MatrixXd A2(2, 2);
   A2 << -1, 0, 0, 1;
-  EXPECT_EQ(SolveLp(Eigen::Vector2d(1, 0), A2, Eigen::Vector2d(0, 0)).status,
-            LpResult::kUnbounded);
+  EXPECT_EQ(SolveLp(Eigen::Vector2d(1, 0), A2, Eigen::Vector2d(0, 0)).status, LpResult::kUnbounded);
 }
 
 // KKT residuals of min ½UᵀHU + gᵀU s.t. GU ≤ h at a solver result.
