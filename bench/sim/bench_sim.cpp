@@ -2,6 +2,7 @@
 // read-back at the resolutions of the issue, thesis field of view (λ = 2.8 mm on a 3.92 mm
 // square sensor; 640×480 and 856×480 keep the same pixel size as 640 px across that sensor).
 // Run: build/bench/bench_sim --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+// (LP_NUM_THREADS is left at llvmpipe's default: one thread per core).
 #include <benchmark/benchmark.h>
 
 #include "plant/plant.hpp"
@@ -28,25 +29,35 @@ void BM_PhysicsStep(benchmark::State& state) {
 }
 BENCHMARK(BM_PhysicsStep);
 
-// Render + read-back + grayscale conversion of one frame from the thesis start pose.
+// Render + grayscale conversion of one frame. Args: width, height, height above the target
+// (3 m = the thesis start pose, 1 m = the desired pose, where the board fills most of the
+// image), content cropping on/off.
 void BM_Render(benchmark::State& state) {
   const int W = static_cast<int>(state.range(0)), H = static_cast<int>(state.range(1));
   QuadrotorPlant plant(Params());
-  plant.Reset(InitialState{});
+  InitialState x0;
+  if (state.range(2) == 1) {
+    x0.p_NB_N = Vec3(0.0, 0.0, -1.0);
+    x0.euler = {0.0, 0.0, 0.0};
+  }
+  plant.Reset(x0);
   CameraIntrinsics K;
   K.width_px = W;
   K.height_px = H;
   K.pixel_size_m = 3.92e-3 / std::max(W, H);
   K.focal_length_m = 2.8e-3;
-  OffscreenRenderer renderer(plant.model(), plant.camera_id(), K);
+  RenderOptions opt;
+  opt.crop_to_content = state.range(3) != 0;
+  OffscreenRenderer renderer(plant.model(), plant.camera_id(), K, opt);
   for (auto _ : state) benchmark::DoNotOptimize(renderer.Render(plant.data()).gray.data);
   state.SetItemsProcessed(state.iterations());
 }
 BENCHMARK(BM_Render)
-    ->Args({640, 480})
-    ->Args({700, 700})
-    ->Args({856, 480})
-    ->Args({2800, 2800})
+    ->ArgNames({"w", "h", "height_m", "crop"})
+    ->ArgsProduct({{640}, {480}, {3, 1}, {0, 1}})
+    ->ArgsProduct({{700}, {700}, {3, 1}, {0, 1}})
+    ->ArgsProduct({{856}, {480}, {3, 1}, {0, 1}})
+    ->ArgsProduct({{2800}, {2800}, {3, 1}, {0, 1}})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 

@@ -2,6 +2,7 @@
 
 #include <GL/osmesa.h>
 
+#include <algorithm>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
@@ -19,6 +20,7 @@ struct OffscreenRenderer::Gl {
   mjvOption opt;
   mjrContext con;
   mjrRect viewport{0, 0, 0, 0};
+  int ground_geom = -1;  // the plane treated as uniform background when cropping
 };
 
 OffscreenRenderer::OffscreenRenderer(const mjModel* m, int camera_id, const CameraIntrinsics& K,
@@ -74,6 +76,16 @@ OffscreenRenderer::OffscreenRenderer(const mjModel* m, int camera_id, const Came
   }
   gl_->viewport = {0, 0, W, H};
 
+  // Cropping needs the plain lighting model (uniform ground) and the window framebuffer, and a
+  // single ground plane; any other plane would be background we cannot predict.
+  crop_ = options.crop_to_content && !options.shadows && !options.reflections &&
+          gl_->con.currentBuffer == mjFB_WINDOW;
+  for (int g = 0; g < rm->ngeom; ++g) {
+    if (rm->geom_type[g] != mjGEOM_PLANE) continue;
+    if (gl_->ground_geom >= 0) crop_ = false;
+    gl_->ground_geom = g;
+  }
+
   // Principal-point offset, distortion, non-square pixels: output pixel → ideal pixel.
   remap_ = K.needs_remap();
   if (remap_) {
@@ -112,14 +124,38 @@ const CameraFrame& OffscreenRenderer::Render(const mjData* d) {
   mj_kinematics(rm, rd);
   mj_camlight(rm, rd);
 
+  // The window to rasterise: the content's bounding box, or everything.
+  const int W = K_.width_px, H = K_.height_px;
+  window_ = cv::Rect(0, 0, W, H);
+  if (crop_ && ContentWindow(&window_)) {
+    if (window_.empty()) window_ = cv::Rect(W / 2, H / 2, 1, 1);  // only ground in view
+  } else {
+    window_ = cv::Rect(0, 0, W, H);
+  }
+  const bool cropped = window_.area() < static_cast<long>(W) * H;
+
   // Draw into the OSMesa buffer (or MuJoCo's off-screen buffer plus a read-back).
-  OSMesaMakeCurrent(gl_->ctx, gl_->rgba.data(), GL_UNSIGNED_BYTE, K_.width_px, K_.height_px);
+  OSMesaMakeCurrent(gl_->ctx, gl_->rgba.data(), GL_UNSIGNED_BYTE, window_.width, window_.height);
   mjv_updateScene(rm, rd, &gl_->opt, nullptr, &gl_->cam, mjCAT_ALL, &gl_->scn);
-  mjr_render(gl_->viewport, &gl_->scn, &gl_->con);
-  cv::Mat rgba(K_.height_px, K_.width_px, CV_8UC4, gl_->rgba.data());
+  if (cropped) {
+    // Off-centre sub-frustum: the near-plane rectangle of the window's pixels.
+    for (int i = 0; i < 2; ++i) {
+      mjvGLCamera& c = gl_->scn.camera[i];
+      const double top = c.frustum_top, pix = (top - c.frustum_bottom) / H;
+      const double left = c.frustum_center - 0.5 * W * pix;
+      c.frustum_top = static_cast<float>(top - window_.y * pix);
+      c.frustum_bottom = static_cast<float>(top - (window_.y + window_.height) * pix);
+      c.frustum_center = static_cast<float>(left + (window_.x + 0.5 * window_.width) * pix);
+    }
+  }
+  const mjrRect viewport{0, 0, window_.width, window_.height};
+  mjr_render(viewport, &gl_->scn, &gl_->con);
   if (gl_->con.currentBuffer == mjFB_WINDOW) {
     glFinish();
-    cv::cvtColor(rgba, gray_ideal_, cv::COLOR_RGBA2GRAY);
+    const cv::Mat rgba(window_.height, window_.width, CV_8UC4, gl_->rgba.data());
+    cv::Mat dst = gray_ideal_(window_);
+    cv::cvtColor(rgba, dst, cv::COLOR_RGBA2GRAY);
+    if (cropped) FillOutside(gray_ideal_, window_, GroundLevel(gray_ideal_, window_));
   } else {
     std::vector<unsigned char> rgb(static_cast<size_t>(K_.width_px) * K_.height_px * 3);
     mjr_readPixels(rgb.data(), nullptr, gl_->viewport, &gl_->con);
@@ -147,8 +183,71 @@ const CameraFrame& OffscreenRenderer::Render(const mjData* d) {
   return frame_;
 }
 
-cv::Mat OffscreenRenderer::last_rgba() const {
-  return cv::Mat(K_.height_px, K_.width_px, CV_8UC4, gl_->rgba.data());
+bool OffscreenRenderer::ContentWindow(cv::Rect* window) const {
+  const mjModel* rm = gl_->model.get();
+  const mjData* rd = gl_->data.get();
+  // MuJoCo camera axes: x right, y up, looking along −z; the ideal image has square pixels.
+  const Vec3 cam_p(rd->cam_xpos[3 * camera_id_], rd->cam_xpos[3 * camera_id_ + 1],
+                   rd->cam_xpos[3 * camera_id_ + 2]);
+  const Eigen::Map<const Eigen::Matrix<mjtNum, 3, 3, Eigen::RowMajor>> R_WCam(rd->cam_xmat +
+                                                                                9 * camera_id_);
+  const double f = K_.fy_px(), cx = 0.5 * (K_.width_px - 1), cy = 0.5 * (K_.height_px - 1);
+  const double near = rm->vis.map.znear * rm->stat.extent;
+  double c_min = 1e300, c_max = -1e300, r_min = 1e300, r_max = -1e300;
+  bool any = false;
+  for (int g = 0; g < rm->ngeom; ++g) {
+    if (g == gl_->ground_geom || !gl_->opt.geomgroup[std::clamp(rm->geom_group[g], 0, mjNGROUP - 1)]) {
+      continue;
+    }
+    if (rm->geom_rgba[4 * g + 3] == 0) continue;  // invisible
+    // Half-extents of an oriented box around the geom (its bounding sphere for other shapes).
+    const mjtNum* sz = rm->geom_size + 3 * g;
+    Vec3 half = Vec3::Constant(rm->geom_rbound[g]);
+    if (rm->geom_type[g] == mjGEOM_BOX) half = Vec3(sz[0], sz[1], sz[2]);
+    if (rm->geom_type[g] == mjGEOM_CYLINDER) half = Vec3(sz[0], sz[0], sz[1]);
+    const Eigen::Map<const Eigen::Matrix<mjtNum, 3, 3, Eigen::RowMajor>> R(rd->geom_xmat + 9 * g);
+    const Vec3 c(rd->geom_xpos[3 * g], rd->geom_xpos[3 * g + 1], rd->geom_xpos[3 * g + 2]);
+    for (int k = 0; k < 8; ++k) {
+      const Vec3 corner = c + R * Vec3((k & 1 ? 1 : -1) * half.x(), (k & 2 ? 1 : -1) * half.y(),
+                                       (k & 4 ? 1 : -1) * half.z());
+      const Vec3 q = R_WCam.transpose() * (corner - cam_p);
+      const double depth = -q.z();
+      if (depth <= near) return false;  // reaches behind the near plane: render everything
+      const double col = cx + f * q.x() / depth, row = cy - f * q.y() / depth;
+      c_min = std::min(c_min, col), c_max = std::max(c_max, col);
+      r_min = std::min(r_min, row), r_max = std::max(r_max, row);
+      any = true;
+    }
+  }
+  // Expand by a margin of ground pixels (also used to sample the ground colour) and clip.
+  constexpr int kMargin = 3;
+  const cv::Rect image(0, 0, K_.width_px, K_.height_px);
+  if (!any || c_max < 0 || r_max < 0 || c_min > K_.width_px || r_min > K_.height_px) {
+    *window = cv::Rect();
+    return true;
+  }
+  const int c0 = static_cast<int>(std::floor(std::max(c_min, -1e6))) - kMargin;
+  const int r0 = static_cast<int>(std::floor(std::max(r_min, -1e6))) - kMargin;
+  const int c1 = static_cast<int>(std::ceil(std::min(c_max, 1e6))) + kMargin + 1;
+  const int r1 = static_cast<int>(std::ceil(std::min(r_max, 1e6))) + kMargin + 1;
+  *window = cv::Rect(c0, r0, c1 - c0, r1 - r0) & image;
+  return true;
+}
+
+uchar OffscreenRenderer::GroundLevel(const cv::Mat& gray, const cv::Rect& w) {
+  // A pixel of the window's margin on a side that was not clipped by the image border; the
+  // margin lies outside every geom's bounding box, so it shows the ground.
+  if (w.y > 0) return gray.at<uchar>(w.y, w.x + w.width / 2);
+  if (w.x > 0) return gray.at<uchar>(w.y + w.height / 2, w.x);
+  if (w.y + w.height < gray.rows) return gray.at<uchar>(w.y + w.height - 1, w.x + w.width / 2);
+  return gray.at<uchar>(w.y + w.height / 2, w.x + w.width - 1);
+}
+
+void OffscreenRenderer::FillOutside(cv::Mat& gray, const cv::Rect& w, uchar level) {
+  gray(cv::Rect(0, 0, gray.cols, w.y)).setTo(level);
+  gray(cv::Rect(0, w.y + w.height, gray.cols, gray.rows - w.y - w.height)).setTo(level);
+  gray(cv::Rect(0, w.y, w.x, w.height)).setTo(level);
+  gray(cv::Rect(w.x + w.width, w.y, gray.cols - w.x - w.width, w.height)).setTo(level);
 }
 
 }  // namespace ibvs

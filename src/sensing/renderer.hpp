@@ -10,6 +10,15 @@
 // Speed (DESIGN.md §5): the scene is drawn straight into memory we own — the OSMesa colour
 // buffer with row 0 at the top (OSMESA_Y_UP = 0) — so there is no framebuffer read-back and no
 // vertical flip; multisampling, shadows, reflections, skybox, haze and fog are off by default.
+// Content cropping (RenderOptions::crop_to_content): everything in view except the ground
+// plane (the board, the discs, any other visible geom) projects into a bounding box computed
+// from the geoms' bounding boxes; only that window is rasterised — through an off-centre
+// sub-frustum of the same camera, so its pixels sample the same rays as a full render — and
+// the rest of the image is filled with the ground's colour, which is uniform under the default
+// lighting (a directional headlight, per-vertex lighting, no specular, shadows, reflections or
+// fog). Rounding in the sub-frustum can flip a pixel lying exactly on an edge (measured: ≤ 2
+// pixels of 2.1 M at 2800×2800); tests/integration/camera compares both modes. Cropping is
+// off automatically with shadows, reflections or multisampling.
 #pragma once
 
 #include <memory>
@@ -25,6 +34,7 @@ struct RenderOptions {
   bool shadows = false;        ///< shadow mapping (~3x slower with reflections)
   bool reflections = false;
   double light_scale = 1.0;    ///< scales the headlight's ambient and diffuse intensity
+  bool crop_to_content = true; ///< rasterise only the window that can show non-ground geoms
 };
 
 /// One camera image with the instant and the true camera pose it was rendered at.
@@ -47,8 +57,9 @@ class OffscreenRenderer {
 
   /// Renders the camera at the kinematic state of `d` (only positions are read).
   const CameraFrame& Render(const mjData* d);
-  /// RGBA view of the last render (before the post-render remap), for overlays and videos.
-  cv::Mat last_rgba() const;
+  /// Pixel window of the ideal image rasterised by the last Render (the whole image without
+  /// cropping).
+  const cv::Rect& last_render_window() const { return window_; }
   const CameraIntrinsics& intrinsics() const { return K_; }
 
  private:
@@ -58,7 +69,15 @@ class OffscreenRenderer {
   int camera_id_;
   cv::Mat gray_ideal_, map1_, map2_;
   bool remap_ = false;
+  bool crop_ = false;
+  cv::Rect window_;
   CameraFrame frame_;
+
+  /// Bounding window of every visible non-ground geom in the ideal image (empty: none in
+  /// view); false when a geom reaches behind the near plane (then render everything).
+  bool ContentWindow(cv::Rect* window) const;
+  static uchar GroundLevel(const cv::Mat& gray, const cv::Rect& window);
+  static void FillOutside(cv::Mat& gray, const cv::Rect& window, uchar level);
 };
 
 }  // namespace ibvs

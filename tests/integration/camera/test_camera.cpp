@@ -164,6 +164,38 @@ TEST(Camera, RenderingIsDeterministic) {
   EXPECT_EQ(cv::norm(a, b, cv::NORM_INF), 0.0);
 }
 
+// Content cropping (the default) against a full render: the same image up to pixels lying
+// exactly on an edge, and the same disc centroids, for poses near and far, tilted and level.
+TEST(Camera, CroppedRenderMatchesFullRender) {
+  QuadrotorPlant plant(Params());
+  const CameraIntrinsics K = ThesisFovCamera(1400);
+  RenderOptions full_opt;
+  full_opt.crop_to_content = false;
+  OffscreenRenderer cropped(plant.model(), plant.camera_id(), K);
+  OffscreenRenderer full(plant.model(), plant.camera_id(), K, full_opt);
+  const std::vector<std::pair<Vec3, EulerRPY>> poses{
+      {Vec3(-1.0, -0.6, -3.0), {0.0, 0.0, -0.174}}, {Vec3(0.0, 0.0, -1.0), {0.0, 0.0, 0.0}},
+      {Vec3(0.2, -0.1, -0.6), {0.2, -0.1, 0.7}},    {Vec3(-0.4, 0.3, -2.0), {-0.3, 0.25, 2.0}},
+      {Vec3(4.0, 4.0, -1.0), {0.0, 0.0, 0.0}}};  // target out of view: ground only
+  for (const auto& [p, e] : poses) {
+    InitialState x0;
+    x0.p_NB_N = p;
+    x0.euler = e;
+    plant.Reset(x0);
+    const cv::Mat a = cropped.Render(plant.data()).gray.clone();
+    const cv::Mat b = full.Render(plant.data()).gray.clone();
+    EXPECT_LT(cropped.last_render_window().area(), 1400 * 1400);
+    cv::Mat diff;
+    cv::absdiff(a, b, diff);
+    EXPECT_LE(cv::countNonZero(diff), 4) << "pose " << p.transpose();
+    const std::vector<Blob> ba = DarkBlobs(a), bb = DarkBlobs(b);
+    ASSERT_EQ(ba.size(), bb.size());
+    for (size_t i = 0; i < ba.size(); ++i) {
+      EXPECT_LT((ba[i].centroid_px - bb[i].centroid_px).norm(), 0.01);
+    }
+  }
+}
+
 // A principal-point offset shifts the image by exactly that many pixels.
 TEST(Camera, PrincipalPointOffsetShiftsTheImage) {
   QuadrotorPlant plant(Params());
