@@ -3,6 +3,7 @@
 //   ibvs run [SCENARIO.yaml] [--out DIR] [--set key=value]... [--frames]
 //   ibvs resolve [SCENARIO.yaml] [--set key=value]...
 //   ibvs regress GOLDEN.json... [--update] [--out DIR]
+//   ibvs empc build CONFIG.yaml -o FILE [--set key=value]...
 //   ibvs calibrate [SCENARIO.yaml] [--set key=value]... [--views N] [--seed S] [--json FILE]
 //
 // Exit codes: 0 the run completed (converged or not); 2 invalid input (scenario, key, value,
@@ -18,6 +19,7 @@
 #include "io/regression.hpp"
 #include "io/run_log.hpp"
 #include "plant/mujoco_support.hpp"
+#include "sim/empc_controller.hpp"
 #include "sim/scenario.hpp"
 
 namespace {
@@ -100,10 +102,36 @@ int main(int argc, char** argv) {
   regress->add_flag("--update", regress_update,
                     "Record new golden values from fresh runs and print what changed");
 
+  std::string empc_config, empc_out;
+  std::vector<std::string> empc_sets;
+  CLI::App* empc_cmd = app.add_subcommand("empc", "Explicit MPC tools");
+  CLI::App* empc_build = empc_cmd->add_subcommand(
+      "build", "Build the explicit controller of a scenario's controller.empc settings and write it");
+  empc_cmd->require_subcommand(1);
+  empc_build->add_option("config", empc_config, "Scenario YAML with controller.empc settings")
+      ->required();
+  empc_build->add_option("-o,--output", empc_out, "Controller file to write")->required();
+  empc_build->add_option("--set", empc_sets, "Override a scenario key; repeatable")
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+
   CLI11_PARSE(app, argc, argv);
 
   try {
     if (*run) return RunCommand(scenario, out, sets, frames);
+    if (*empc_build) {
+      ibvs::Scenario s = ibvs::LoadScenarioFile(empc_config, empc_sets);
+      s.empc_file.clear();  // always build
+      const ibvs::EmpcProvision e = ibvs::ProvideEmpcController(s);
+      ibvs::empc::SaveExplicitController(*e.controller, empc_out);
+      std::printf("ibvs empc build: %s form, %lld regions", s.empc_form.c_str(),
+                  e.controller->region_count());
+      if (e.report.region_counts.size() == 3) {
+        std::printf(" (s1: %d, s2: %d, s3: %d)", e.report.region_counts[0],
+                    e.report.region_counts[1], e.report.region_counts[2]);
+      }
+      std::printf(", built in %.3f s, written to %s\n", e.build_seconds, empc_out.c_str());
+      return 0;
+    }
     if (*calibrate) {
       const ibvs::Scenario s = calib_path.empty() ? ibvs::DefaultScenario(calib_sets)
                                                   : ibvs::LoadScenarioFile(calib_path, calib_sets);

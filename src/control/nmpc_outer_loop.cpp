@@ -2,7 +2,8 @@
 
 namespace ibvs {
 
-NmpcOuterLoop::NmpcOuterLoop(const NmpcOuterLoopParams& params) : params_(params) {
+NmpcOuterLoop::NmpcOuterLoop(const NmpcOuterLoopParams& params)
+    : params_(params), lost_(params.lost_hold_s) {
   if (params_.fov_adjustment) {
     params_.nmpc.roll_max_rad = params_.fov.roll_max_initial_rad;
     params_.nmpc.pitch_max_rad = params_.fov.pitch_max_initial_rad;
@@ -16,16 +17,8 @@ OuterCommand NmpcOuterLoop::Compute(const OuterLoopInput& in) {
   diag_.pitch_max_rad = params_.nmpc.pitch_max_rad;
 
   // No measurement: hold the last command for a bounded time, then hover.
-  if (!in.features.valid || !in.features.s.finite() || !in.velocity.v_V.allFinite()) {
-    if (in.t_s - last_valid_t_s_ <= params_.lost_hold_s) {
-      diag_.mode = "hold";
-      return last_;
-    }
-    diag_.mode = "hover";
-    last_ = OuterCommand{};
-    return last_;
-  }
-  last_valid_t_s_ = in.t_s;
+  OuterCommand u;
+  if (lost_.Handle(in, &u, &diag_.mode)) return u;
 
   // Adjustment law (3.27)–(3.29): new roll/pitch bounds from the real-image points.
   if (params_.fov_adjustment) {
@@ -44,8 +37,9 @@ OuterCommand NmpcOuterLoop::Compute(const OuterLoopInput& in) {
   diag_.mode = "nmpc";
   diag_.solver_failed = !result_.success;
   diag_.iterations = result_.iterations;
-  last_ = result_.u0.allFinite() ? ToOuterCommand(result_.u0) : OuterCommand{};
-  return last_;
+  u = result_.u0.allFinite() ? ToOuterCommand(result_.u0) : OuterCommand{};
+  lost_.Remember(u);
+  return u;
 }
 
 }  // namespace ibvs

@@ -35,8 +35,7 @@ class NmpcOuterLoop final : public OuterLoopController {
   NmpcResult result_;
   FovAdjustmentState fov_state_;
   OuterLoopDiagnostics diag_;
-  OuterCommand last_;
-  double last_valid_t_s_ = -1e300;
+  LostTargetPolicy lost_;
 };
 
 }  // namespace ibvs

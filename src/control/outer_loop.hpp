@@ -17,6 +17,7 @@ struct OuterLoopInput {
 /// What the last Compute did (logged per step; counted in metrics.json).
 struct OuterLoopDiagnostics {
   const char* mode = "hover";   ///< active law: nmpc, empc, yaw, hold (target lost), hover
+  bool outside_feasible_set = false;  ///< EMPC: state outside the explored partition
   bool solver_failed = false;   ///< the optimiser did not converge (a fallback was applied)
   int iterations = 0;           ///< optimiser iterations
   double roll_max_rad = kNaN;   ///< roll/pitch bounds in force (3.25), (3.27)
@@ -31,6 +32,32 @@ class OuterLoopController {
   /// Never throws and never returns non-finite values.
   virtual OuterCommand Compute(const OuterLoopInput& in) = 0;
   virtual OuterLoopDiagnostics diagnostics() const { return {}; }
+};
+
+/// Safe behaviour without a measurement, shared by the MPC loops: hold the last command for at
+/// most hold_s after the last valid measurement, then hover (u = 0: T = m g, level, ψ̇ = 0).
+class LostTargetPolicy {
+ public:
+  explicit LostTargetPolicy(double hold_s) : hold_s_(hold_s) {}
+  /// True (and the command to apply in *u, the mode in *mode) when `in` has no usable
+  /// measurement; false otherwise (the caller computes the command and calls Remember).
+  bool Handle(const OuterLoopInput& in, OuterCommand* u, const char** mode) {
+    if (in.features.valid && in.features.s.finite() && in.velocity.v_V.allFinite()) {
+      last_valid_t_s_ = in.t_s;
+      return false;
+    }
+    const bool hold = in.t_s - last_valid_t_s_ <= hold_s_;
+    *mode = hold ? "hold" : "hover";
+    if (!hold) last_ = OuterCommand{};
+    *u = last_;
+    return true;
+  }
+  void Remember(const OuterCommand& u) { last_ = u; }
+
+ private:
+  double hold_s_;
+  double last_valid_t_s_ = -1e300;
+  OuterCommand last_;
 };
 
 /// Placeholder outer loop until perception and MPC land: f = 0, ψ̇ = 0, i.e. by (3.23)

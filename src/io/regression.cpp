@@ -42,6 +42,16 @@ std::string Check(const std::string& key, const Json& rule, const Json& actual, 
     if (!tolerances.contains(tname)) throw std::runtime_error(file + ": check '" + key + "': unknown tolerance '" + tname + "'");
     const double tol = number(tolerances[tname], "tolerance");
     if (actual.is_null() || golden.is_null()) return actual == golden ? "" : "expected " + Fmt(golden);
+    if (actual.is_array() || golden.is_array()) {  // element by element, same length
+      if (!actual.is_array() || !golden.is_array() || actual.size() != golden.size()) {
+        return "expected " + std::to_string(golden.size()) + " elements like " + Fmt(golden);
+      }
+      for (size_t i = 0; i < actual.size(); ++i) {
+        const std::string why = Check(key, rule, actual[i], golden[i], tolerances, file);
+        if (!why.empty()) return "element " + std::to_string(i) + ": " + why;
+      }
+      return "";
+    }
     const double d = std::fabs(number(actual, "metric") - number(golden, "golden"));
     char buf[160];
     std::snprintf(buf, sizeof buf, "|%s - golden %s| = %.4g > %s = %.4g", Fmt(actual).c_str(),

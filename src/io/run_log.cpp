@@ -119,6 +119,11 @@ class MetricsAccumulator final : public StepObserver {
     // metrics still use the last step.
     const bool servoing = std::strcmp(r.outer.mode, "landing") != 0 &&
                           std::strcmp(r.outer.mode, "landed") != 0;
+    // Sequence of active outer-loop laws (e.g. empc → yaw → empc, Fig. 3.12c).
+    if (sequence_.empty() || sequence_.back() != r.outer.mode) {
+      sequence_.push_back(r.outer.mode);
+      switch_times_.push_back(r.t_s);
+    }
     last_ = r;
     if (servoing) last_servo_ = r;
     if (!servoing) {
@@ -140,6 +145,7 @@ class MetricsAccumulator final : public StepObserver {
     max_pitch_ = std::max(max_pitch_, std::fabs(r.setpoint.euler_d.pitch_rad));
     solve_ms_.push_back(r.controller_solve_ms);
     if (r.outer.solver_failed) ++solver_failures_;
+    if (r.outer.outside_feasible_set) ++empc_outside_;
     // Observer error after its transient (velocity estimate vs the true velocity in V).
     if (r.t_s >= kObserverTransientS) {
       const double e = (r.velocity.v_V - r.v_V_true).norm();
@@ -216,6 +222,7 @@ class MetricsAccumulator final : public StepObserver {
                                                                        : ordered_json(nullptr);
     j["frames_target_lost"] = frames_lost_;
     j["solver_failures"] = solver_failures_;
+    j["empc_outside_steps"] = empc_outside_;
     std::vector<double> t = solve_ms_;
     std::sort(t.begin(), t.end());
     auto q = [&](double f) { return t.empty() ? 0.0 : t[std::min(t.size() - 1, size_t(f * t.size()))]; };
@@ -228,6 +235,8 @@ class MetricsAccumulator final : public StepObserver {
     j["gust_recovery_s"] = rec;
     j["observer_error_rms_mps"] = obs_n_ ? std::sqrt(obs_err_sq_ / obs_n_) : 0.0;
     j["observer_error_max_mps"] = obs_err_max_;
+    j["controller_sequence"] = sequence_;
+    j["controller_switch_times_s"] = switch_times_;
     j["outer_steps"] = sum.outer_steps;
     j["sim_time_s"] = sum.sim_time_s;
     j["wall_time_s"] = sum.wall_time_s;
@@ -253,8 +262,10 @@ class MetricsAccumulator final : public StepObserver {
   long obs_n_ = 0;
   double landing_t_ = 0.0;
   std::array<double, 4> last_error_{};
-  long frames_lost_ = 0, solver_failures_ = 0;
+  long frames_lost_ = 0, solver_failures_ = 0, empc_outside_ = 0;
   std::vector<double> solve_ms_;
+  std::vector<std::string> sequence_;
+  std::vector<double> switch_times_;
 };
 
 /// Fans one record out to several observers.
@@ -299,6 +310,7 @@ RunResult RunScenario(const Scenario& scenario, const RunOptions& options) {
   mj["terminated_at_s"] = loop.terminated_at_s() >= 0 ? nlohmann::ordered_json(loop.terminated_at_s())
                                                       : nlohmann::ordered_json(nullptr);
   mj["landed"] = loop.landed();
+  if (scenario.controller_type == "empc") mj["empc_regions"] = loop.empc_regions();
   result.metrics_json = mj.dump(2) + "\n";
   {
     std::ofstream m = dir.Open("metrics.json");

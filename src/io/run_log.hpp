@@ -16,6 +16,10 @@
 //                        disc went behind the camera;
 //   frames_target_lost   camera frames without a valid measurement;
 //   controller_solve_ms  median / p99 / max wall time of the outer-loop computation;
+//   controller_sequence, controller_switch_times_s  the active outer-loop laws in order
+//                        (nmpc, empc, yaw, hold, hover, landing, …) and when each started;
+//   empc_regions, empc_outside_steps  EMPC runs: region count of the explicit law, and steps
+//                        whose state was outside the explored partition (nearest-region law);
 //   attitude_error_settled_max_rad  largest |η − η_d| (IMU vs the set-point of the previous
 //                        step) once η_d has been constant (within 1e-3 rad) for 0.3 s;
 //   max_position_deviation_after_convergence_m  largest ‖p_NB_N − p*‖ after the first step

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "control/input_transform.hpp"
+#include "sim/empc_controller.hpp"
 
 namespace ibvs {
 
@@ -104,6 +105,10 @@ ClosedLoop::ClosedLoop(const Scenario& scenario) : sc_(scenario) {
     }
     np.lost_hold_s = sc_.lost_hold_s;
     outer_ = std::make_unique<NmpcOuterLoop>(np);
+  } else if (sc_.controller_type == "empc") {
+    EmpcProvision e = ProvideEmpcController(sc_);
+    empc_regions_ = e.controller->region_count();
+    outer_ = std::make_unique<EmpcOuterLoop>(e.controller, sc_.empc_loop);
   } else {
     outer_ = std::make_unique<HoverHold>();  // hover, and attitude_square_wave's thrust
   }

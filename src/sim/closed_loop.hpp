@@ -73,6 +73,8 @@ class ClosedLoop {
   /// Time the §4.4.1 termination rule fired (negative: never).
   double terminated_at_s() const { return terminated_at_s_; }
   bool landed() const { return phase_ == Phase::kLanded; }
+  /// Regions of the explicit controller (0 unless controller.type is empc).
+  long long empc_regions() const { return empc_regions_; }
   /// End times of the configured 1-cosine gusts, s (for the recovery metric).
   std::vector<double> gust_end_times_s() const;
   const FeatureParams& feature_params() const { return features_; }
@@ -94,6 +96,7 @@ class ClosedLoop {
   Scenario sc_;
   Phase phase_ = Phase::kServoing;
   double terminated_at_s_ = -1.0;
+  long long empc_regions_ = 0;
   std::unique_ptr<QuadrotorPlant> plant_;
   std::unique_ptr<OffscreenRenderer> renderer_;
   std::unique_ptr<Imu> imu_;

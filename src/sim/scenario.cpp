@@ -121,7 +121,8 @@ void VisitScenario(Scenario& s, V& v) {
   v.Vec("imu.attitude_bias_rad", s.imu_attitude_bias_rad, AnyFinite);
   v.Vec("imu.gyro_bias_radps", s.imu_gyro_bias_radps, AnyFinite);
 
-  v.Str("controller.type", s.controller_type, Choices{"nmpc", "hover", "attitude_square_wave"});
+  v.Str("controller.type", s.controller_type,
+        Choices{"nmpc", "empc", "hover", "attitude_square_wave"});
   v.Num("controller.square_wave.amplitude_rad", s.square_wave.amplitude_rad, NonNegative);
   v.Num("controller.square_wave.period_s", s.square_wave.period_s, Positive);
   v.Num("controller.termination_weighted_error", s.termination_weighted_error, NonNegative);
@@ -152,6 +153,24 @@ void VisitScenario(Scenario& s, V& v) {
   v.Int("controller.nmpc.max_iter", n.max_iter, PositiveInt);
   v.Num("controller.nmpc.max_solve_time_s", n.max_solve_time_s, Positive);
   v.Num("controller.nmpc.tol", n.tol, Positive);
+  empc::EmpcSettings& e = s.empc;
+  v.Num("controller.empc.prediction_step_s", e.T_s, Positive);
+  v.Int("controller.empc.horizon_steps", e.N, PositiveInt);
+  v.Vec("controller.empc.q_diag", e.q_diag, NonNegative);
+  v.Vec("controller.empc.r_diag", e.r_diag, Positive);
+  v.Vec("controller.empc.state_min", e.x_min, AnyFinite);
+  v.Vec("controller.empc.state_max", e.x_max, AnyFinite);
+  v.Vec("controller.empc.input_min", e.u_min, AnyFinite);
+  v.Vec("controller.empc.input_max", e.u_max, AnyFinite);
+  v.Bool("controller.empc.penalize_terminal_state", e.penalize_terminal_state);
+  v.Str("controller.empc.form", s.empc_form, Choices{"separated", "joint"});
+  v.Str("controller.empc.file", s.empc_file, kAnyString);
+  v.Bool("controller.empc.build_if_missing", s.empc_build_if_missing);
+  v.Num("controller.empc.yaw_gain", s.empc_loop.yaw_gain, Positive);
+  v.Num("controller.empc.switch_to_yaw_below", s.empc_loop.switch_to_yaw_below, Positive);
+  v.Num("controller.empc.switch_back_above", s.empc_loop.switch_back_above, Positive);
+  v.Num("controller.empc.yaw_tolerance_rad", s.empc_loop.yaw_tolerance_rad, Positive);
+  v.Num("controller.empc.yaw_retrigger_rad", s.empc_loop.yaw_retrigger_rad, Positive);
   v.Bool("controller.fov_adjustment.enabled", s.fov_adjustment);
   v.Num("controller.fov_adjustment.p", s.fov.p, Positive);
   v.Num("controller.fov_adjustment.q", s.fov.q, Positive);
@@ -479,6 +498,25 @@ void ValidateScenario(const Scenario& s, const std::string& source) {
     fail("camera.focal_length_m", "expected a field of view below 180 degrees");
   }
   if (s.nmpc.Nc > s.nmpc.Np) fail("controller.nmpc.Nc", "expected <= controller.nmpc.Np");
+  if ((s.empc.x_min.array() >= s.empc.x_max.array()).any()) {
+    fail("controller.empc.state_min", "expected state_min < state_max");
+  }
+  if ((s.empc.u_min.array() >= s.empc.u_max.array()).any()) {
+    fail("controller.empc.input_min", "expected input_min < input_max");
+  }
+  if (((s.empc.x_ref.array() < s.empc.x_min.array()) || (s.empc.x_ref.array() > s.empc.x_max.array())).any()) {
+    fail("controller.empc.state_min", "expected the reference (0, 0, 1, 0, 0, 0) inside the state box");
+  }
+  if (s.empc_loop.yaw_retrigger_rad < s.empc_loop.yaw_tolerance_rad) {
+    fail("controller.empc.yaw_retrigger_rad", "expected >= controller.empc.yaw_tolerance_rad");
+  }
+  if (s.empc_loop.switch_back_above <= s.empc_loop.switch_to_yaw_below) {
+    fail("controller.empc.switch_back_above", "expected > controller.empc.switch_to_yaw_below");
+  }
+  if (s.controller_type == "empc" && !s.empc_file.empty() && !s.empc_build_if_missing &&
+      !std::filesystem::is_regular_file(s.empc_file)) {
+    fail("controller.empc.file", "expected an existing controller file (or build_if_missing: true), got '" + s.empc_file + "'");
+  }
   if (!(s.nmpc_thrust_max_mg > s.nmpc_thrust_min_mg)) {
     fail("controller.nmpc.thrust_max_mg", "expected > controller.nmpc.thrust_min_mg");
   }
@@ -560,6 +598,11 @@ Scenario ParseScenario(const std::string& yaml_text, const std::string& source,
   } else if (std::filesystem::path(s.model).is_relative()) {
     s.model = (std::filesystem::path(base_dir.empty() ? "." : base_dir) / s.model).lexically_normal();
   }
+  if (!s.empc_file.empty() && std::filesystem::path(s.empc_file).is_relative()) {
+    s.empc_file = (std::filesystem::path(base_dir.empty() ? "." : base_dir) / s.empc_file).lexically_normal();
+  }
+  s.empc.z_star_m = s.z_star_m;
+  s.empc_loop.lost_hold_s = s.lost_hold_s;
   ValidateScenario(s, source);
   return s;
 }

@@ -16,6 +16,7 @@
 #include "common/camera_model.hpp"
 #include "common/signals.hpp"
 #include "control/attitude_reference.hpp"
+#include "control/empc_outer_loop.hpp"
 #include "control/landing.hpp"
 #include "control/nmpc_outer_loop.hpp"
 #include "disturbance/drag.hpp"
@@ -107,7 +108,8 @@ struct Scenario {
   Vec3 imu_gyro_bias_radps = Vec3::Zero();
 
   // ---- Control ----
-  /// Outer loop: nmpc | hover | attitude_square_wave (§3.8.5: square-wave η_d, no servoing).
+  /// Outer loop: nmpc | empc | hover | attitude_square_wave (§3.8.5: square-wave η_d, no
+  /// servoing).
   std::string controller_type = "nmpc";
   SquareWaveReferenceParams square_wave;
   /// §4.4.1: stop servoing when (x − x_ref)ᵀQ(x − x_ref) of (3.19) falls below this (0 = never),
@@ -121,6 +123,14 @@ struct Scenario {
   double nmpc_prediction_step_s = 0.0;     ///< 0 = the outer period Ts
   double nmpc_thrust_min_mg = 0.5;         ///< Tmin / (m g), (3.26)
   double nmpc_thrust_max_mg = 1.5;         ///< Tmax / (m g)
+  /// Explicit MPC (3.30) + yaw law (3.31) + switching (§3.6); Z* comes from controller.z_star_m.
+  empc::EmpcSettings empc = empc::EmpcSettings{};
+  std::string empc_form = "separated";  ///< separated (three 2-D partitions) | joint (6-D)
+  /// Controller file: empty = build at start; else load it (settings must match) — or, with
+  /// empc_build_if_missing, build and write it when it does not exist (a cache).
+  std::string empc_file;
+  bool empc_build_if_missing = false;
+  EmpcOuterLoopParams empc_loop;
   /// Roll/pitch limit adjustment law (3.27)–(3.29); boundary 0 = half the smaller image side.
   bool fov_adjustment = false;
   FovAdjustmentParams fov;

@@ -63,5 +63,20 @@ kill -9 "$pid" 2>/dev/null; wait "$pid" 2>/dev/null
 if [[ -e "$WORK/d/metrics.json" || -e "$WORK/d/log.csv" ]]; then fail "interrupted run looks complete"
 else pass "interrupted run"; fi
 
+# 7. EMPC controller files: build, run from the file, reject corrupt and mismatched files.
+SCEN="$(dirname "$0")/../../../scenarios/thesis/empc.yaml"
+out=$("$IBVS" empc build "$SCEN" -o "$WORK/ctrl.empc") || fail "empc build"
+grep -q "3825 regions (s1: 15, s2: 15, s3: 17)" <<<"$out" && pass "empc build region counts" || fail "empc build: $out"
+"$IBVS" run "$SCEN" "${SMALL[@]}" --set controller.empc.file="$WORK/ctrl.empc" --out "$WORK/e1" >/dev/null \
+  && grep -q '"empc_regions": 3825' "$WORK/e1/metrics.json" && pass "run from controller file" || fail "run from file"
+head -c 5000 "$WORK/ctrl.empc" > "$WORK/truncated.empc"
+expect_error "truncated controller file" "truncated.empc" "$SCEN" "${SMALL[@]}" --set controller.empc.file="$WORK/truncated.empc"
+sed '0,/regions/s/regions/regionz/' "$WORK/ctrl.empc" > "$WORK/corrupt.empc"
+expect_error "corrupt controller file" "corrupt.empc" "$SCEN" "${SMALL[@]}" --set controller.empc.file="$WORK/corrupt.empc"
+expect_error "mismatched controller file" "ctrl.empc" "$SCEN" "${SMALL[@]}" --set controller.empc.file="$WORK/ctrl.empc" --set controller.empc.yaw_gain=2 --set controller.empc.r_diag=[2,2,2]
+expect_error "missing controller file" "controller.empc.file" "$SCEN" "${SMALL[@]}" --set controller.empc.file="$WORK/none.empc"
+"$IBVS" run "$SCEN" "${SMALL[@]}" --set controller.empc.file="$WORK/cache.empc" --set controller.empc.build_if_missing=true --out "$WORK/e2" >/dev/null \
+  && cmp -s "$WORK/cache.empc" "$WORK/ctrl.empc" && pass "controller cache = empc build output" || fail "controller cache"
+
 echo "$failures failure(s)"
 [[ $failures -eq 0 ]]
