@@ -10,6 +10,7 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 option(IBVS_WERROR "Treat compiler warnings as errors (CI)" OFF)
 option(IBVS_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+option(IBVS_FUZZ "Build the libFuzzer harnesses of tests/fuzz (clang; see tests/fuzz/README.md)" OFF)
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor)
 if(IBVS_WERROR)

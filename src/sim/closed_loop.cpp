@@ -195,91 +195,144 @@ RunSummary ClosedLoop::Run(StepObserver* observer) {
   using Clock = std::chrono::steady_clock;
   const auto wall0 = Clock::now();
   const long physics_per_outer = physics_per_inner_ * inner_per_outer_;
-  const long total_physics = std::lround(sc_.duration_s / sc_.physics_dt_s);
-  const long outer_steps = total_physics / physics_per_outer;
+  const long outer_steps = std::lround(sc_.duration_s / sc_.physics_dt_s) / physics_per_outer;
 
-  RunSummary summary;
-  OuterCommand applied;  // u applied over the previous period (hover before the first)
   for (long k = 0; k < outer_steps; ++k) {
-    StepRecord r;
-    r.step = k;
-    r.truth = plant_->state();
-    r.t_s = StepTime(k * physics_per_outer);
-    r.truth.t_s = r.t_s;
-    r.v_V_true = Rz(EulerFromRotation(r.truth.R_NB).yaw_rad).transpose() * r.truth.v_NB_N;
-    r.imu = imu_->Measure(r.truth);
-    if (wind_) r.wind_N = wind_->current_N();
-
-    // Camera instant: render the true pose, extract the points, compute the features.
-    if (renderer_) r.frame = &renderer_->Render(plant_->data());
-    Perceive(r);
-
-    // Observer: rendered frames update it once per camera period (dt = Ts, with the command
-    // applied over that period); in ideal mode it was updated at the inner rate below.
-    const bool ideal = sc_.perception_mode == "ideal";
-    const Vec3 y = r.features.valid ? Vec3(r.features.s.s1, r.features.s.s2, r.features.s.s3)
-                                    : Vec3::Constant(kNaN);
-    if (k == 0 || !ideal) observer_->Update(sc_.outer_period_s, y, applied);
-    r.velocity = observer_->estimate();
-    if (sc_.velocity_source == "true") r.velocity.v_V = r.v_V_true;
-
-    // Outer loop: u = (ψ̇_d, f) → (T_d, η_d), held for Ts.
-    OuterLoopInput in;
-    in.t_s = r.t_s;
-    in.features = r.features;
-    in.velocity = r.velocity;
-    in.imu = r.imu;
-    in.points = r.points;
-    const auto c0 = Clock::now();
-    if (phase_ == Phase::kServoing) {
-      r.command = outer_->Compute(in);
-      r.outer = outer_->diagnostics();
-      // §4.4.1 termination: the weighted error of (3.19) below the threshold → land.
-      if (sc_.termination_weighted_error > 0 && r.features.valid &&
-          WeightedStateError(r.features.s, r.velocity.v_V, sc_.nmpc.q_diag, sc_.nmpc.x_ref) <
-              sc_.termination_weighted_error) {
-        phase_ = Phase::kLanding;
-        terminated_at_s_ = r.t_s;
-      }
-    } else {
-      r.command = LandingCommand(sc_.landing, r.velocity.v_V);
-      const double height_m = -r.truth.p_NB_N.z() - kGroundDepthM;
-      if (height_m < sc_.landing.touchdown_height_m) phase_ = Phase::kLanded;
-      r.outer.mode = phase_ == Phase::kLanded ? "landed" : "landing";
-    }
-    r.controller_solve_ms = std::chrono::duration<double, std::milli>(Clock::now() - c0).count();
-    r.setpoint = SetpointFromOuterCommand(r.command, sc_.mass_kg, sc_.gravity_mps2,
-                                          r.imu.euler.yaw_rad, sc_.outer_period_s);
-    if (phase_ == Phase::kLanded) r.setpoint = AttitudeSetpoint{};  // motors off, level
-    if (sc_.controller_type == "attitude_square_wave") {
-      // Thrust that keeps the altitude at the set-point tilt: m g / (cos φ_d cos θ_d).
-      r.setpoint = SquareWaveSetpoint(sc_.square_wave, r.t_s);
-      r.setpoint.thrust_N = sc_.mass_kg * sc_.gravity_mps2 /
-                            (std::cos(r.setpoint.euler_d.roll_rad) * std::cos(r.setpoint.euler_d.pitch_rad));
-      r.outer.mode = "attitude_square_wave";
-    }
+    // Camera instant: truth, IMU, render, perception, observer.
+    StepRecord r = Sense(k, StepTime(k * physics_per_outer));
+    // Outer loop (possibly delayed or at a slower rate), then what is applied from now on.
+    ComputeOuterCommand(r);
+    const long inner0 = k * inner_per_outer_;
+    ActivateDueCommands(inner0);
+    setpoint_ = SetpointNow(r.imu.euler.yaw_rad, r.t_s);
+    r.command = active_;
+    r.setpoint = setpoint_;
+    if (phase_ == Phase::kLanded) r.outer.mode = "landed";
+    if (sc_.controller_type == "attitude_square_wave") r.outer.mode = "attitude_square_wave";
     if (observer) observer->OnStep(r);
 
-    // Inner loop at Ts/10 with the physics in between.
+    // Inner loop at Ts/10 with the physics in between; a delayed command takes effect at the
+    // first inner step at or after its due time.
     for (long i = 0; i < inner_per_outer_; ++i) {
       const ImuReading imu = i == 0 ? r.imu : imu_->Measure(plant_->state());
+      if (i > 0 && ActivateDueCommands(inner0 + i)) {
+        setpoint_ = SetpointNow(imu.euler.yaw_rad, r.t_s);
+      }
       BodyWrenchCommand w;
-      w.thrust_N = r.setpoint.thrust_N;
-      w.tau_B = AttitudePdTorque(pd_, r.setpoint, imu);
+      w.thrust_N = setpoint_.thrust_N;
+      w.tau_B = AttitudePdTorque(pd_, setpoint_, imu);
       const RotorCommand rotors = MixWithSaturation(mixer_, w);
       for (long p = 0; p < physics_per_inner_; ++p) PhysicsStep(rotors);
       // Ideal measurements (thesis simulation assumption): the observer runs at the inner rate.
       if (sc_.perception_mode == "ideal") {
         const ImageMoments s = IdealMoments();
-        observer_->Update(sc_.inner_period_s, Vec3(s.s1, s.s2, s.s3), r.command);
+        observer_->Update(sc_.inner_period_s, Vec3(s.s1, s.s2, s.s3), active_);
       }
     }
-    applied = r.command;
   }
+  RunSummary summary;
   summary.outer_steps = outer_steps;
   summary.sim_time_s = StepTime(outer_steps * physics_per_outer);
   summary.wall_time_s = std::chrono::duration<double>(Clock::now() - wall0).count();
   return summary;
+}
+
+StepRecord ClosedLoop::Sense(long k, double t_s) {
+  StepRecord r;
+  r.step = k;
+  r.t_s = t_s;
+  r.truth = plant_->state();
+  r.truth.t_s = t_s;
+  r.v_V_true = Rz(EulerFromRotation(r.truth.R_NB).yaw_rad).transpose() * r.truth.v_NB_N;
+  r.imu = imu_->Measure(r.truth);
+  if (wind_) r.wind_N = wind_->current_N();
+
+  // Render the true pose, extract the points, compute the features.
+  if (renderer_) r.frame = &renderer_->Render(plant_->data());
+  Perceive(r);
+
+  // Observer: rendered frames update it once per camera period (dt = Ts, with the command
+  // applied over that period); in ideal mode it runs at the inner rate (Run).
+  const Vec3 y = r.features.valid ? Vec3(r.features.s.s1, r.features.s.s2, r.features.s.s3)
+                                  : Vec3::Constant(kNaN);
+  if (k == 0 || sc_.perception_mode != "ideal") observer_->Update(sc_.outer_period_s, y, active_);
+  r.velocity = observer_->estimate();
+  if (sc_.velocity_source == "true") r.velocity.v_V = r.v_V_true;
+  return r;
+}
+
+void ClosedLoop::ComputeOuterCommand(StepRecord& r) {
+  using Clock = std::chrono::steady_clock;
+  // At a fixed loop rate the controller only runs every `every` camera periods.
+  const long every = sc_.delay_mode == "rate"
+                         ? std::max(1L, std::lround(1.0 / (sc_.loop_rate_hz * sc_.outer_period_s)))
+                         : 1;
+  if (r.step % every != 0) {  // between loop instants: the last command stays queued/active
+    r.outer = last_diag_;
+    r.outer.solver_failed = false;
+    return;
+  }
+  OuterLoopInput in;
+  in.t_s = r.t_s;
+  in.features = r.features;
+  in.velocity = r.velocity;
+  in.imu = r.imu;
+  in.points = r.points;
+  OuterCommand u;
+  const auto c0 = Clock::now();
+  if (phase_ == Phase::kServoing) {
+    u = outer_->Compute(in);
+    r.outer = outer_->diagnostics();
+    // §4.4.1 termination: the weighted error of (3.19) below the threshold → land.
+    if (sc_.termination_weighted_error > 0 && r.features.valid &&
+        WeightedStateError(r.features.s, r.velocity.v_V, sc_.nmpc.q_diag, sc_.nmpc.x_ref) <
+            sc_.termination_weighted_error) {
+      phase_ = Phase::kLanding;
+      terminated_at_s_ = r.t_s;
+    }
+  } else {
+    u = LandingCommand(sc_.landing, r.velocity.v_V);
+    const double height_m = -r.truth.p_NB_N.z() - kGroundDepthM;
+    if (height_m < sc_.landing.touchdown_height_m) phase_ = Phase::kLanded;
+    r.outer.mode = phase_ == Phase::kLanded ? "landed" : "landing";
+  }
+  r.controller_solve_ms = std::chrono::duration<double, std::milli>(Clock::now() - c0).count();
+  last_diag_ = r.outer;
+
+  // Computation delay: the command takes effect after the measured solve time, a fixed delay,
+  // or one loop period (rate mode: the frame is processed for the whole period); rounded up to
+  // inner periods.
+  double delay_s = 0.0;
+  if (sc_.delay_mode == "measured") delay_s = 1e-3 * r.controller_solve_ms;
+  if (sc_.delay_mode == "fixed") delay_s = sc_.fixed_delay_s;
+  if (sc_.delay_mode == "rate") delay_s = every * sc_.outer_period_s;
+  const long due = r.step * inner_per_outer_ +
+                   static_cast<long>(std::ceil(delay_s / sc_.inner_period_s - 1e-9));
+  pending_.push_back({due, u});
+}
+
+bool ClosedLoop::ActivateDueCommands(long inner_index) {
+  bool changed = false;
+  while (!pending_.empty() && pending_.front().due_inner_index <= inner_index) {
+    active_ = pending_.front().command;
+    pending_.pop_front();
+    changed = true;
+  }
+  return changed;
+}
+
+AttitudeSetpoint ClosedLoop::SetpointNow(double yaw_m, double t_s) const {
+  // (3.23)–(3.24) from the active command; motors off after touchdown; the §3.8.5 study uses
+  // its square wave with the thrust m g / (cos φ_d cos θ_d) that holds the altitude.
+  if (phase_ == Phase::kLanded) return AttitudeSetpoint{};
+  if (sc_.controller_type == "attitude_square_wave") {
+    AttitudeSetpoint sp = SquareWaveSetpoint(sc_.square_wave, t_s);
+    sp.thrust_N = sc_.mass_kg * sc_.gravity_mps2 /
+                  (std::cos(sp.euler_d.roll_rad) * std::cos(sp.euler_d.pitch_rad));
+    return sp;
+  }
+  return SetpointFromOuterCommand(active_, sc_.mass_kg, sc_.gravity_mps2, yaw_m,
+                                  sc_.outer_period_s);
 }
 
 }  // namespace ibvs

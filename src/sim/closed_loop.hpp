@@ -10,6 +10,7 @@
 // One StepRecord per outer period goes to the observer (the logger), in time order.
 #pragma once
 
+#include <deque>
 #include <memory>
 #include <string>
 
@@ -82,6 +83,14 @@ class ClosedLoop {
  private:
   /// Perception at a camera instant: extraction → features (rendered) or the true pose (ideal).
   void Perceive(StepRecord& r);
+  /// The camera instant of outer step k: truth, IMU, render, perception, observer.
+  StepRecord Sense(long k, double t_s);
+  /// Outer loop (or landing) for this step, queued with its computation delay.
+  void ComputeOuterCommand(StepRecord& r);
+  /// Makes the queued commands due at this inner step active; true if one was.
+  bool ActivateDueCommands(long inner_index);
+  /// Set-point (3.23)–(3.24) of the active command (or the study's reference) at this time.
+  AttitudeSetpoint SetpointNow(double yaw_m, double t_s) const;
   /// Simulated time after a number of physics steps.
   double StepTime(long physics_steps) const;
   /// One physics step with the aerodynamic wrench of the current wind (when drag is on).
@@ -97,6 +106,14 @@ class ClosedLoop {
   Phase phase_ = Phase::kServoing;
   double terminated_at_s_ = -1.0;
   long long empc_regions_ = 0;
+  struct PendingCommand {
+    long due_inner_index;
+    OuterCommand command;
+  };
+  std::deque<PendingCommand> pending_;  ///< computed, not yet in effect (computation delay)
+  OuterCommand active_;                 ///< u in effect (hover before the first command)
+  AttitudeSetpoint setpoint_;           ///< set-point in effect
+  OuterLoopDiagnostics last_diag_;
   std::unique_ptr<QuadrotorPlant> plant_;
   std::unique_ptr<OffscreenRenderer> renderer_;
   std::unique_ptr<Imu> imu_;

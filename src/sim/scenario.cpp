@@ -131,6 +131,9 @@ void VisitScenario(Scenario& s, V& v) {
   v.Num("controller.landing.touchdown_height_m", s.landing.touchdown_height_m, Positive);
   v.Num("controller.z_star_m", s.z_star_m, Positive);
   v.Num("controller.lost_hold_s", s.lost_hold_s, NonNegative);
+  v.Str("controller.delay.mode", s.delay_mode, Choices{"none", "measured", "fixed", "rate"});
+  v.Num("controller.delay.fixed_s", s.fixed_delay_s, NonNegative);
+  v.Num("controller.delay.loop_rate_hz", s.loop_rate_hz, Positive);
   NmpcParams& n = s.nmpc;
   v.Int("controller.nmpc.Np", n.Np, PositiveInt);
   v.Int("controller.nmpc.Nc", n.Nc, PositiveInt);
@@ -498,6 +501,9 @@ void ValidateScenario(const Scenario& s, const std::string& source) {
     fail("camera.focal_length_m", "expected a field of view below 180 degrees");
   }
   if (s.nmpc.Nc > s.nmpc.Np) fail("controller.nmpc.Nc", "expected <= controller.nmpc.Np");
+  if (s.delay_mode == "rate" && s.loop_rate_hz * s.outer_period_s > 1.0 + 1e-9) {
+    fail("controller.delay.loop_rate_hz", "expected at most the camera rate 1 / rates.outer_period_s");
+  }
   if ((s.empc.x_min.array() >= s.empc.x_max.array()).any()) {
     fail("controller.empc.state_min", "expected state_min < state_max");
   }

@@ -118,6 +118,13 @@ struct Scenario {
   LandingParams landing;
   double z_star_m = 1.0;                   ///< desired height Z* (§3.8.1)
   double lost_hold_s = 0.5;                ///< hold the last command this long when the target is lost
+  /// Computation delay: none | measured (the controller's wall-clock solve time; breaks
+  /// byte-identical reruns) | fixed (fixed_delay_s) | rate (the controller runs at
+  /// loop_rate_hz and its command takes effect one loop period later, e.g. the thesis's
+  /// 1.8 Hz NMPC and 5.4 Hz EMPC experiments). The command is held in between.
+  std::string delay_mode = "none";
+  double fixed_delay_s = 0.0;
+  double loop_rate_hz = 1.8;
   /// NMPC (3.18)–(3.26); mass, g and Z* come from the vehicle and controller keys.
   NmpcParams nmpc = NmpcParams::ThesisSimulation();
   double nmpc_prediction_step_s = 0.0;     ///< 0 = the outer period Ts

@@ -1,0 +1,52 @@
+// Batch runner: every run of a sweep as its own `ibvs run` process (OSMesa contexts belong to a
+// process), at most `jobs` at a time, resumable, shardable; and the merge of shard outputs.
+//
+//   ibvs batch SWEEP.yaml --out DIR [--jobs N] [--shard i/n]
+//   ibvs merge DIR... --out DIR
+//
+// Layout of DIR: batch.json (manifest: base scenario, shard, every run's id and overrides),
+// runs/<id>/ (the run's outputs, as `ibvs run`, plus ibvs.log with its stdout and stderr),
+// summary.csv (deterministic, byte-identical for the same sweep however it was run) and
+// timing.csv (wall-clock columns); both written atomically (temporary file + rename) when the
+// batch ends. Columns: batch/summary.hpp.
+//
+// Resume: a run whose runs/<id>/metrics.json exists is complete (the run writer renames
+// metrics.json last) and is skipped; any other run is (re)started, which clears its folder.
+// A rerun must use the same sweep and shard as the manifest in DIR (else exit 2).
+// Shards: --shard i/n runs the runs with index % n == i; merge combines shard folders.
+// The children get PR_SET_PDEATHSIG = SIGKILL, so killing the batch kills its runs; SIGINT or
+// SIGTERM stop the runs, leave the summary unwritten and exit 130.
+//
+// Exit codes: 0 every run completed; 1 some runs failed (listed on stderr; their summary rows
+// have status `failed`) or, for merge, runs are missing; 2 invalid input (sweep file, output
+// folder, manifest mismatch); 130 interrupted.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace ibvs::batch {
+
+struct BatchOptions {
+  std::string sweep_path;        ///< sweep YAML file
+  std::string out_dir;           ///< batch folder DIR
+  int jobs = 0;                  ///< parallel runs; 0 = DefaultJobs()
+  int shard_index = 0;           ///< --shard i/n: runs with index % shard_count == shard_index
+  int shard_count = 1;
+  std::string ibvs_executable;   ///< binary spawned as `EXE run ...`; empty = /proc/self/exe
+};
+
+/// Parallel runs by default: measured on the 2-core machines (README "Batch runs").
+int DefaultJobs();
+
+/// Parses "i/n" (0 <= i < n); returns false and sets `error` otherwise.
+bool ParseShard(const std::string& text, int* index, int* count, std::string* error);
+
+/// `ibvs batch`: runs the sweep; prints progress on stderr. Returns the exit code.
+int RunBatchCommand(const BatchOptions& options);
+
+/// `ibvs merge`: combines shard folders into `out` (summary.csv identical to an unsharded
+/// batch's, ordered by run id; timing.csv; batch.json). Returns the exit code.
+int MergeCommand(const std::vector<std::string>& dirs, const std::string& out);
+
+}  // namespace ibvs::batch

@@ -1,0 +1,384 @@
+#include "batch/sweep.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cinttypes>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include "sim/scenario.hpp"
+
+namespace ibvs::batch {
+namespace {
+namespace fs = std::filesystem;
+
+const char* const kTopKeys[] = {"name", "base", "set", "grid", "random", "count", "seed", "digits"};
+constexpr long kMaxRuns = 1000000;
+
+/// "source:line" of a node (line 1-based), or "source" when the node has no mark.
+std::string Where(const std::string& source, const YAML::Node& n) {
+  const int line = n.Mark().line;
+  return line >= 0 ? source + ":" + std::to_string(line + 1) : source;
+}
+int LineOf(const YAML::Node& n) { return n.Mark().line >= 0 ? n.Mark().line + 1 : 0; }
+
+/// A YAML value as one line of flow-style YAML text (what `--set key=value` takes).
+std::string FlowText(const YAML::Node& n) {
+  YAML::Emitter e;
+  e.SetSeqFormat(YAML::Flow);
+  e.SetMapFormat(YAML::Flow);
+  e << n;
+  return e.c_str();
+}
+
+std::string NumberText(double v, int digits) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*g", digits, v);
+  return buf;
+}
+
+/// splitmix64 (Steele, Lea, Flood 2014): a tiny generator whose output is fixed by its
+/// definition, independent of the standard library, the compiler and the platform.
+std::uint64_t SplitMix64(std::uint64_t& state) {
+  std::uint64_t z = (state += 0x9E3779B97F4A7C15ULL);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+  return z ^ (z >> 31);
+}
+/// Uniform in [0, 1) with 53 random bits.
+double Unit(std::uint64_t& state) {
+  return static_cast<double>(SplitMix64(state) >> 11) * 0x1.0p-53;
+}
+
+/// One random element: a {uniform: [lo, hi]} or {choice: [...]} spec, or a fixed value.
+struct ElementSpec {
+  enum Kind { kFixed, kUniform, kChoice } kind = kFixed;
+  double lo = 0, hi = 0;
+  std::vector<std::string> choices;  ///< flow texts
+  std::string fixed;
+};
+struct RandomKey {
+  std::string key;
+  bool is_list = false;  ///< per-element list → "[a, b, ...]"
+  std::vector<ElementSpec> elements;
+};
+
+bool IsSpecMap(const YAML::Node& n) {
+  return n.IsMap() && n.size() == 1 &&
+         (n["uniform"].IsDefined() || n["choice"].IsDefined());
+}
+
+ElementSpec ParseElement(const YAML::Node& n, const std::string& source, const std::string& key) {
+  const std::string what = Where(source, n) + ": random key '" + key + "': ";
+  ElementSpec e;
+  if (!n.IsMap()) {
+    if (!n.IsScalar() && !n.IsSequence()) {
+      throw SweepError(what + "expected {uniform: [lo, hi]}, {choice: [...]} or a value");
+    }
+    e.fixed = FlowText(n);
+    return e;
+  }
+  if (!IsSpecMap(n)) {
+    throw SweepError(what + "expected {uniform: [lo, hi]} or {choice: [v1, v2, ...]}, got " +
+                     FlowText(n));
+  }
+  if (const YAML::Node u = n["uniform"]) {
+    bool ok = u.IsSequence() && u.size() == 2;
+    if (ok) {
+      try {
+        e.lo = u[0].as<double>();
+        e.hi = u[1].as<double>();
+      } catch (const YAML::Exception&) {
+        ok = false;
+      }
+    }
+    if (!ok || !std::isfinite(e.lo) || !std::isfinite(e.hi) || e.lo > e.hi) {
+      throw SweepError(what + "uniform: expected [lo, hi] with two numbers lo <= hi, got " +
+                       FlowText(u));
+    }
+    e.kind = ElementSpec::kUniform;
+    return e;
+  }
+  const YAML::Node c = n["choice"];
+  if (!c.IsSequence() || c.size() == 0) {
+    throw SweepError(what + "choice: expected a non-empty list of values, got " + FlowText(c));
+  }
+  for (const YAML::Node& v : c) e.choices.push_back(FlowText(v));
+  e.kind = ElementSpec::kChoice;
+  return e;
+}
+
+std::string Draw(const ElementSpec& e, std::uint64_t& state, int digits) {
+  switch (e.kind) {
+    case ElementSpec::kUniform:
+      return NumberText(e.lo + (e.hi - e.lo) * Unit(state), digits);
+    case ElementSpec::kChoice: {
+      const size_t n = e.choices.size();
+      const size_t i = std::min(n - 1, static_cast<size_t>(Unit(state) * static_cast<double>(n)));
+      return e.choices[i];
+    }
+    case ElementSpec::kFixed:
+      break;
+  }
+  return e.fixed;
+}
+
+/// Flattens nested mappings of `set:` into dotted keys (leaves keep their YAML value).
+void Flatten(const YAML::Node& n, const std::string& prefix, const std::string& source,
+             std::vector<std::pair<SweepKey, std::string>>& out) {
+  for (const auto& kv : n) {
+    if (!kv.first.IsScalar()) {
+      throw SweepError(Where(source, kv.first) + ": set: expected scalar keys");
+    }
+    const std::string key = prefix + kv.first.Scalar();
+    if (kv.second.IsMap() && kv.second.size() > 0) {
+      Flatten(kv.second, key + ".", source, out);
+    } else {
+      out.push_back({SweepKey{"set", key, LineOf(kv.first)}, FlowText(kv.second)});
+    }
+  }
+}
+
+long IntegerValue(const YAML::Node& n, const std::string& source, const std::string& key,
+                  long min) {
+  long v = 0;
+  bool ok = n.IsScalar();
+  if (ok) {
+    try {
+      v = n.as<long>();
+    } catch (const YAML::Exception&) {
+      ok = false;
+    }
+  }
+  if (!ok || v < min) {
+    throw SweepError(Where(source, n) + ": key '" + key + "': expected an integer >= " +
+                     std::to_string(min) + ", got " + FlowText(n));
+  }
+  return v;
+}
+
+}  // namespace
+
+std::string RunId(int index, int total) {
+  int width = 1;
+  for (int v = std::max(total - 1, 0); v >= 10; v /= 10) ++width;
+  width = std::max(width, 4);
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "r%0*d", width, index);
+  return buf;
+}
+
+Sweep ParseSweep(const std::string& yaml_text, const std::string& source,
+                 const std::string& base_dir) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml_text);
+  } catch (const YAML::Exception& e) {
+    throw SweepError(source + ": invalid YAML: " + e.what());
+  }
+  if (!root.IsMap()) throw SweepError(source + ": expected a mapping with base, set, grid, random");
+
+  // ---- Top-level keys ----
+  std::string expected;
+  for (const char* k : kTopKeys) expected += std::string(expected.empty() ? "" : ", ") + k;
+  for (const auto& kv : root) {
+    const std::string k = kv.first.IsScalar() ? kv.first.Scalar() : FlowText(kv.first);
+    bool known = false;
+    for (const char* t : kTopKeys) known = known || k == t;
+    if (!known) {
+      throw SweepError(Where(source, kv.first) + ": unknown sweep key '" + k + "' (expected " +
+                       expected + ")");
+    }
+  }
+
+  Sweep sweep;
+  sweep.file = source;
+
+  // ---- base ----
+  const YAML::Node base = root["base"];
+  if (!base || !base.IsScalar() || base.Scalar().empty()) {
+    throw SweepError(source + ": key 'base': expected the path of the base scenario file");
+  }
+  fs::path bp = base.Scalar();
+  if (bp.is_relative()) bp = fs::path(base_dir.empty() ? "." : base_dir) / bp;
+  bp = fs::absolute(bp).lexically_normal();
+  if (!fs::is_regular_file(bp)) {
+    throw SweepError(Where(source, base) + ": key 'base': cannot read the scenario file '" +
+                     bp.string() + "'");
+  }
+  sweep.base_scenario = bp.string();
+
+  // ---- set ----
+  std::vector<std::pair<SweepKey, std::string>> fixed;
+  if (const YAML::Node set = root["set"]) {
+    if (!set.IsMap()) {
+      throw SweepError(Where(source, set) + ": key 'set': expected a mapping key -> value");
+    }
+    Flatten(set, "", source, fixed);
+  }
+
+  // ---- grid ----
+  struct GridKey {
+    std::string key;
+    std::vector<std::string> values;
+  };
+  std::vector<GridKey> grid;
+  if (const YAML::Node g = root["grid"]) {
+    if (!g.IsMap()) {
+      throw SweepError(Where(source, g) + ": key 'grid': expected a mapping key -> list of values");
+    }
+    for (const auto& kv : g) {
+      const std::string key = kv.first.Scalar();
+      if (!kv.second.IsSequence() || kv.second.size() == 0) {
+        throw SweepError(Where(source, kv.first) + ": grid key '" + key +
+                         "': expected a non-empty list of values, got " + FlowText(kv.second));
+      }
+      GridKey gk{key, {}};
+      for (const YAML::Node& v : kv.second) gk.values.push_back(FlowText(v));
+      grid.push_back(gk);
+      sweep.keys.push_back({"grid", key, LineOf(kv.first)});
+    }
+  }
+
+  // ---- random, count, seed, digits ----
+  std::vector<RandomKey> random;
+  if (const YAML::Node r = root["random"]) {
+    if (!r.IsMap()) {
+      throw SweepError(Where(source, r) +
+                       ": key 'random': expected a mapping key -> {uniform: [lo, hi]} | "
+                       "{choice: [...]} | list of those per element");
+    }
+    for (const auto& kv : r) {
+      RandomKey rk;
+      rk.key = kv.first.Scalar();
+      if (kv.second.IsSequence()) {
+        rk.is_list = true;
+        if (kv.second.size() == 0) {
+          throw SweepError(Where(source, kv.first) + ": random key '" + rk.key +
+                           "': expected a non-empty list");
+        }
+        for (const YAML::Node& el : kv.second) rk.elements.push_back(ParseElement(el, source, rk.key));
+      } else {
+        if (!IsSpecMap(kv.second)) {
+          throw SweepError(Where(source, kv.first) + ": random key '" + rk.key +
+                           "': expected {uniform: [lo, hi]}, {choice: [...]} or a list of those "
+                           "per element, got " + FlowText(kv.second));
+        }
+        rk.elements.push_back(ParseElement(kv.second, source, rk.key));
+      }
+      random.push_back(rk);
+      sweep.keys.push_back({"random", rk.key, LineOf(kv.first)});
+    }
+  }
+  long count = 1;
+  if (const YAML::Node c = root["count"]) {
+    if (random.empty()) {
+      throw SweepError(Where(source, c) + ": key 'count': only meaningful with 'random:' "
+                       "(runs are deterministic, so repeating one would give identical results)");
+    }
+    count = IntegerValue(c, source, "count", 1);
+  } else if (!random.empty()) {
+    throw SweepError(source + ": key 'count': required with 'random:' (number of samples)");
+  }
+  std::uint64_t seed = 1;
+  if (const YAML::Node s = root["seed"]) seed = static_cast<std::uint64_t>(IntegerValue(s, source, "seed", 0));
+  int digits = 6;
+  if (const YAML::Node d = root["digits"]) {
+    digits = static_cast<int>(IntegerValue(d, source, "digits", 1));
+    if (digits > 17) throw SweepError(Where(source, d) + ": key 'digits': expected 1..17");
+  }
+
+  // ---- Each key at most once over set, grid and random ----
+  for (const auto& f : fixed) sweep.keys.push_back(f.first);
+  std::set<std::string> seen;
+  for (const SweepKey& k : sweep.keys) {
+    if (!seen.insert(k.key).second) {
+      throw SweepError(source + ":" + std::to_string(k.line) + ": " + k.section + " key '" + k.key +
+                       "' is given more than once (in set, grid or random)");
+    }
+  }
+  for (const GridKey& g : grid) sweep.varying_keys.push_back(g.key);
+  for (const RandomKey& r : random) sweep.varying_keys.push_back(r.key);
+
+  // ---- Random samples: sample k depends on (seed, k) only ----
+  std::vector<std::vector<std::string>> samples(static_cast<size_t>(count));
+  long combos = 1;
+  for (const GridKey& g : grid) {
+    combos *= static_cast<long>(g.values.size());
+    if (combos * count > kMaxRuns) throw SweepError(source + ": more than 1000000 runs");
+  }
+  if (combos * count > kMaxRuns) throw SweepError(source + ": more than 1000000 runs");
+  for (long k = 0; k < count; ++k) {
+    std::uint64_t state = seed;
+    state = SplitMix64(state) ^ (static_cast<std::uint64_t>(k) * 0xD1B54A32D192ED03ULL);
+    for (const RandomKey& r : random) {
+      std::string text;
+      for (size_t i = 0; i < r.elements.size(); ++i) {
+        text += (i ? ", " : "") + Draw(r.elements[i], state, digits);
+      }
+      samples[static_cast<size_t>(k)].push_back(r.is_list ? "[" + text + "]" : text);
+    }
+  }
+
+  // ---- Runs: grid combination g (first key slowest) x random sample k ----
+  const int total = static_cast<int>(combos * count);
+  for (int index = 0; index < total; ++index) {
+    SweepRun run;
+    run.index = index;
+    run.id = RunId(index, total);
+    for (const auto& f : fixed) run.overrides.push_back(f.first.key + "=" + f.second);
+    long g = index / count;
+    std::vector<std::string> grid_values(grid.size());
+    for (size_t i = grid.size(); i-- > 0;) {
+      const long n = static_cast<long>(grid[i].values.size());
+      grid_values[i] = grid[i].values[static_cast<size_t>(g % n)];
+      g /= n;
+    }
+    for (size_t i = 0; i < grid.size(); ++i) {
+      run.varying.push_back({grid[i].key, grid_values[i]});
+      run.overrides.push_back(grid[i].key + "=" + grid_values[i]);
+    }
+    const auto& sample = samples[static_cast<size_t>(index % count)];
+    for (size_t i = 0; i < random.size(); ++i) {
+      run.varying.push_back({random[i].key, sample[i]});
+      run.overrides.push_back(random[i].key + "=" + sample[i]);
+    }
+    sweep.runs.push_back(run);
+  }
+  return sweep;
+}
+
+void ValidateSweep(const Sweep& sweep) {
+  for (const SweepRun& run : sweep.runs) {
+    try {
+      LoadScenarioFile(sweep.base_scenario, run.overrides);
+    } catch (const ScenarioError& e) {
+      const std::string msg = e.what();
+      for (const SweepKey& k : sweep.keys) {
+        if (msg.rfind("--set " + k.key + "=", 0) == 0) {
+          throw SweepError(sweep.file + ":" + std::to_string(k.line) + ": " + k.section + " key '" +
+                           k.key + "' (run " + run.id + "): " + msg);
+        }
+      }
+      throw SweepError(sweep.file + ": run " + run.id + ": " + msg);
+    }
+  }
+}
+
+Sweep LoadSweepFile(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw SweepError(path + ": cannot read the sweep file");
+  std::stringstream text;
+  text << in.rdbuf();
+  const std::string dir = fs::absolute(path).parent_path().string();
+  Sweep sweep = ParseSweep(text.str(), path, dir);
+  ValidateSweep(sweep);
+  return sweep;
+}
+
+}  // namespace ibvs::batch

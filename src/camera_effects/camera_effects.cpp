@@ -1,0 +1,268 @@
+#include "camera_effects/camera_effects.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <random>
+#include <stdexcept>
+#include <string>
+
+namespace ibvs {
+
+namespace {
+
+constexpr double kTwoPi = 6.283185307179586476925286766559;
+constexpr std::uint64_t kPixelNoiseStream = 0x70697865'6c6e6f69ULL;  // "pixelnoi"
+
+/// Uniforms, normals and Poisson counts from the raw output of std::mt19937_64 (bit-exact by the
+/// standard), so a seed gives the same noise with every standard library.
+class NoiseRng {
+ public:
+  explicit NoiseRng(std::uint64_t seed) : engine_(seed) {}
+
+  /// Uniform in [0, 1) from the top 53 bits.
+  double Uniform() { return static_cast<double>(engine_() >> 11) * 0x1.0p-53; }
+
+  /// N(0, 1), Marsaglia's polar method; the second sample of each pair is kept.
+  double Normal() {
+    if (has_spare_) {
+      has_spare_ = false;
+      return spare_;
+    }
+    double u, v, s;
+    do {
+      u = 2.0 * Uniform() - 1.0;
+      v = 2.0 * Uniform() - 1.0;
+      s = u * u + v * v;
+    } while (s >= 1.0 || s == 0.0);
+    const double m = std::sqrt(-2.0 * std::log(s) / s);
+    spare_ = v * m;
+    has_spare_ = true;
+    return u * m;
+  }
+
+  /// Poisson(λ) by Knuth's multiplication method (expected λ + 1 uniforms; for small λ only).
+  int Poisson(double lambda) {
+    const double limit = std::exp(-lambda);
+    int k = 0;
+    double p = 1.0;
+    do {
+      ++k;
+      p *= Uniform();
+    } while (p > limit);
+    return k - 1;
+  }
+
+ private:
+  std::mt19937_64 engine_;
+  double spare_ = 0.0;
+  bool has_spare_ = false;
+};
+
+/// ADC: round half up and clip to [0, 255] (NaN → 0).
+inline uchar Quantise(double y) {
+  if (!(y > 0.0)) return 0;
+  if (y >= 254.5) return 255;
+  return static_cast<uchar>(std::floor(y + 0.5));
+}
+
+/// Steps 1, 3, 4 of the header for one pixel signal x (grey levels, not yet rounded).
+class PixelPipeline {
+ public:
+  PixelPipeline(const CameraEffectsParams& p, std::uint64_t seed, long frame_index, double t_s)
+      : gain_(p.exposure.gain.At(t_s)),
+        offset_(p.exposure.offset.At(t_s)),
+        read_std_(p.read_noise_std),
+        shot_gain_(p.shot_noise_gain),
+        rng_(HashSeed(seed, kPixelNoiseStream, static_cast<std::uint64_t>(frame_index))) {}
+
+  uchar operator()(double x) {
+    // 1. Exposure, saturated (full well).
+    double s = std::clamp(gain_ * x + offset_, 0.0, 255.0);
+    // 3. Shot noise on the collected signal: exact Poisson for few electrons, else Gaussian.
+    if (shot_gain_ > 0.0) {
+      const double lambda = s / shot_gain_;
+      if (lambda < kExactPoissonBelow) {
+        s = shot_gain_ * rng_.Poisson(lambda);
+      } else {
+        s += std::sqrt(shot_gain_ * s) * rng_.Normal();
+      }
+    }
+    // 3. Read noise, independent of the signal.
+    if (read_std_ > 0.0) s += read_std_ * rng_.Normal();
+    // 4. Quantisation.
+    return Quantise(s);
+  }
+
+  /// The noise-free map x ∈ {0…255} → y as a look-up table.
+  std::array<uchar, 256> ExposureTable() const {
+    std::array<uchar, 256> lut{};
+    for (int x = 0; x < 256; ++x) lut[x] = Quantise(std::clamp(gain_ * x + offset_, 0.0, 255.0));
+    return lut;
+  }
+
+ private:
+  double gain_, offset_, read_std_, shot_gain_;
+  NoiseRng rng_;
+};
+
+void RequireGray(const cv::Mat& m, const char* what) {
+  if (m.empty() || m.type() != CV_8UC1) {
+    throw std::invalid_argument(std::string(what) + ": expected a non-empty CV_8UC1 image");
+  }
+}
+
+void Require(bool ok, const std::string& field, const char* expectation) {
+  if (!ok) {
+    throw std::invalid_argument("CameraEffectsParams." + field + ": expected " + expectation);
+  }
+}
+
+void ValidateProfile(const TimeProfile& f, const std::string& name) {
+  Require(std::isfinite(f.base) && std::isfinite(f.sine_amplitude) &&
+              std::isfinite(f.sine_phase_rad) && std::isfinite(f.ramp_rate_per_s) &&
+              std::isfinite(f.ramp_start_s),
+          name, "finite values");
+  Require(std::isfinite(f.sine_frequency_hz) && f.sine_frequency_hz >= 0,
+          name + ".sine_frequency_hz", "a finite value >= 0");
+  Require(f.ramp_duration_s >= 0, name + ".ramp_duration_s", ">= 0 (may be infinite)");
+}
+
+}  // namespace
+
+double TimeProfile::At(double t_s) const {
+  double f = base;
+  if (sine_amplitude != 0.0) {
+    f += sine_amplitude * std::sin(kTwoPi * sine_frequency_hz * t_s + sine_phase_rad);
+  }
+  if (ramp_rate_per_s != 0.0) {
+    f += ramp_rate_per_s * std::clamp(t_s - ramp_start_s, 0.0, ramp_duration_s);
+  }
+  return f;
+}
+
+void CameraEffectsParams::Validate() const {
+  Require(std::isfinite(read_noise_std) && read_noise_std >= 0, "read_noise_std",
+          "a finite value >= 0 (grey levels)");
+  Require(std::isfinite(shot_noise_gain) && shot_noise_gain >= 0, "shot_noise_gain",
+          "a finite value >= 0 (grey levels per electron)");
+  ValidateProfile(exposure.gain, "exposure.gain");
+  ValidateProfile(exposure.offset, "exposure.offset");
+  Require(latency_frames >= 0, "latency_frames", "an integer >= 0");
+  Require(drop_probability >= 0 && drop_probability <= 1, "drop_probability", "a value in [0, 1]");
+  for (const DropBurst& b : bursts) {
+    Require(std::isfinite(b.start_s) && std::isfinite(b.duration_s) && b.duration_s >= 0, "bursts",
+            "finite start_s and duration_s >= 0 (s)");
+  }
+  Require(std::isfinite(exposure_time_s) && exposure_time_s >= 0, "exposure_time_s",
+          "a finite value >= 0 (s)");
+  Require(blur_subframes >= 1, "blur_subframes", "an integer >= 1");
+}
+
+std::uint64_t HashSeed(std::uint64_t seed, std::uint64_t stream, std::uint64_t index) {
+  // splitmix64 finaliser applied to each word in turn.
+  auto mix = [](std::uint64_t z) {
+    z += 0x9E3779B97F4A7C15ULL;
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+    return z ^ (z >> 31);
+  };
+  return mix(mix(mix(seed) ^ stream) ^ index);
+}
+
+std::vector<double> SubframeTimes(double t_capture_s, double exposure_time_s, int n) {
+  if (n < 1) throw std::invalid_argument("SubframeTimes: n must be >= 1");
+  if (!(exposure_time_s >= 0)) {
+    throw std::invalid_argument("SubframeTimes: exposure_time_s must be >= 0");
+  }
+  std::vector<double> t(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) t[i] = t_capture_s - exposure_time_s * (1.0 - (i + 0.5) / n);
+  return t;
+}
+
+cv::Mat AverageSubframes(const std::vector<cv::Mat>& subframes) {
+  if (subframes.empty()) throw std::invalid_argument("AverageSubframes: no sub-frames");
+  const cv::Mat& first = subframes.front();
+  RequireGray(first, "AverageSubframes");
+  for (const cv::Mat& m : subframes) {
+    RequireGray(m, "AverageSubframes");
+    if (m.size() != first.size()) {
+      throw std::invalid_argument("AverageSubframes: sub-frames differ in size");
+    }
+  }
+  const int n = static_cast<int>(subframes.size());
+  if (n == 1) return first.clone();
+  // Integer sums, then round half up: ⌊(Σ + ⌊n/2⌋) / n⌋.
+  cv::Mat out(first.size(), CV_8UC1);
+  std::vector<int> sum(static_cast<std::size_t>(first.cols));
+  for (int r = 0; r < first.rows; ++r) {
+    std::fill(sum.begin(), sum.end(), n / 2);
+    for (const cv::Mat& m : subframes) {
+      const uchar* row = m.ptr<uchar>(r);
+      for (int c = 0; c < first.cols; ++c) sum[c] += row[c];
+    }
+    uchar* o = out.ptr<uchar>(r);
+    for (int c = 0; c < first.cols; ++c) o[c] = static_cast<uchar>(sum[c] / n);
+  }
+  return out;
+}
+
+CameraEffects::CameraEffects(const CameraEffectsParams& params, std::uint64_t seed)
+    : params_(params), seed_(seed) {
+  params_.Validate();
+}
+
+void CameraEffects::Apply(cv::Mat& gray, long frame_index, double t_s) const {
+  RequireGray(gray, "CameraEffects::Apply");
+  const bool noise = params_.has_noise();
+  if (!noise && params_.exposure.is_identity()) return;
+  PixelPipeline pipeline(params_, seed_, frame_index, t_s);
+  if (!noise) {
+    // Exposure alone is a per-level map: one table per frame.
+    const std::array<uchar, 256> lut = pipeline.ExposureTable();
+    for (int r = 0; r < gray.rows; ++r) {
+      uchar* row = gray.ptr<uchar>(r);
+      for (int c = 0; c < gray.cols; ++c) row[c] = lut[row[c]];
+    }
+    return;
+  }
+  // Row-major visit: the noise of pixel (r, c) depends only on the seed, frame and image.
+  for (int r = 0; r < gray.rows; ++r) {
+    uchar* row = gray.ptr<uchar>(r);
+    for (int c = 0; c < gray.cols; ++c) row[c] = pipeline(row[c]);
+  }
+}
+
+void CameraEffects::Compose(const std::vector<cv::Mat>& subframes, long frame_index, double t_s,
+                            cv::Mat& out) const {
+  if (subframes.empty()) throw std::invalid_argument("CameraEffects::Compose: no sub-frames");
+  const cv::Mat& first = subframes.front();
+  for (const cv::Mat& m : subframes) {
+    RequireGray(m, "CameraEffects::Compose");
+    if (m.size() != first.size()) {
+      throw std::invalid_argument("CameraEffects::Compose: sub-frames differ in size");
+    }
+  }
+  // Sums of a row are taken before the row is written, so `out` may alias a sub-frame.
+  const int rows = first.rows, cols = first.cols;
+  const double n = static_cast<double>(subframes.size());
+  std::vector<int> sum(static_cast<std::size_t>(cols));
+  out.create(rows, cols, CV_8UC1);
+  PixelPipeline pipeline(params_, seed_, frame_index, t_s);
+  for (int r = 0; r < rows; ++r) {
+    std::fill(sum.begin(), sum.end(), 0);
+    for (const cv::Mat& m : subframes) {
+      const uchar* row = m.ptr<uchar>(r);
+      for (int c = 0; c < cols; ++c) sum[c] += row[c];
+    }
+    uchar* o = out.ptr<uchar>(r);
+    for (int c = 0; c < cols; ++c) o[c] = pipeline(sum[c] / n);
+  }
+}
+
+std::vector<double> CameraEffects::SubframeTimesFor(double t_capture_s) const {
+  if (!params_.has_blur()) return {t_capture_s};
+  return SubframeTimes(t_capture_s, params_.exposure_time_s, params_.blur_subframes);
+}
+
+}  // namespace ibvs
