@@ -41,16 +41,18 @@ class NoiseRng {
     return u * m;
   }
 
-  /// Poisson(λ) by Knuth's multiplication method (expected λ + 1 uniforms; for small λ only).
-  int Poisson(double lambda) {
-    const double limit = std::exp(-lambda);
+  /// Poisson(λ) by inversion of its CDF with one uniform; p0 = e^−λ. Expected λ + 1 steps, so
+  /// for small λ only.
+  int Poisson(double lambda, double p0) {
+    const double u = Uniform();
     int k = 0;
-    double p = 1.0;
-    do {
+    double p = p0, cdf = p0;
+    while (u >= cdf && k < 1000) {
       ++k;
-      p *= Uniform();
-    } while (p > limit);
-    return k - 1;
+      p *= lambda / k;
+      cdf += p;
+    }
+    return k;
   }
 
  private:
@@ -66,7 +68,15 @@ inline uchar Quantise(double y) {
   return static_cast<uchar>(std::floor(y + 0.5));
 }
 
-/// Steps 1, 3, 4 of the header for one pixel signal x (grey levels, not yet rounded).
+/// Steps 1, 3, 4 of the header for one input level, precomputed once per frame: the exposed
+/// signal and what its noise needs.
+struct Level {
+  double signal = 0;     ///< after exposure and saturation, grey levels
+  double lambda = 0;     ///< mean electron count when drawn as exact Poisson, else 0
+  double p0 = 1;         ///< e^−λ
+  double gauss_std = 0;  ///< std of the Gaussian part: read noise, plus shot noise when λ is large
+};
+
 class PixelPipeline {
  public:
   PixelPipeline(const CameraEffectsParams& p, std::uint64_t seed, long frame_index, double t_s)
@@ -76,29 +86,33 @@ class PixelPipeline {
         shot_gain_(p.shot_noise_gain),
         rng_(HashSeed(seed, kPixelNoiseStream, static_cast<std::uint64_t>(frame_index))) {}
 
-  uchar operator()(double x) {
+  /// The level of input signal x (grey levels, not yet rounded).
+  Level MakeLevel(double x) const {
+    Level l;
     // 1. Exposure, saturated (full well).
-    double s = std::clamp(gain_ * x + offset_, 0.0, 255.0);
-    // 3. Shot noise on the collected signal: exact Poisson for few electrons, else Gaussian.
+    l.signal = std::clamp(gain_ * x + offset_, 0.0, 255.0);
+    // 3. Shot noise on the collected signal: exact Poisson for few electrons, else Gaussian,
+    //    which then merges with the read noise into one normal of variance σ_r² + g·s.
+    double var = read_std_ * read_std_;
     if (shot_gain_ > 0.0) {
-      const double lambda = s / shot_gain_;
+      const double lambda = l.signal / shot_gain_;
       if (lambda < kExactPoissonBelow) {
-        s = shot_gain_ * rng_.Poisson(lambda);
+        l.lambda = lambda;
+        l.p0 = std::exp(-lambda);
       } else {
-        s += std::sqrt(shot_gain_ * s) * rng_.Normal();
+        var += shot_gain_ * l.signal;
       }
     }
-    // 3. Read noise, independent of the signal.
-    if (read_std_ > 0.0) s += read_std_ * rng_.Normal();
-    // 4. Quantisation.
-    return Quantise(s);
+    l.gauss_std = std::sqrt(var);
+    return l;
   }
 
-  /// The noise-free map x ∈ {0…255} → y as a look-up table.
-  std::array<uchar, 256> ExposureTable() const {
-    std::array<uchar, 256> lut{};
-    for (int x = 0; x < 256; ++x) lut[x] = Quantise(std::clamp(gain_ * x + offset_, 0.0, 255.0));
-    return lut;
+  /// One noisy, quantised pixel of level l (steps 3 and 4).
+  uchar Sample(const Level& l) {
+    double y = l.signal;
+    if (l.lambda > 0.0) y = shot_gain_ * rng_.Poisson(l.lambda, l.p0);
+    if (l.gauss_std > 0.0) y += l.gauss_std * rng_.Normal();
+    return Quantise(y);
   }
 
  private:
@@ -216,10 +230,13 @@ void CameraEffects::Apply(cv::Mat& gray, long frame_index, double t_s) const {
   RequireGray(gray, "CameraEffects::Apply");
   const bool noise = params_.has_noise();
   if (!noise && params_.exposure.is_identity()) return;
+  // One table of levels per frame (the input has 256 levels).
   PixelPipeline pipeline(params_, seed_, frame_index, t_s);
+  std::array<Level, 256> levels;
+  for (int x = 0; x < 256; ++x) levels[x] = pipeline.MakeLevel(x);
   if (!noise) {
-    // Exposure alone is a per-level map: one table per frame.
-    const std::array<uchar, 256> lut = pipeline.ExposureTable();
+    std::array<uchar, 256> lut;
+    for (int x = 0; x < 256; ++x) lut[x] = Quantise(levels[x].signal);
     for (int r = 0; r < gray.rows; ++r) {
       uchar* row = gray.ptr<uchar>(r);
       for (int c = 0; c < gray.cols; ++c) row[c] = lut[row[c]];
@@ -229,7 +246,7 @@ void CameraEffects::Apply(cv::Mat& gray, long frame_index, double t_s) const {
   // Row-major visit: the noise of pixel (r, c) depends only on the seed, frame and image.
   for (int r = 0; r < gray.rows; ++r) {
     uchar* row = gray.ptr<uchar>(r);
-    for (int c = 0; c < gray.cols; ++c) row[c] = pipeline(row[c]);
+    for (int c = 0; c < gray.cols; ++c) row[c] = pipeline.Sample(levels[row[c]]);
   }
 }
 
@@ -248,7 +265,10 @@ void CameraEffects::Compose(const std::vector<cv::Mat>& subframes, long frame_in
   const double n = static_cast<double>(subframes.size());
   std::vector<int> sum(static_cast<std::size_t>(cols));
   out.create(rows, cols, CV_8UC1);
+  // One level per possible sum 0 … 255·n: the mean is sum / n.
   PixelPipeline pipeline(params_, seed_, frame_index, t_s);
+  std::vector<Level> levels(static_cast<std::size_t>(255 * subframes.size() + 1));
+  for (std::size_t k = 0; k < levels.size(); ++k) levels[k] = pipeline.MakeLevel(k / n);
   for (int r = 0; r < rows; ++r) {
     std::fill(sum.begin(), sum.end(), 0);
     for (const cv::Mat& m : subframes) {
@@ -256,7 +276,7 @@ void CameraEffects::Compose(const std::vector<cv::Mat>& subframes, long frame_in
       for (int c = 0; c < cols; ++c) sum[c] += row[c];
     }
     uchar* o = out.ptr<uchar>(r);
-    for (int c = 0; c < cols; ++c) o[c] = pipeline(sum[c] / n);
+    for (int c = 0; c < cols; ++c) o[c] = pipeline.Sample(levels[sum[c]]);
   }
 }
 

@@ -27,9 +27,14 @@
 // Noise model (grey levels, after exposure), per pixel with signal s ≥ 0:
 //   read noise  n_r ~ N(0, σ_r²),                 σ_r = read_noise_std;
 //   shot noise  s/g photo-electrons, Poisson:     Var = g·s,   g = shot_noise_gain (grey levels
-//               per electron). Exact Poisson (Knuth's multiplication method) for a mean count
-//               λ = s/g < kExactPoissonBelow, Gaussian N(s, g·s) above (skewness 1/√λ < 0.22
-//               there); the mean stays s either way.
+//               per electron). Exact Poisson g·K, K ~ Poisson(λ) (CDF inversion with one
+//               uniform) for a mean count λ = s/g < kExactPoissonBelow; Gaussian N(s, g·s) above
+//               (the Poisson skewness 1/√λ < 0.22 there). The mean stays s either way.
+//   In the Gaussian regime shot and read noise are one normal of variance σ_r² + g·s.
+// Cost with noise on: one normal per pixel (polar method), plus one uniform and ≈ λ + 1 steps
+// per exact-Poisson pixel. Measured on the shared 2-core machine under load (≈ 7): 2800×2800
+// read + shot noise 330–550 ms per frame (40–70 ns/pixel), dark Poisson-regime pixels
+// ≈ 100 ns/pixel. Exposure alone is a 256-entry table; everything off costs nothing.
 // Determinism: the noise of a frame depends only on (seed, frame_index, image): a per-frame
 // std::mt19937_64 is seeded with a splitmix64 hash of both, pixels are visited row-major, and
 // normals come from the engine's raw 64-bit output (Marsaglia's polar method), not from

@@ -303,10 +303,20 @@ RunResult RunScenario(const Scenario& scenario, const RunOptions& options) {
   Tee tee;
   tee.sinks = {&log, &metrics};
   RunResult result;
-  result.summary = loop.Run(&tee);
+  std::string numerical_error;
+  try {
+    result.summary = loop.Run(&tee);
+  } catch (const NumericalHealthError& e) {
+    // Stop at the first non-finite signal: keep the log up to there and record where.
+    numerical_error = e.what();
+    result.summary.wall_time_s = 0;
+  }
   log.Close();
 
   nlohmann::ordered_json mj = metrics.Json(result.summary);
+  mj["status"] = numerical_error.empty() ? "completed" : "numerical_error";
+  if (!numerical_error.empty()) mj["numerical_error"] = numerical_error;
+  mj["imu_fault_steps"] = loop.imu_fault_steps();
   mj["terminated_at_s"] = loop.terminated_at_s() >= 0 ? nlohmann::ordered_json(loop.terminated_at_s())
                                                       : nlohmann::ordered_json(nullptr);
   mj["landed"] = loop.landed();
@@ -320,6 +330,7 @@ RunResult RunScenario(const Scenario& scenario, const RunOptions& options) {
   }
   dir.Commit("metrics.json");
   result.out_dir = dir.path().string();
+  if (!numerical_error.empty()) throw SimulationStopped(numerical_error + " (outputs in " + result.out_dir + ")");
   return result;
 }
 

@@ -15,6 +15,10 @@
 //                        target left the image); null when no point was ever detected or a
 //                        disc went behind the camera;
 //   frames_target_lost   camera frames without a valid measurement;
+//   status               "completed", or "numerical_error" with `numerical_error` naming the
+//                        signal and the time (the run stopped there; exit code 3);
+//   imu_fault_steps      inner steps whose IMU sample was non-finite or stale (the last valid
+//                        one was used);
 //   controller_solve_ms  median / p99 / max wall time of the outer-loop computation;
 //   controller_sequence, controller_switch_times_s  the active outer-loop laws in order
 //                        (nmpc, empc, yaw, hold, hover, landing, …) and when each started;
@@ -35,11 +39,18 @@
 //                        the tolerance time if it was reached, else the termination time).
 #pragma once
 
+#include <stdexcept>
 #include <string>
 
 #include "sim/closed_loop.hpp"
 
 namespace ibvs {
+
+/// The run stopped on a numerical health-check failure; its outputs (log up to the failure,
+/// metrics.json with "status": "numerical_error") were written.
+struct SimulationStopped : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
 
 struct RunOptions {
   std::string out_dir = "out/run";

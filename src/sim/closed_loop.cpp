@@ -1,5 +1,6 @@
 #include "sim/closed_loop.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
@@ -46,6 +47,7 @@ ClosedLoop::ClosedLoop(const Scenario& scenario) : sc_(scenario) {
   ip.attitude_bias_rad = sc_.imu_attitude_bias_rad;
   ip.gyro_bias_radps = sc_.imu_gyro_bias_radps;
   imu_ = std::make_unique<Imu>(ip, sc_.seed);
+  fault_rng_.seed(sc_.seed ^ 0x6661756c74ULL);  // "fault"
 
   // Wind field sampled at the physics rate (its own seed stream, so IMU noise draws do not
   // change the wind).
@@ -135,6 +137,44 @@ ClosedLoop::ClosedLoop(const Scenario& scenario) : sc_(scenario) {
 
 ClosedLoop::~ClosedLoop() = default;
 
+NumericalHealthError::NumericalHealthError(const std::string& sig, double t)
+    : std::runtime_error("numerical health check: non-finite " + sig + " at t = " +
+                         std::to_string(t) + " s"),
+      signal(sig),
+      t_s(t) {}
+
+bool ClosedLoop::InjectNow(const char* stage, double t_s) const {
+  if (injected_ || sc_.inject_nan_stage != stage || t_s < sc_.inject_nan_at_s) return false;
+  injected_ = true;
+  return true;
+}
+
+void ClosedLoop::Check(bool ok, const char* signal, double t_s) const {
+  if (!ok) throw NumericalHealthError(signal, t_s);
+}
+
+ImuReading ClosedLoop::MeasureImu(const PlantState& x) {
+  ImuReading r = imu_->Measure(x);
+  if (InFaultWindow(x.t_s, sc_.fault_imu_start_s, sc_.fault_imu_duration_s)) {
+    if (sc_.fault_imu == "nan") r.euler = EulerRPY{kNaN, kNaN, kNaN};
+    if (sc_.fault_imu == "stale" && have_valid_imu_) r = last_valid_imu_;
+  }
+  const bool finite = std::isfinite(r.euler.roll_rad) && std::isfinite(r.euler.pitch_rad) &&
+                      std::isfinite(r.euler.yaw_rad) && r.euler_rate.allFinite() &&
+                      r.w_NB_B.allFinite();
+  const bool stale = have_valid_imu_ && r.t_s <= last_valid_imu_.t_s && x.t_s > last_valid_imu_.t_s;
+  if (!finite || stale) {
+    ++imu_fault_steps_;
+    if (have_valid_imu_) return last_valid_imu_;
+    r = ImuReading{};  // no valid sample yet: level, at rest
+    r.t_s = x.t_s;
+    return r;
+  }
+  last_valid_imu_ = r;
+  have_valid_imu_ = true;
+  return r;
+}
+
 double ClosedLoop::StepTime(long physics_steps) const {
   // n / rate is correctly rounded when the rate 1/dt is an integer (5520 / 1000 = 5.52), where
   // n · dt is not (5520 · 0.001 = 5.5200000000000005).
@@ -205,6 +245,9 @@ RunSummary ClosedLoop::Run(StepObserver* observer) {
     const long inner0 = k * inner_per_outer_;
     ActivateDueCommands(inner0);
     setpoint_ = SetpointNow(r.imu.euler.yaw_rad, r.t_s);
+    if (InjectNow("setpoint", r.t_s)) setpoint_.euler_d.pitch_rad = kNaN;
+    Check(std::isfinite(setpoint_.thrust_N) && setpoint_.euler_d.vec().allFinite(),
+          "attitude set-point", r.t_s);
     r.command = active_;
     r.setpoint = setpoint_;
     if (phase_ == Phase::kLanded) r.outer.mode = "landed";
@@ -214,14 +257,18 @@ RunSummary ClosedLoop::Run(StepObserver* observer) {
     // Inner loop at Ts/10 with the physics in between; a delayed command takes effect at the
     // first inner step at or after its due time.
     for (long i = 0; i < inner_per_outer_; ++i) {
-      const ImuReading imu = i == 0 ? r.imu : imu_->Measure(plant_->state());
+      const ImuReading imu = i == 0 ? r.imu : MeasureImu(plant_->state());
       if (i > 0 && ActivateDueCommands(inner0 + i)) {
         setpoint_ = SetpointNow(imu.euler.yaw_rad, r.t_s);
       }
       BodyWrenchCommand w;
       w.thrust_N = setpoint_.thrust_N;
       w.tau_B = AttitudePdTorque(pd_, setpoint_, imu);
-      const RotorCommand rotors = MixWithSaturation(mixer_, w);
+      RotorCommand rotors = MixWithSaturation(mixer_, w);
+      if (InjectNow("rotors", r.t_s)) rotors.thrust_N[2] = kNaN;
+      Check(std::all_of(rotors.thrust_N.begin(), rotors.thrust_N.end(),
+                        [](double f) { return std::isfinite(f); }),
+            "rotor command", r.t_s);
       for (long p = 0; p < physics_per_inner_; ++p) PhysicsStep(rotors);
       // Ideal measurements (thesis simulation assumption): the observer runs at the inner rate.
       if (sc_.perception_mode == "ideal") {
@@ -243,13 +290,35 @@ StepRecord ClosedLoop::Sense(long k, double t_s) {
   r.t_s = t_s;
   r.truth = plant_->state();
   r.truth.t_s = t_s;
+  if (InjectNow("state", t_s)) r.truth.v_NB_N.x() = kNaN;
+  Check(r.truth.p_NB_N.allFinite() && r.truth.R_NB.allFinite() && r.truth.v_NB_N.allFinite() &&
+            r.truth.w_NB_B.allFinite(),
+        "plant state", t_s);
   r.v_V_true = Rz(EulerFromRotation(r.truth.R_NB).yaw_rad).transpose() * r.truth.v_NB_N;
-  r.imu = imu_->Measure(r.truth);
+  r.imu = MeasureImu(r.truth);
   if (wind_) r.wind_N = wind_->current_N();
 
-  // Render the true pose, extract the points, compute the features.
-  if (renderer_) r.frame = &renderer_->Render(plant_->data());
+  // Render the true pose (with a camera fault, if configured), extract, compute the features.
+  if (renderer_) {
+    r.frame = &renderer_->Render(plant_->data());
+    if (sc_.fault_camera != "none" &&
+        InFaultWindow(t_s, sc_.fault_camera_start_s, sc_.fault_camera_duration_s)) {
+      faulty_frame_ = *r.frame;
+      faulty_frame_.gray = r.frame->gray.clone();
+      if (sc_.fault_camera == "black") faulty_frame_.gray.setTo(0);
+      if (sc_.fault_camera == "saturated") faulty_frame_.gray.setTo(255);
+      if (sc_.fault_camera == "garbage") {
+        for (int row = 0; row < faulty_frame_.gray.rows; ++row) {
+          uchar* px = faulty_frame_.gray.ptr<uchar>(row);
+          for (int c = 0; c < faulty_frame_.gray.cols; ++c) px[c] = static_cast<uchar>(fault_rng_() & 0xff);
+        }
+      }
+      r.frame = &faulty_frame_;
+    }
+  }
   Perceive(r);
+  if (InjectNow("features", t_s)) r.features.s.s1 = kNaN;
+  Check(!r.features.valid || r.features.s.finite(), "features s", t_s);
 
   // Observer: rendered frames update it once per camera period (dt = Ts, with the command
   // applied over that period); in ideal mode it runs at the inner rate (Run).
@@ -258,6 +327,8 @@ StepRecord ClosedLoop::Sense(long k, double t_s) {
   if (k == 0 || sc_.perception_mode != "ideal") observer_->Update(sc_.outer_period_s, y, active_);
   r.velocity = observer_->estimate();
   if (sc_.velocity_source == "true") r.velocity.v_V = r.v_V_true;
+  if (InjectNow("estimate", t_s)) r.velocity.v_V.y() = kNaN;
+  Check(r.velocity.v_V.allFinite(), "velocity estimate", t_s);
   return r;
 }
 
@@ -308,6 +379,8 @@ void ClosedLoop::ComputeOuterCommand(StepRecord& r) {
   if (sc_.delay_mode == "rate") delay_s = every * sc_.outer_period_s;
   const long due = r.step * inner_per_outer_ +
                    static_cast<long>(std::ceil(delay_s / sc_.inner_period_s - 1e-9));
+  if (InjectNow("command", r.t_s)) u.f_V.z() = kNaN;
+  Check(std::isfinite(u.psi_rate_d) && u.f_V.allFinite(), "outer-loop command", r.t_s);
   pending_.push_back({due, u});
 }
 

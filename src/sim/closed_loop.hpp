@@ -12,6 +12,8 @@
 
 #include <deque>
 #include <memory>
+#include <random>
+#include <stdexcept>
 #include <string>
 
 #include "common/signals.hpp"
@@ -49,6 +51,13 @@ struct StepRecord {
   AttitudeSetpoint setpoint;           ///< (3.23)–(3.24) applied over the next period
   OuterLoopDiagnostics outer;          ///< active law, solver status, roll/pitch bounds
   double controller_solve_ms = 0.0;    ///< wall time of the outer-loop computation
+};
+
+/// A non-finite value found by the per-step health check (which signal, at which time).
+struct NumericalHealthError : std::runtime_error {
+  NumericalHealthError(const std::string& signal, double t_s);
+  std::string signal;
+  double t_s;
 };
 
 class StepObserver {
@@ -91,6 +100,16 @@ class ClosedLoop {
   bool ActivateDueCommands(long inner_index);
   /// Set-point (3.23)–(3.24) of the active command (or the study's reference) at this time.
   AttitudeSetpoint SetpointNow(double yaw_m, double t_s) const;
+  /// Camera and IMU faults of the scenario's `faults.*` window (in place).
+  bool InFaultWindow(double t_s, double start_s, double duration_s) const {
+    return t_s >= start_s && t_s < start_s + duration_s;
+  }
+  /// The IMU sample with the configured fault; a non-finite sample is replaced by the last
+  /// valid one (counted), so no NaN reaches the attitude controller.
+  ImuReading MeasureImu(const PlantState& x);
+  /// Throws NumericalHealthError when `ok` is false; injects the configured NaN first.
+  void Check(bool ok, const char* signal, double t_s) const;
+  bool InjectNow(const char* stage, double t_s) const;
   /// Simulated time after a number of physics steps.
   double StepTime(long physics_steps) const;
   /// One physics step with the aerodynamic wrench of the current wind (when drag is on).
@@ -114,6 +133,16 @@ class ClosedLoop {
   OuterCommand active_;                 ///< u in effect (hover before the first command)
   AttitudeSetpoint setpoint_;           ///< set-point in effect
   OuterLoopDiagnostics last_diag_;
+  CameraFrame faulty_frame_;  ///< copy of the frame when a camera fault alters it
+  ImuReading last_valid_imu_;
+  bool have_valid_imu_ = false;
+  long imu_fault_steps_ = 0;
+  std::mt19937_64 fault_rng_;
+  mutable bool injected_ = false;
+
+ public:
+  /// Inner steps whose IMU sample was non-finite or stale (the last valid one was used).
+  long imu_fault_steps() const { return imu_fault_steps_; }
   std::unique_ptr<QuadrotorPlant> plant_;
   std::unique_ptr<OffscreenRenderer> renderer_;
   std::unique_ptr<Imu> imu_;

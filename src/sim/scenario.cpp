@@ -186,6 +186,16 @@ void VisitScenario(Scenario& s, V& v) {
   v.Vec("inner_loop.kd", s.inner_kd, Positive);
   v.Bool("inner_loop.feedforward", s.inner_feedforward);
 
+  v.Str("faults.camera.mode", s.fault_camera, Choices{"none", "black", "saturated", "garbage"});
+  v.Num("faults.camera.start_s", s.fault_camera_start_s, NonNegative);
+  v.Num("faults.camera.duration_s", s.fault_camera_duration_s, NonNegative);
+  v.Str("faults.imu.mode", s.fault_imu, Choices{"none", "nan", "stale"});
+  v.Num("faults.imu.start_s", s.fault_imu_start_s, NonNegative);
+  v.Num("faults.imu.duration_s", s.fault_imu_duration_s, NonNegative);
+  v.Str("faults.inject_nan.stage", s.inject_nan_stage,
+        Choices{"none", "state", "features", "estimate", "command", "setpoint", "rotors"});
+  v.Num("faults.inject_nan.at_s", s.inject_nan_at_s, NonNegative);
+
   v.Int("output.frames_every", s.frames_every, PositiveInt);
   v.Num("metrics.convergence_tolerance", s.convergence_tolerance, Positive);
 }

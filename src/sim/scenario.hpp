@@ -145,6 +145,17 @@ struct Scenario {
   Vec3 inner_kd{100, 100, 100};
   bool inner_feedforward = false;
 
+  // ---- Fault injection (each off by default) ----
+  std::string fault_camera = "none";  ///< none | black | saturated | garbage frames …
+  double fault_camera_start_s = 0.0, fault_camera_duration_s = 0.0;  ///< … over this window
+  std::string fault_imu = "none";     ///< none | nan | stale (frozen) readings …
+  double fault_imu_start_s = 0.0, fault_imu_duration_s = 0.0;        ///< … over this window
+  /// Inject one NaN into a signal (none | state | features | estimate | command | setpoint |
+  /// rotors) at the first step at or after inject_nan_at_s: the numerical health check must
+  /// stop the run there with a located error.
+  std::string inject_nan_stage = "none";
+  double inject_nan_at_s = 0.0;
+
   // ---- Outputs ----
   int frames_every = 1;                    ///< with --frames: write every n-th camera frame
   double convergence_tolerance = 0.02;     ///< |s − s_ref|∞ below which a step counts as converged

@@ -1,0 +1,155 @@
+// Fault injection and numerical health checks (issue 8 §3–§5): each fault leaves the loop
+// running with its documented safe behaviour and no NaN in the state columns or the actuators,
+// and is counted in metrics.json; a NaN injected at any stage stops the run with a located
+// error; unwritable outputs fail before simulating.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "io/output_dir.hpp"
+#include "io/run_log.hpp"
+
+namespace ibvs {
+namespace {
+
+// 240×240 px with the thesis field of view (the smallest size at which the target is found
+// reliably from 3 m), 4 s.
+std::vector<std::string> Small(std::vector<std::string> extra) {
+  std::vector<std::string> o{"camera.width=240", "camera.height=240", "camera.pixel_size_m=1.63333e-5",
+                             "duration_s=4"};
+  o.insert(o.end(), extra.begin(), extra.end());
+  return o;
+}
+
+std::string OutDir(const std::string& name) {
+  return (std::filesystem::temp_directory_path() / ("ibvs_faults_" + name)).string();
+}
+
+nlohmann::json Metrics(const std::string& dir) {
+  std::ifstream in(dir + "/metrics.json");
+  return nlohmann::json::parse(in);
+}
+
+/// Every numeric cell of the state and actuator columns of log.csv is finite.
+void ExpectFiniteStateAndActuators(const std::string& dir) {
+  std::ifstream in(dir + "/log.csv");
+  std::string header, line;
+  std::getline(in, header);
+  std::vector<std::string> names;
+  std::stringstream hs(header);
+  for (std::string c; std::getline(hs, c, ',');) names.push_back(c);
+  const std::vector<std::string> must{"x", "y", "z", "roll", "pitch", "yaw", "vn_x", "v1",
+                                      "psi_rate_d", "f1_d", "f3_d", "phi_d", "theta_d",
+                                      "thrust_d", "rotor1", "rotor4", "v1_hat"};
+  int rows = 0;
+  while (std::getline(in, line)) {
+    std::vector<std::string> cells;
+    std::stringstream ls(line);
+    for (std::string c; std::getline(ls, c, ',');) cells.push_back(c);
+    for (size_t i = 0; i < names.size() && i < cells.size(); ++i) {
+      if (std::find(must.begin(), must.end(), names[i]) == must.end()) continue;
+      EXPECT_TRUE(std::isfinite(std::stod(cells[i]))) << names[i] << " row " << rows;
+    }
+    ++rows;
+  }
+  EXPECT_GT(rows, 0);
+}
+
+RunResult RunCase(const std::string& name, const std::vector<std::string>& sets) {
+  RunOptions o;
+  o.out_dir = OutDir(name);
+  return RunScenario(DefaultScenario(Small(sets)), o);
+}
+
+TEST(Faults, CameraBlackoutIsCountedAndServoingResumes) {
+  for (const char* mode : {"black", "saturated", "garbage"}) {
+    RunCase(mode, {std::string("faults.camera.mode=") + mode, "faults.camera.start_s=1",
+               "faults.camera.duration_s=0.3"});
+    const nlohmann::json m = Metrics(OutDir(mode));
+    // 0.3 s at 30 ms: 10 frames without a measurement, then measurements again.
+    EXPECT_EQ(m["frames_target_lost"], 10) << mode;
+    EXPECT_EQ(m["status"], "completed");
+    ExpectFiniteStateAndActuators(OutDir(mode));
+    const auto seq = m["controller_sequence"];
+    EXPECT_NE(std::find(seq.begin(), seq.end(), "hold"), seq.end()) << mode;
+    EXPECT_EQ(seq.back(), "nmpc") << mode;  // resumed
+  }
+}
+
+TEST(Faults, LongBlackoutHoldsThenHovers) {
+  RunCase("long", {"faults.camera.mode=black", "faults.camera.start_s=1", "faults.camera.duration_s=2"});
+  const nlohmann::json m = Metrics(OutDir("long"));
+  const std::vector<std::string> seq = m["controller_sequence"];
+  EXPECT_EQ(seq, (std::vector<std::string>{"nmpc", "hold", "hover", "nmpc"}));
+  const std::vector<double> t = m["controller_switch_times_s"];
+  EXPECT_NEAR(t[2] - t[1], 0.51, 0.031);  // lost_hold_s = 0.5 s, then hover
+  ExpectFiniteStateAndActuators(OutDir("long"));
+}
+
+TEST(Faults, ImuNanAndStaleUseTheLastValidSample) {
+  for (const char* mode : {"nan", "stale"}) {
+    RunCase(std::string("imu_") + mode, {std::string("faults.imu.mode=") + mode,
+                                     "faults.imu.start_s=1", "faults.imu.duration_s=0.06"});
+    const nlohmann::json m = Metrics(OutDir(std::string("imu_") + mode));
+    EXPECT_EQ(m["status"], "completed");
+    EXPECT_GE(m["imu_fault_steps"].get<int>(), 19) << mode;  // 20 inner steps of 3 ms
+    EXPECT_LE(m["imu_fault_steps"].get<int>(), 21) << mode;
+    ExpectFiniteStateAndActuators(OutDir(std::string("imu_") + mode));
+  }
+}
+
+TEST(Faults, SolverIterationLimitFallsBack) {
+  RunCase("ipopt", {"controller.nmpc.max_iter=1"});
+  const nlohmann::json m = Metrics(OutDir("ipopt"));
+  EXPECT_GT(m["solver_failures"].get<int>(), 0);
+  EXPECT_EQ(m["status"], "completed");
+  ExpectFiniteStateAndActuators(OutDir("ipopt"));
+}
+
+TEST(Faults, TargetOutOfViewAtStartHovers) {
+  RunCase("outofview", {"initial.position_ned=[6,6,-3]"});
+  const nlohmann::json m = Metrics(OutDir("outofview"));
+  EXPECT_EQ(m["frames_target_lost"], m["outer_steps"]);
+  EXPECT_EQ(m["controller_sequence"], nlohmann::json::array({"hover"}));
+  EXPECT_LT(m["min_fov_margin_px"].is_null() ? -1.0 : m["min_fov_margin_px"].get<double>(), 0.0);
+  ExpectFiniteStateAndActuators(OutDir("outofview"));
+}
+
+TEST(HealthCheck, InjectedNanStopsTheRunWithALocatedError) {
+  const std::vector<std::pair<std::string, std::string>> stages{
+      {"state", "plant state"},       {"features", "features s"},
+      {"estimate", "velocity estimate"}, {"command", "outer-loop command"},
+      {"setpoint", "attitude set-point"}, {"rotors", "rotor command"}};
+  for (const auto& [stage, signal] : stages) {
+    try {
+      RunCase("nan_" + stage, {"faults.inject_nan.stage=" + stage, "faults.inject_nan.at_s=1"});
+      FAIL() << stage << ": expected the run to stop";
+    } catch (const SimulationStopped& e) {
+      EXPECT_NE(std::string(e.what()).find("non-finite " + signal + " at t = 1.02"),
+                std::string::npos)
+          << e.what();
+    }
+    const nlohmann::json m = Metrics(OutDir("nan_" + stage));
+    EXPECT_EQ(m["status"], "numerical_error");
+    EXPECT_NE(m["numerical_error"].get<std::string>().find(signal), std::string::npos);
+  }
+}
+
+TEST(Outputs, UnwritableLocationFailsBeforeSimulating) {
+  RunOptions o;
+  o.out_dir = "/proc/ibvs_cannot_write_here";
+  EXPECT_THROW(RunScenario(DefaultScenario(Small({})), o), OutputError);
+  // A regular file where the output folder should be.
+  const std::string file = OutDir("is_a_file");
+  std::filesystem::remove_all(file);
+  std::ofstream(file) << "x";
+  o.out_dir = file;
+  EXPECT_THROW(RunScenario(DefaultScenario(Small({})), o), OutputError);
+}
+
+}  // namespace
+}  // namespace ibvs
