@@ -63,6 +63,8 @@ int main(int argc, char** argv) {
   run->add_option("--set", sets,
                   "Override a scenario key with a YAML value, e.g. --set camera.width=640 "
                   "--set initial.position_ned=[1,-0.6,-3]; repeatable")
+      ->expected(1)
+      ->allow_extra_args(false)
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   run->add_flag("--frames", frames, "Write every camera frame to DIR/frames/NNNNNN.png");
 
@@ -72,6 +74,8 @@ int main(int argc, char** argv) {
       "resolve", "Validate a scenario and print it fully resolved (every key, defaults applied)");
   resolve->add_option("scenario", resolve_path, "Scenario YAML file (default: the embedded one)");
   resolve->add_option("--set", resolve_sets, "Override a key (as for run); repeatable")
+      ->expected(1)
+      ->allow_extra_args(false)
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
 
   std::string calib_path, calib_json, calib_views_dir;
@@ -84,6 +88,8 @@ int main(int argc, char** argv) {
       "the reprojection error and the recovered intrinsics against the ground truth (§4.3.1)");
   calibrate->add_option("scenario", calib_path, "Scenario whose camera is calibrated (default: embedded)");
   calibrate->add_option("--set", calib_sets, "Override a scenario key; repeatable")
+      ->expected(1)
+      ->allow_extra_args(false)
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   calibrate->add_option("--views", calib_views, "Number of rendered views (default 20)")
       ->check(CLI::Range(5, 500));
@@ -112,6 +118,8 @@ int main(int argc, char** argv) {
       ->required();
   empc_build->add_option("-o,--output", empc_out, "Controller file to write")->required();
   empc_build->add_option("--set", empc_sets, "Override a scenario key; repeatable")
+      ->expected(1)
+      ->allow_extra_args(false)
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
 
   CLI11_PARSE(app, argc, argv);

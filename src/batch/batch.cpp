@@ -183,7 +183,7 @@ double ChildrenCpuSeconds() {
 }  // namespace
 
 int DefaultJobs() {
-  // Measured on the 2-core machines (README "Batch runs"): the renderer (llvmpipe) already
+  // Measured on the 2-core machines (scenarios/sweeps/README.md): the renderer (llvmpipe) already
   // spreads one run over both cores, yet two runs at a time still gave more runs per minute,
   // because each run also has serial phases (start-up, controller, physics). One job per core.
   const unsigned cores = std::thread::hardware_concurrency();
@@ -276,7 +276,7 @@ int RunBatchCommand(const BatchOptions& options) {
   const double cpu0 = ChildrenCpuSeconds();
   const auto tr = Clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - tr).count(); };
-  if (!queue.empty()) progress.Update(done, 0, 0, 0, 0.0);
+  bool report = !queue.empty();
   while ((next < queue.size() || !running.empty()) && g_stop_signal == 0) {
     while (next < queue.size() && static_cast<int>(running.size()) < jobs && g_stop_signal == 0) {
       const size_t i = queue[next++];
@@ -291,6 +291,11 @@ int RunBatchCommand(const BatchOptions& options) {
         continue;
       }
       running[pid] = Child{i};
+    }
+    if (report) {
+      progress.Update(done, static_cast<int>(failures.size()), static_cast<int>(running.size()),
+                      finished_here, elapsed());
+      report = false;
     }
     if (running.empty()) continue;
     int status = 0;
@@ -312,8 +317,10 @@ int RunBatchCommand(const BatchOptions& options) {
     } else if (CompletedMetrics(run_dir).empty()) {
       failures[i] = "exit 0 but no metrics.json, see " + (run_dir / "ibvs.log").string();
     }
-    progress.Update(done, static_cast<int>(failures.size()), static_cast<int>(running.size()),
-                    finished_here, elapsed());
+    report = true;
+  }
+  if (report && g_stop_signal == 0) {
+    progress.Update(done, static_cast<int>(failures.size()), 0, finished_here, elapsed());
   }
 
   // ---- Interrupted: stop the runs, leave the summary unwritten ----

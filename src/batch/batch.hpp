@@ -36,7 +36,7 @@ struct BatchOptions {
   std::string ibvs_executable;   ///< binary spawned as `EXE run ...`; empty = /proc/self/exe
 };
 
-/// Parallel runs by default: measured on the 2-core machines (README "Batch runs").
+/// Parallel runs by default (measured on the 2-core machines: scenarios/sweeps/README.md).
 int DefaultJobs();
 
 /// Parses "i/n" (0 <= i < n); returns false and sets `error` otherwise.

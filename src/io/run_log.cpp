@@ -154,6 +154,7 @@ class MetricsAccumulator final : public StepObserver {
       ++obs_n_;
     }
     if (r.frame && !r.features.valid) ++frames_lost_;
+    if (!r.frame && sc_.camera_enabled && sc_.perception_mode == "rendered") ++frames_dropped_;
     // FOV margin: detected points; where the target was lost, the true projections (so a
     // target that left the image gives a negative margin).
     if (r.frame) {
@@ -221,6 +222,7 @@ class MetricsAccumulator final : public StepObserver {
     j["min_fov_margin_px"] = any_point_ && std::isfinite(min_margin_) ? ordered_json(min_margin_)
                                                                        : ordered_json(nullptr);
     j["frames_target_lost"] = frames_lost_;
+    j["frames_dropped"] = frames_dropped_;
     j["solver_failures"] = solver_failures_;
     j["empc_outside_steps"] = empc_outside_;
     std::vector<double> t = solve_ms_;
@@ -262,7 +264,7 @@ class MetricsAccumulator final : public StepObserver {
   long obs_n_ = 0;
   double landing_t_ = 0.0;
   std::array<double, 4> last_error_{};
-  long frames_lost_ = 0, solver_failures_ = 0, empc_outside_ = 0;
+  long frames_lost_ = 0, frames_dropped_ = 0, solver_failures_ = 0, empc_outside_ = 0;
   std::vector<double> solve_ms_;
   std::vector<std::string> sequence_;
   std::vector<double> switch_times_;

@@ -15,6 +15,7 @@
 //                        target left the image); null when no point was ever detected or a
 //                        disc went behind the camera;
 //   frames_target_lost   camera frames without a valid measurement;
+//   frames_dropped       camera instants without a frame (camera.drop_*, latency warm-up);
 //   status               "completed", or "numerical_error" with `numerical_error` naming the
 //                        signal and the time (the run stopped there; exit code 3);
 //   imu_fault_steps      inner steps whose IMU sample was non-finite or stale (the last valid

@@ -41,6 +41,17 @@ ClosedLoop::ClosedLoop(const Scenario& scenario) : sc_(scenario) {
     renderer_ = std::make_unique<OffscreenRenderer>(plant_->model(), plant_->camera_id(),
                                                     sc_.camera, ro);
   }
+  // Sensor realism: only built when an effect is on (so the default path is untouched).
+  const CameraEffectsParams& fx = sc_.camera_effects;
+  fx.Validate();
+  if (renderer_ && (fx.has_noise() || !fx.exposure.is_identity() || fx.has_blur())) {
+    effects_ = std::make_unique<CameraEffects>(fx, sc_.seed ^ 0x63616d6572ULL);  // "camer"
+  }
+  if (renderer_ && (fx.latency_frames > 0 || fx.drop_probability > 0 || !fx.bursts.empty())) {
+    delay_line_ = std::make_unique<FrameDelayLine>(fx, sc_.seed ^ 0x64726f70ULL);  // "drop"
+  }
+  if (renderer_ && fx.has_blur()) blur_data_.reset(mj_makeData(plant_->model()));
+
   ImuParams ip;
   ip.attitude_noise_std_rad = sc_.imu_attitude_noise_std_rad;
   ip.rate_noise_std_radps = sc_.imu_rate_noise_std_radps;
@@ -203,6 +214,12 @@ void ClosedLoop::PhysicsStep(const RotorCommand& rotors) {
   }
   plant_->Step(rotors);
   if (wind_) wind_->Step();
+  if (blur_data_) {  // poses of the last exposure window, for motion-blur sub-frames
+    const mjData* d = plant_->data();
+    qpos_history_.emplace_back(d->qpos, d->qpos + plant_->model()->nq);
+    const size_t keep = static_cast<size_t>(std::ceil(sc_.camera_effects.exposure_time_s / sc_.physics_dt_s)) + 2;
+    while (qpos_history_.size() > keep) qpos_history_.pop_front();
+  }
 }
 
 ImageMoments ClosedLoop::IdealMoments() const {
@@ -284,6 +301,38 @@ RunSummary ClosedLoop::Run(StepObserver* observer) {
   return summary;
 }
 
+const CameraFrame* ClosedLoop::SensorFrame(const CameraFrame* rendered, long k, double t_s) {
+  if (!effects_ && !delay_line_) return rendered;
+  effect_frame_ = *rendered;
+  effect_frame_.gray = rendered->gray.clone();
+  if (effects_ && sc_.camera_effects.has_blur()) {
+    // Motion blur: average renders at the sub-frame times of the exposure window, from the
+    // recorded past poses (physics-step resolution).
+    if (qpos_history_.empty()) {  // first frame: no past poses yet
+      const mjData* d = plant_->data();
+      qpos_history_.emplace_back(d->qpos, d->qpos + plant_->model()->nq);
+    }
+    std::vector<cv::Mat> subframes;
+    for (double ts : effects_->SubframeTimesFor(t_s)) {
+      const long back = std::lround((t_s - ts) / sc_.physics_dt_s);
+      const long idx = static_cast<long>(qpos_history_.size()) - 1 - back;
+      const std::vector<double>& q = qpos_history_[std::clamp(idx, 0L, static_cast<long>(qpos_history_.size()) - 1)];
+      mju_copy(blur_data_->qpos, q.data(), plant_->model()->nq);
+      subframes.push_back(renderer_->Render(blur_data_.get()).gray.clone());
+    }
+    effects_->Compose(subframes, k, t_s, effect_frame_.gray);
+  } else if (effects_) {
+    effects_->Apply(effect_frame_.gray, k, t_s);
+  }
+  if (!delay_line_) return &effect_frame_;
+  // Latency and drops: the frame delivered now was captured latency_frames periods ago.
+  DelayedFrame d = delay_line_->Push(effect_frame_.gray, t_s);
+  if (!d.delivered()) return nullptr;
+  effect_frame_.gray = d.gray.clone();
+  effect_frame_.t_s = d.t_capture_s;
+  return &effect_frame_;
+}
+
 StepRecord ClosedLoop::Sense(long k, double t_s) {
   StepRecord r;
   r.step = k;
@@ -300,7 +349,9 @@ StepRecord ClosedLoop::Sense(long k, double t_s) {
 
   // Render the true pose (with a camera fault, if configured), extract, compute the features.
   if (renderer_) {
-    r.frame = &renderer_->Render(plant_->data());
+    r.frame = SensorFrame(&renderer_->Render(plant_->data()), k, t_s);
+  }
+  if (r.frame) {
     if (sc_.fault_camera != "none" &&
         InFaultWindow(t_s, sc_.fault_camera_start_s, sc_.fault_camera_duration_s)) {
       faulty_frame_ = *r.frame;

@@ -22,6 +22,8 @@
 #include "control/landing.hpp"
 #include "control/mixer.hpp"
 #include "control/nmpc_outer_loop.hpp"
+#include "camera_effects/camera_effects.hpp"
+#include "camera_effects/frame_delay_line.hpp"
 #include "control/outer_loop.hpp"
 #include "estimation/high_gain_observer.hpp"
 #include "features/feature_pipeline.hpp"
@@ -134,6 +136,14 @@ class ClosedLoop {
   AttitudeSetpoint setpoint_;           ///< set-point in effect
   OuterLoopDiagnostics last_diag_;
   CameraFrame faulty_frame_;  ///< copy of the frame when a camera fault alters it
+  /// Sensor realism (null when every effect is off) and the latency/drop line.
+  std::unique_ptr<CameraEffects> effects_;
+  std::unique_ptr<FrameDelayLine> delay_line_;
+  CameraFrame effect_frame_;
+  std::deque<std::vector<double>> qpos_history_;  ///< past poses for motion-blur sub-frames
+  DataPtr blur_data_;
+  /// The frame as the sensor delivers it (effects, blur, latency, drops); null: no frame.
+  const CameraFrame* SensorFrame(const CameraFrame* rendered, long k, double t_s);
   ImuReading last_valid_imu_;
   bool have_valid_imu_ = false;
   long imu_fault_steps_ = 0;

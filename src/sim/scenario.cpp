@@ -92,6 +92,19 @@ void VisitScenario(Scenario& s, V& v) {
   v.Bool("camera.shadows", s.camera_shadows);
   v.Bool("camera.reflections", s.camera_reflections);
   v.Num("camera.light_scale", s.camera_light_scale, NonNegative);
+  CameraEffectsParams& fx = s.camera_effects;
+  v.Num("camera.noise.read_std", fx.read_noise_std, NonNegative);
+  v.Num("camera.noise.shot_gain", fx.shot_noise_gain, NonNegative);
+  v.Num("camera.exposure.gain", fx.exposure.gain.base, NonNegative);
+  v.Num("camera.exposure.gain_sine_amplitude", fx.exposure.gain.sine_amplitude, AnyFinite);
+  v.Num("camera.exposure.gain_sine_frequency_hz", fx.exposure.gain.sine_frequency_hz, NonNegative);
+  v.Num("camera.exposure.offset", fx.exposure.offset.base, AnyFinite);
+  v.Num("camera.exposure.offset_ramp_per_s", fx.exposure.offset.ramp_rate_per_s, AnyFinite);
+  v.Num("camera.blur.exposure_time_s", fx.exposure_time_s, NonNegative);
+  v.Int("camera.blur.subframes", fx.blur_subframes, PositiveInt);
+  v.Int("camera.latency_frames", fx.latency_frames, NonNegativeInt);
+  v.Num("camera.drop_probability", fx.drop_probability, NonNegative);
+  v.Bursts("camera.drop_bursts", fx.bursts);
 
   v.Str("perception.mode", s.perception_mode, Choices{"rendered", "ideal"});
   v.Str("perception.offset_compensation", s.offset_compensation,
@@ -321,6 +334,25 @@ class Loader {
       }
     }
   }
+  void Bursts(const std::string& path, std::vector<DropBurst>& out) {
+    if (YAML::Node n = Find(path)) {
+      const char* what = "a list of {start_s, duration_s}";
+      if (!n.IsSequence()) Fail(path, what, n);
+      out.clear();
+      for (size_t i = 0; i < n.size(); ++i) {
+        const std::string item = path + "[" + std::to_string(i) + "]";
+        if (!n[i].IsMap()) Fail(item, what, n[i]);
+        DropBurst b;
+        for (const auto& kv : n[i]) {
+          const std::string k = kv.first.as<std::string>();
+          if (k == "start_s") b.start_s = ToDouble(item + ".start_s", kv.second, NonNegative);
+          else if (k == "duration_s") b.duration_s = ToDouble(item + ".duration_s", kv.second, NonNegative);
+          else throw ScenarioError(source_ + ": unknown key '" + item + "." + k + "'");
+        }
+        out.push_back(b);
+      }
+    }
+  }
   void Points(const std::string& path, std::array<Vec2, kNumTargetPoints>& out) {
     if (YAML::Node n = Find(path)) {
       const char* what = "a list of 4 [x, y] pairs (m)";
@@ -401,6 +433,8 @@ struct KeyCollector {
   void Bounds(const std::string& p, A&&...) { keys.insert(p); }
   template <class... A>
   void Gusts(const std::string& p, A&&...) { keys.insert(p); }
+  template <class... A>
+  void Bursts(const std::string& p, A&&...) { keys.insert(p); }
 };
 
 /// Writes `key: value` lines, opening a section whenever the dotted prefix changes.
@@ -450,6 +484,14 @@ struct YamlWriter {
            "], start_s: " + FormatDouble(g.start_s) + ", duration_s: " +
            FormatDouble(g.duration_s) + ", length_m: " + FormatDouble(g.length_m) +
            ", hold_s: " + FormatDouble(g.hold_s) + "}";
+    }
+    Key(p, s + "]");
+  }
+  void Bursts(const std::string& p, std::vector<DropBurst>& bursts) {
+    std::string s = "[";
+    for (size_t i = 0; i < bursts.size(); ++i) {
+      s += std::string(i ? ", " : "") + "{start_s: " + FormatDouble(bursts[i].start_s) +
+           ", duration_s: " + FormatDouble(bursts[i].duration_s) + "}";
     }
     Key(p, s + "]");
   }
@@ -547,6 +589,12 @@ void ValidateScenario(const Scenario& s, const std::string& source) {
   }
   if (s.wind_configured() && !s.drag_enabled) {
     fail("drag.enabled", "expected true when a wind is configured (wind acts through drag)");
+  }
+  if (s.camera_effects.drop_probability > 1) {
+    fail("camera.drop_probability", "expected a probability in [0, 1]");
+  }
+  if (s.camera_effects.exposure_time_s > s.outer_period_s) {
+    fail("camera.blur.exposure_time_s", "expected at most the camera period rates.outer_period_s");
   }
   if (s.perception_mode == "rendered" && !s.camera_enabled) {
     fail("perception.mode", "expected 'ideal' when camera.enabled is false");

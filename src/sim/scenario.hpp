@@ -18,6 +18,7 @@
 #include "control/attitude_reference.hpp"
 #include "control/empc_outer_loop.hpp"
 #include "control/landing.hpp"
+#include "camera_effects/camera_effects.hpp"
 #include "control/nmpc_outer_loop.hpp"
 #include "disturbance/drag.hpp"
 #include "disturbance/wind.hpp"
@@ -70,6 +71,9 @@ struct Scenario {
   bool camera_shadows = false;
   bool camera_reflections = false;
   double camera_light_scale = 1.0;
+  /// Sensor realism, each off by default: read/shot noise, exposure gain and offset over time,
+  /// motion blur (exposure time, sub-frames), latency in frames, random and burst drops.
+  CameraEffectsParams camera_effects;
 
   // ---- Perception (§2.4, §4.3) ----
   /// rendered: features from the extracted points of each rendered frame; ideal: features

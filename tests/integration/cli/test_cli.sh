@@ -44,6 +44,10 @@ head -1 "$WORK/a/log.csv" | grep -q "^t,x,y,z,roll,pitch,yaw," && pass "log head
 grep -q '"converged"' "$WORK/a/metrics.json" && pass "metrics keys" || fail "metrics keys"
 ls -a "$WORK/a" | grep -q partial && fail "partial files left" || pass "no partial files"
 
+# 3b. --set before the scenario path: each --set takes one value.
+"$IBVS" run --set duration_s=0.06 --set camera.width=160 "$WORK/a/scenario.yaml" --out "$WORK/order" >/dev/null \
+  && [[ $(($(wc -l < "$WORK/order/log.csv") - 1)) -eq 2 ]] && pass "--set before the scenario" || fail "--set before the scenario"
+
 # 4. Determinism: same scenario and seed → byte-identical log.csv and frames.
 "$IBVS" run "${SMALL[@]}" --frames --out "$WORK/b" >/dev/null || fail "run b"
 cmp -s "$WORK/a/log.csv" "$WORK/b/log.csv" && pass "log.csv identical" || fail "log.csv differs"

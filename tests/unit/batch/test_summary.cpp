@@ -50,7 +50,7 @@ TEST(Summary, HeaderAndRowFromMetrics) {
                     "min_fov_margin_px", "frames_target_lost", "solver_failures"}));
   const CsvRow row = SummaryRow(s.runs[1], kMetrics);
   EXPECT_EQ(row, (CsvRow{"r0001", "nmpc", "[0.5, 0.4, -2.5]", "ok", "true", "1.53",
-                         "0.012345678901234568", "-0.0021", "", "3", "0"}));
+                         "0.012345678901234567", "-0.0021", "", "3", "0"}));
   // A failed run: its overrides, status failed, no metrics.
   const CsvRow failed = SummaryRow(s.runs[2], "");
   EXPECT_EQ(failed, (CsvRow{"r0002", "empc", "[-1, -0.6, -3]", "failed", "", "", "", "", "", "",

@@ -177,8 +177,8 @@ TEST(SweepRandom, GeneratorIsPinned) {
   const Sweep d3 = Parse("random: {duration_s: {uniform: [0, 1]}}\ncount: 2\nseed: 1\ndigits: 3\n");
   ASSERT_EQ(s.runs.size(), 2u);
   const std::string v0 = Override(s.runs[0], "duration_s");
-  EXPECT_EQ(v0, "x0");
-  EXPECT_EQ(Override(s.runs[1], "duration_s"), "x1");
+  EXPECT_EQ(v0, "0.36819");
+  EXPECT_EQ(Override(s.runs[1], "duration_s"), "0.139282");
   EXPECT_LE(Override(d3.runs[0], "duration_s").size(), 5u);
 }
 

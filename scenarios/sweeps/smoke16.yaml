@@ -1,0 +1,18 @@
+# Throughput benchmark: the smoke sweep with 16 runs of the thesis NMPC set-up at reduced resolution —
+# 2 controllers (grid) x 8 random initial positions (the same 8 for both controllers).
+# 240x240 px with 1.633e-5 m pixels keeps the thesis field of view (fovy = 69.98°); at
+# 160x160 (2.45e-5 m) the 0.05-m discs are ~2 px wide from 3 m and the target is not detected.
+#   build/ibvs batch scenarios/sweeps/smoke16.yaml --out out/smoke16
+base: ../thesis/nmpc.yaml
+set:
+  duration_s: 2
+  camera: {width: 240, height: 240, pixel_size_m: 1.633e-5}
+grid:
+  controller.type: [nmpc, empc]
+random:
+  initial.position_ned:
+    - {uniform: [-1.0, 0.6]}
+    - {uniform: [-0.6, 0.6]}
+    - {uniform: [-3.0, -2.2]}
+count: 8
+seed: 7

@@ -1,0 +1,108 @@
+#!/usr/bin/env bash
+# Batch runner end to end on the smoke sweep (8 runs): outputs and summary, kill half-way +
+# resume giving the same summary byte for byte, two shards + merge giving it too.
+# Usage: test_batch.sh WORK_DIR SWEEP.yaml CMD...   (CMD: the prefix of `batch`/`merge`,
+# e.g. `build/ibvs` or `ibvs_batch_driver --ibvs build/ibvs`)
+set -uo pipefail
+WORK="$1"; SWEEP="$2"; shift 2
+CMD=("$@")
+rm -rf "$WORK" && mkdir -p "$WORK"
+failures=0
+fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
+pass() { echo "ok: $*"; }
+count_done() { compgen -G "$1/runs/*/metrics.json" | wc -l; }
+
+# 1. The whole sweep, two runs at a time.
+"${CMD[@]}" batch "$SWEEP" --out "$WORK/full" --jobs 2 >"$WORK/full.out" 2>"$WORK/full.err"
+rc=$?
+[[ $rc -eq 0 ]] && pass "batch exit 0" || { fail "batch rc=$rc"; cat "$WORK/full.err"; }
+n=$(count_done "$WORK/full")
+[[ $n -eq 8 ]] && pass "8 runs with metrics.json" || fail "$n runs with metrics.json (expected 8)"
+for id in r0000 r0003 r0007; do
+  for f in scenario.yaml log.csv metrics.json ibvs.log; do
+    [[ -e "$WORK/full/runs/$id/$f" ]] || fail "missing runs/$id/$f"
+  done
+done
+S="$WORK/full/summary.csv"
+[[ $(wc -l <"$S") -eq 9 ]] && pass "summary: header + 8 rows" || fail "summary lines: $(wc -l <"$S")"
+head -1 "$S" | grep -qx "id,controller.type,initial.position_ned,status,converged,convergence_time_s,final_position_error_m,final_yaw_error_rad,min_fov_margin_px,frames_target_lost,solver_failures" \
+  && pass "summary header" || fail "summary header: $(head -1 "$S")"
+ids=$(tail -n +2 "$S" | cut -d, -f1 | tr '\n' ' ')
+[[ "$ids" == "r0000 r0001 r0002 r0003 r0004 r0005 r0006 r0007 " ]] && pass "ids in order" || fail "ids: $ids"
+[[ $(grep -c ',nmpc,' "$S") -eq 4 && $(grep -c ',empc,' "$S") -eq 4 ]] && pass "4 nmpc + 4 empc" \
+  || fail "controller column"
+[[ $(grep -c ',ok,' "$S") -eq 8 ]] && pass "all ok" || fail "status column"
+# The target is seen at 240 px: a positive FOV margin in every run (min_fov_margin_px).
+bad=$(tail -n +2 "$S" | awk -F'"' '{print $3}' | awk -F, '!($7 > 0)' | wc -l)
+[[ $bad -eq 0 ]] && pass "target detected in every run" || fail "$bad runs without a FOV margin"
+[[ $(wc -l <"$WORK/full/timing.csv") -eq 9 ]] && head -1 "$WORK/full/timing.csv" | grep -qx "id,wall_time_s,realtime_factor" \
+  && pass "timing.csv" || fail "timing.csv"
+grep -q "8/8 done, 0 failed" "$WORK/full.err" && grep -q "ETA" "$WORK/full.err" && pass "progress lines" \
+  || fail "progress lines"
+find "$WORK/full" -name '*.partial*' | grep -q . && fail "partial files left" || pass "no partial files"
+# The override reached the run: its resolved scenario has the camera and controller.
+grep -q "type: empc" "$WORK/full/runs/r0004/scenario.yaml" && grep -q "width: 240" "$WORK/full/runs/r0004/scenario.yaml" \
+  && pass "overrides applied" || fail "overrides not in runs/r0004/scenario.yaml"
+
+# 2. Rerun into the same folder: nothing runs, same summary.
+cp "$S" "$WORK/summary.first"
+"${CMD[@]}" batch "$SWEEP" --out "$WORK/full" --jobs 2 >/dev/null 2>"$WORK/again.err" || fail "rerun rc"
+grep -q "8 already complete, 0 to run" "$WORK/again.err" && pass "rerun skips complete runs" || fail "rerun: $(head -1 "$WORK/again.err")"
+cmp -s "$S" "$WORK/summary.first" && pass "rerun summary identical" || fail "rerun summary differs"
+
+# 3. Kill a batch half-way (SIGKILL: no clean-up by the batch), then resume.
+R="$WORK/resume"
+"${CMD[@]}" batch "$SWEEP" --out "$R" --jobs 2 >/dev/null 2>"$WORK/killed.err" &
+pid=$!
+for _ in $(seq 1 1200); do
+  [[ $(count_done "$R" 2>/dev/null) -ge 3 ]] && break
+  sleep 0.05
+done
+kill -9 "$pid"; wait "$pid" 2>/dev/null
+sleep 1  # the runs die with the batch (PR_SET_PDEATHSIG); nothing may complete afterwards
+k=$(count_done "$R")
+sleep 1
+[[ $(count_done "$R") -eq $k ]] && pass "runs stopped with the batch" || fail "runs kept going after the batch died"
+if [[ $k -ge 8 ]]; then fail "batch finished before it was killed (test inconclusive)"; fi
+[[ -e "$R/summary.csv" ]] && fail "killed batch left a summary.csv" || pass "no summary after kill ($k/8 done)"
+incomplete=0
+for d in "$R"/runs/*/; do
+  [[ -e "$d/metrics.json" ]] && continue
+  incomplete=$((incomplete + 1))
+  for f in log.csv scenario.yaml; do [[ -e "$d/$f" ]] && fail "unfinished $d has $f"; done
+done
+pass "$incomplete started runs left unfinished, none looks complete"
+"${CMD[@]}" batch "$SWEEP" --out "$R" --jobs 2 >/dev/null 2>"$WORK/resumed.err"
+rc=$?
+[[ $rc -eq 0 ]] && pass "resume exit 0" || fail "resume rc=$rc"
+grep -q "$k already complete, $((8 - k)) to run" "$WORK/resumed.err" && pass "resume ran only the $((8 - k)) missing runs" \
+  || fail "resume: $(head -1 "$WORK/resumed.err")"
+cmp -s "$R/summary.csv" "$S" && pass "resumed summary byte-identical" || { fail "resumed summary differs"; diff "$R/summary.csv" "$S"; }
+cmp -s "$R/runs/r0005/log.csv" "$WORK/full/runs/r0005/log.csv" && pass "resumed log.csv identical" || fail "log.csv differs"
+
+# 4. Two shards (concurrently, one job each) and the merge.
+"${CMD[@]}" batch "$SWEEP" --out "$WORK/shard_0" --shard 0/2 --jobs 1 >/dev/null 2>"$WORK/s0.err" &
+p0=$!
+"${CMD[@]}" batch "$SWEEP" --out "$WORK/shard_1" --shard 1/2 --jobs 1 >/dev/null 2>"$WORK/s1.err" &
+p1=$!
+wait $p0 && wait $p1 && pass "shards exit 0" || fail "shards: $(cat "$WORK/s0.err" "$WORK/s1.err")"
+[[ $(cut -d, -f1 "$WORK/shard_1/summary.csv" | tail -n +2 | tr '\n' ' ') == "r0001 r0003 r0005 r0007 " ]] \
+  && pass "shard 1/2 holds the odd runs" || fail "shard 1/2 rows"
+"${CMD[@]}" merge "$WORK/shard_1" "$WORK/shard_0" --out "$WORK/merged" >/dev/null || fail "merge rc"
+cmp -s "$WORK/merged/summary.csv" "$S" && pass "merged summary byte-identical" || { fail "merged summary differs"; diff "$WORK/merged/summary.csv" "$S"; }
+"${CMD[@]}" merge "$WORK/shard_1" --out "$WORK/merged_half" >/dev/null 2>"$WORK/half.err"
+[[ $? -eq 1 ]] && grep -q "4 runs missing: r0000 r0002 r0004 r0006" "$WORK/half.err" && pass "merge reports missing runs" \
+  || fail "merge of one shard: $(cat "$WORK/half.err")"
+
+# 5. Invalid sweeps: exit 2 naming the file, line and key, before running anything.
+printf 'base: %s\ngrid:\n  camera.widht: [240]\n' "$(dirname "$SWEEP")/../thesis/nmpc.yaml" >"$WORK/bad.yaml"
+err=$("${CMD[@]}" batch "$WORK/bad.yaml" --out "$WORK/bad" 2>&1 >/dev/null); rc=$?
+[[ $rc -eq 2 ]] && grep -q "bad.yaml:3: grid key 'camera.widht'" <<<"$err" && pass "invalid key rejected" \
+  || fail "invalid key: rc=$rc $err"
+[[ -e "$WORK/bad/runs" ]] && fail "invalid sweep created runs/" || pass "nothing created for an invalid sweep"
+err=$("${CMD[@]}" batch "$SWEEP" --out "$WORK/full" --shard 0/2 2>&1 >/dev/null); rc=$?
+[[ $rc -eq 2 ]] && grep -q "batch.json differs" <<<"$err" && pass "other shard into the same folder refused" \
+  || fail "shard mismatch: rc=$rc $err"
+
+if [[ $failures -gt 0 ]]; then echo "$failures check(s) failed"; exit 1; fi
+echo "all batch checks passed"
