@@ -20,10 +20,10 @@ std::string Describe(const std::exception& e) {
 
 // FNV-1a 64 over the payload (the controller file's checksum).
 std::uint64_t Fnv1a64(const std::string& s) {
-  std::uint64_t h = 1469598103934665603ULL;
+  std::uint64_t h = 0xcbf29ce484222325ULL;
   for (unsigned char c : s) {
     h ^= c;
-    h *= 1099511628211ULL;
+    h *= 0x100000001b3ULL;
   }
   return h;
 }

@@ -303,6 +303,13 @@ class Reader {
     if (v < 0 || v > max) Fail(std::string("count out of range (") + what + ")");
     return static_cast<int>(v);
   }
+  /// Fails unless `items` numbers can still follow (each takes ≥ 2 characters), so that a
+  /// corrupt count cannot make the reader allocate far more than the file holds.
+  void Fits(std::size_t items, const char* what) {
+    if (items > static_cast<std::size_t>(in_.rdbuf()->in_avail()) / 2) {
+      Fail(std::string("count larger than the rest of the file (") + what + ")");
+    }
+  }
   std::istringstream& in() { return in_; }
 
  private:
@@ -404,12 +411,15 @@ ExplicitController LoadExplicitController(const std::string& path, const EmpcSet
     if (p.nx != expect_nx || p.nu != expect_nx / 2)
       r.Fail("partition dimensions do not fit the form");
     const int n_regions = r.Count("regions", 10000000);
+    r.Fits(static_cast<size_t>(n_regions), "regions");
     p.regions.resize(static_cast<size_t>(n_regions));
     for (Region& g : p.regions) {
       r.Expect("region");
       const int rows = r.Count("rows", 100000);
       const int n_active = r.Count("active", 100000);
       g.radius = r.Real("radius");
+      r.Fits(static_cast<size_t>(n_active) + static_cast<size_t>(rows) * static_cast<size_t>(p.nx + 1),
+             "region rows");
       r.Expect("active");
       g.active.resize(static_cast<size_t>(n_active));
       for (int& a : g.active) a = r.Count("active index", 100000);
@@ -443,22 +453,30 @@ ExplicitController LoadExplicitController(const std::string& path, const EmpcSet
     const int entries = r.Count("leaf entries", 1000000000);
     t.root = r.Get<int>("root");
     t.depth = r.Count("depth", 1000);
+    r.Fits(static_cast<size_t>(planes) * static_cast<size_t>(p.nx + 1) +
+               3 * static_cast<size_t>(nodes) + static_cast<size_t>(leaves) + 1 +
+               static_cast<size_t>(entries),
+           "tree");
     t.planes.resize(static_cast<size_t>(planes) * static_cast<size_t>(p.nx + 1));
     for (double& v : t.planes) v = r.Real("plane");
     t.node_plane.resize(static_cast<size_t>(nodes));
     t.node_left.resize(static_cast<size_t>(nodes));
     t.node_right.resize(static_cast<size_t>(nodes));
-    auto child_ok = [&](int c) { return (c >= 0 && c < nodes) || (c < 0 && -1 - c < leaves); };
+    // Nodes are stored in pre-order (children after their parent): anything else is corrupt
+    // and could make the tree descent of Locate() loop forever.
+    auto child_ok = [&](int c, int parent) {
+      return (c > parent && c < nodes) || (c < 0 && -1 - c < leaves);
+    };
     for (int i = 0; i < nodes; ++i) {
       t.node_plane[static_cast<size_t>(i)] = r.Count("node plane", planes - 1);
       t.node_left[static_cast<size_t>(i)] = r.Get<int>("node child");
       t.node_right[static_cast<size_t>(i)] = r.Get<int>("node child");
-      if (!child_ok(t.node_left[static_cast<size_t>(i)]) ||
-          !child_ok(t.node_right[static_cast<size_t>(i)])) {
+      if (!child_ok(t.node_left[static_cast<size_t>(i)], i) ||
+          !child_ok(t.node_right[static_cast<size_t>(i)], i)) {
         r.Fail("tree child index out of range");
       }
     }
-    if (!child_ok(t.root)) r.Fail("tree root out of range");
+    if (!child_ok(t.root, -1)) r.Fail("tree root out of range");
     r.Expect("leaf_begin");
     t.leaf_begin.resize(static_cast<size_t>(leaves) + 1);
     for (int& v : t.leaf_begin) v = r.Count("leaf begin", entries);
