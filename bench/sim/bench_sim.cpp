@@ -11,11 +11,7 @@
 namespace ibvs {
 namespace {
 
-PlantParams Params() {
-  PlantParams p;
-  p.model_path = std::string(IBVS_SOURCE_DIR) + "/models/quadrotor_scene.xml";
-  return p;
-}
+PlantParams Params() { return PlantParams{}; }  // models/quadrotor_scene.xml, thesis vehicle
 
 // One physics step (RK4, free body, four rotor actuators) with hover thrust.
 void BM_PhysicsStep(benchmark::State& state) {
@@ -41,11 +37,7 @@ void BM_Render(benchmark::State& state) {
     x0.euler = {0.0, 0.0, 0.0};
   }
   plant.Reset(x0);
-  CameraIntrinsics K;
-  K.width_px = W;
-  K.height_px = H;
-  K.pixel_size_m = 3.92e-3 / std::max(W, H);
-  K.focal_length_m = 2.8e-3;
+  const CameraIntrinsics K = ThesisFieldOfView(W, H);
   RenderOptions opt;
   opt.crop_to_content = state.range(3) != 0;
   OffscreenRenderer renderer(plant.model(), plant.camera_id(), K, opt);

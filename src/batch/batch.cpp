@@ -257,14 +257,15 @@ int RunBatchCommand(const BatchOptions& options) {
     }
   }
   const int skipped = done;
-  std::fprintf(stderr, "ibvs batch: %s: %zu runs%s, %d already complete, %zu to run, %d at a time\n",
-               options.sweep_path.c_str(), selected.size(),
-               options.shard_count > 1 ? (" (shard " + std::to_string(options.shard_index) + "/" +
-                                          std::to_string(options.shard_count) + " of " +
-                                          std::to_string(sweep.runs.size()) + ")")
-                                             .c_str()
-                                       : "",
-               skipped, queue.size(), jobs);
+  std::fprintf(
+      stderr, "ibvs batch: %s: %zu runs%s, %d already complete, %zu to run, %d at a time\n",
+      options.sweep_path.c_str(), selected.size(),
+      options.shard_count > 1
+          ? (" (shard " + std::to_string(options.shard_index) + "/" +
+             std::to_string(options.shard_count) + " of " + std::to_string(sweep.runs.size()) + ")")
+                .c_str()
+          : "",
+      skipped, queue.size(), jobs);
 
   // ---- Run them, at most `jobs` at a time ----
   StopSignals stop_signals;
@@ -341,23 +342,28 @@ int RunBatchCommand(const BatchOptions& options) {
   }
   if (!queue.empty()) progress.End();
 
-  // ---- summary.csv and timing.csv, from every selected run's metrics.json ----
+  // ---- summary.csv and timing.csv, from the files alone (so a resumed batch writes the same):
+  // a run with metrics.json has its status from it, a run without is `failed` ----
   std::vector<CsvRow> rows, timing;
+  const size_t status_col = sweep.varying_keys.size() + 1;
   for (size_t i = 0; i < selected.size(); ++i) {
     std::string metrics;
-    if (failures.count(i) == 0) {
-      try {
-        metrics = CompletedMetrics(runs_dir / selected[i]->id);
-        rows.push_back(SummaryRow(*selected[i], metrics));
-        timing.push_back(TimingRow(*selected[i], metrics));
-        if (metrics.empty()) failures[i] = "no metrics.json";
-        continue;
-      } catch (const std::exception& e) {
-        failures[i] = e.what();
-      }
+    try {
+      metrics = CompletedMetrics(runs_dir / selected[i]->id);
+      rows.push_back(SummaryRow(*selected[i], metrics));
+      timing.push_back(TimingRow(*selected[i], metrics));
+    } catch (const std::exception& e) {
+      failures[i] = e.what();
+      rows.push_back(SummaryRow(*selected[i], ""));
+      timing.push_back(TimingRow(*selected[i], ""));
     }
-    rows.push_back(SummaryRow(*selected[i], ""));
-    timing.push_back(TimingRow(*selected[i], ""));
+    const std::string& status = rows.back()[status_col];
+    if (status != "completed" && failures.count(i) == 0) {
+      failures[i] = status + (metrics.empty() ? "" : " (metrics.json)") + ", see " +
+                    (runs_dir / selected[i]->id / "ibvs.log").string();
+    } else if (status == "completed") {
+      failures.erase(i);  // metrics.json says completed (e.g. an older run's exit code differed)
+    }
   }
   try {
     WriteFileAtomically(dir / "timing.csv", CsvText(TimingHeader(), timing));
@@ -405,7 +411,8 @@ int MergeCommand(const std::vector<std::string>& dirs, const std::string& out) {
       try {
         m = nlohmann::json::parse(ReadFile(dir / "batch.json"));
       } catch (const nlohmann::json::exception& e) {
-        throw std::invalid_argument((dir / "batch.json").string() + ": not valid JSON: " + e.what());
+        throw std::invalid_argument((dir / "batch.json").string() +
+                                    ": not valid JSON: " + e.what());
       }
       if (manifest.is_null()) {
         manifest = m;
@@ -462,7 +469,8 @@ int MergeCommand(const std::vector<std::string>& dirs, const std::string& out) {
       continue;
     }
     merged.push_back(it->second);
-    if (static_cast<size_t>(status_col) < it->second.size() && it->second[status_col] != "ok") {
+    if (static_cast<size_t>(status_col) < it->second.size() &&
+        it->second[status_col] != "completed") {
       failed.push_back(id);
     }
     const auto t = timing.find(id);
@@ -499,7 +507,8 @@ int MergeCommand(const std::vector<std::string>& dirs, const std::string& out) {
     return s;
   };
   if (!missing.empty()) {
-    std::fprintf(stderr, "ibvs merge: %zu runs missing:%s\n", missing.size(), list(missing).c_str());
+    std::fprintf(stderr, "ibvs merge: %zu runs missing:%s\n", missing.size(),
+                 list(missing).c_str());
   }
   if (!failed.empty()) {
     std::fprintf(stderr, "ibvs merge: %zu runs failed:%s\n", failed.size(), list(failed).c_str());

@@ -11,15 +11,17 @@
 // batch ends. Columns: batch/summary.hpp.
 //
 // Resume: a run whose runs/<id>/metrics.json exists is complete (the run writer renames
-// metrics.json last) and is skipped; any other run is (re)started, which clears its folder.
+// metrics.json last) and is skipped — also one that stopped on a numerical error (status
+// numerical_error: deterministic, a rerun would stop there again); any other run is
+// (re)started, which clears its folder.
 // A rerun must use the same sweep and shard as the manifest in DIR (else exit 2).
 // Shards: --shard i/n runs the runs with index % n == i; merge combines shard folders.
 // The children get PR_SET_PDEATHSIG = SIGKILL, so killing the batch kills its runs; SIGINT or
 // SIGTERM stop the runs, leave the summary unwritten and exit 130.
 //
-// Exit codes: 0 every run completed; 1 some runs failed (listed on stderr; their summary rows
-// have status `failed`) or, for merge, runs are missing; 2 invalid input (sweep file, output
-// folder, manifest mismatch); 130 interrupted.
+// Exit codes: 0 every run completed; 1 some runs did not (listed on stderr; summary status
+// `failed` or `numerical_error`) or, for merge, runs are missing; 2 invalid input (sweep file,
+// output folder, manifest mismatch); 130 interrupted.
 #pragma once
 
 #include <string>
@@ -28,12 +30,12 @@
 namespace ibvs::batch {
 
 struct BatchOptions {
-  std::string sweep_path;        ///< sweep YAML file
-  std::string out_dir;           ///< batch folder DIR
-  int jobs = 0;                  ///< parallel runs; 0 = DefaultJobs()
-  int shard_index = 0;           ///< --shard i/n: runs with index % shard_count == shard_index
+  std::string sweep_path;  ///< sweep YAML file
+  std::string out_dir;     ///< batch folder DIR
+  int jobs = 0;            ///< parallel runs; 0 = DefaultJobs()
+  int shard_index = 0;     ///< --shard i/n: runs with index % shard_count == shard_index
   int shard_count = 1;
-  std::string ibvs_executable;   ///< binary spawned as `EXE run ...`; empty = /proc/self/exe
+  std::string ibvs_executable;  ///< binary spawned as `EXE run ...`; empty = /proc/self/exe
 };
 
 /// Parallel runs by default (measured on the 2-core machines: scenarios/sweeps/README.md).

@@ -28,9 +28,9 @@ inline CLI::App* AddBatchSubcommand(CLI::App& app, BatchOptions& o) {
       "DIR/timing.csv. Exit 1 when a run failed");
   b->add_option("sweep", o.sweep_path, "Sweep YAML file (scenarios/sweeps/README.md)")->required();
   b->add_option("--out", o.out_dir, "Batch folder")->required();
-  b->add_option("--jobs", o.jobs,
-                "Runs at a time (default " + std::to_string(DefaultJobs()) +
-                    ", from the core count)")
+  b->add_option(
+       "--jobs", o.jobs,
+       "Runs at a time (default " + std::to_string(DefaultJobs()) + ", from the core count)")
       ->check(CLI::Range(1, 1024));
   b->add_option("--shard", "i/n: run only the runs with index % n == i (0 <= i < n)")
       ->each([&o](const std::string& text) {

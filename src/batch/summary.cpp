@@ -60,13 +60,17 @@ CsvRow MetricRow(const SweepRun& run, const std::string& metrics_json,
   CsvRow row{run.id};
   if (with_varying) {
     for (const auto& kv : run.varying) row.push_back(kv.second);
-    row.push_back(metrics_json.empty() ? "failed" : "ok");
   }
   if (metrics_json.empty()) {
+    if (with_varying) row.push_back("failed");
     row.insert(row.end(), keys.size(), "");
     return row;
   }
   const nlohmann::json j = ParseMetrics(metrics_json);
+  if (with_varying) {
+    const std::string status = ValueText(j, "status");
+    row.push_back(status.empty() ? "completed" : status);
+  }
   for (const std::string& k : keys) row.push_back(ValueText(j, k));
   return row;
 }

@@ -3,10 +3,11 @@
 // uninterrupted, resumed, sharded and merged) and the batch manifest batch.json.
 //
 // summary.csv columns: id, the swept keys (grid then random, values as YAML flow text),
-// status (ok | failed), then from metrics.json: converged, convergence_time_s,
-// final_position_error_m, final_yaw_error_rad, min_fov_margin_px, frames_target_lost,
-// solver_failures (numbers in the shortest form that round-trips; empty for null and for a
-// failed run). timing.csv: id, wall_time_s, realtime_factor.
+// status (metrics.json's "status": completed | numerical_error; `failed` when the run left no
+// metrics.json: the process failed, see runs/<id>/ibvs.log), then from metrics.json: converged,
+// convergence_time_s, final_position_error_m, final_yaw_error_rad, min_fov_margin_px,
+// frames_target_lost, solver_failures (numbers in the shortest form that round-trips; empty for
+// null and for a failed run). timing.csv: id, wall_time_s, realtime_factor.
 #pragma once
 
 #include <filesystem>

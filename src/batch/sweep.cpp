@@ -69,8 +69,7 @@ struct RandomKey {
 };
 
 bool IsSpecMap(const YAML::Node& n) {
-  return n.IsMap() && n.size() == 1 &&
-         (n["uniform"].IsDefined() || n["choice"].IsDefined());
+  return n.IsMap() && n.size() == 1 && (n["uniform"].IsDefined() || n["choice"].IsDefined());
 }
 
 ElementSpec ParseElement(const YAML::Node& n, const std::string& source, const std::string& key) {
@@ -156,8 +155,8 @@ long IntegerValue(const YAML::Node& n, const std::string& source, const std::str
     }
   }
   if (!ok || v < min) {
-    throw SweepError(Where(source, n) + ": key '" + key + "': expected an integer >= " +
-                     std::to_string(min) + ", got " + FlowText(n));
+    throw SweepError(Where(source, n) + ": key '" + key +
+                     "': expected an integer >= " + std::to_string(min) + ", got " + FlowText(n));
   }
   return v;
 }
@@ -262,12 +261,14 @@ Sweep ParseSweep(const std::string& yaml_text, const std::string& source,
           throw SweepError(Where(source, kv.first) + ": random key '" + rk.key +
                            "': expected a non-empty list");
         }
-        for (const YAML::Node& el : kv.second) rk.elements.push_back(ParseElement(el, source, rk.key));
+        for (const YAML::Node& el : kv.second)
+          rk.elements.push_back(ParseElement(el, source, rk.key));
       } else {
         if (!IsSpecMap(kv.second)) {
           throw SweepError(Where(source, kv.first) + ": random key '" + rk.key +
                            "': expected {uniform: [lo, hi]}, {choice: [...]} or a list of those "
-                           "per element, got " + FlowText(kv.second));
+                           "per element, got " +
+                           FlowText(kv.second));
         }
         rk.elements.push_back(ParseElement(kv.second, source, rk.key));
       }
@@ -278,7 +279,8 @@ Sweep ParseSweep(const std::string& yaml_text, const std::string& source,
   long count = 1;
   if (const YAML::Node c = root["count"]) {
     if (random.empty()) {
-      throw SweepError(Where(source, c) + ": key 'count': only meaningful with 'random:' "
+      throw SweepError(Where(source, c) +
+                       ": key 'count': only meaningful with 'random:' "
                        "(runs are deterministic, so repeating one would give identical results)");
     }
     count = IntegerValue(c, source, "count", 1);
@@ -286,7 +288,8 @@ Sweep ParseSweep(const std::string& yaml_text, const std::string& source,
     throw SweepError(source + ": key 'count': required with 'random:' (number of samples)");
   }
   std::uint64_t seed = 1;
-  if (const YAML::Node s = root["seed"]) seed = static_cast<std::uint64_t>(IntegerValue(s, source, "seed", 0));
+  if (const YAML::Node s = root["seed"])
+    seed = static_cast<std::uint64_t>(IntegerValue(s, source, "seed", 0));
   int digits = 6;
   if (const YAML::Node d = root["digits"]) {
     digits = static_cast<int>(IntegerValue(d, source, "digits", 1));

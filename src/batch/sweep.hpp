@@ -49,8 +49,8 @@ struct SweepKey {
 };
 
 struct Sweep {
-  std::string file;           ///< the sweep file as given
-  std::string base_scenario;  ///< absolute path of the base scenario
+  std::string file;                       ///< the sweep file as given
+  std::string base_scenario;              ///< absolute path of the base scenario
   std::vector<std::string> varying_keys;  ///< grid keys then random keys, in file order
   std::vector<SweepKey> keys;             ///< every key of set, grid and random
   std::vector<SweepRun> runs;

@@ -1,11 +1,20 @@
 #include "common/camera_model.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace ibvs {
 
 double CameraIntrinsics::fovy_rad() const {
   return 2.0 * std::atan(0.5 * height_px * pixel_h() / focal_length_m);
+}
+
+CameraIntrinsics ThesisFieldOfView(int width_px, int height_px) {
+  CameraIntrinsics K;
+  K.width_px = width_px;
+  K.height_px = height_px;
+  K.pixel_size_m = 3.92e-3 / std::max(width_px, height_px);
+  return K;
 }
 
 Vec2 SensorFromPixel(const CameraIntrinsics& K, const Vec2& px) {

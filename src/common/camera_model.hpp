@@ -39,6 +39,10 @@ struct CameraIntrinsics {
   }
 };
 
+/// The thesis camera's field of view (λ = 2.8 mm on a 3.92-mm square sensor, §3.8.1) at
+/// another resolution: the pixel size scales so that the larger side spans 3.92 mm.
+CameraIntrinsics ThesisFieldOfView(int width_px, int height_px);
+
 /// Sensor-plane point in metres (u^c, n^c) of (2.16).
 Vec2 SensorFromPixel(const CameraIntrinsics& K, const Vec2& px);
 Vec2 PixelFromSensor(const CameraIntrinsics& K, const Vec2& uv_m);

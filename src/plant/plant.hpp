@@ -27,7 +27,8 @@ struct TargetParams {
 };
 
 struct PlantParams {
-  std::string model_path;        ///< MJCF with the names used in models/quadrotor_scene.xml
+  /// MJCF with the names used in models/quadrotor_scene.xml (default: that file).
+  std::string model_path = IBVS_SOURCE_DIR "/models/quadrotor_scene.xml";
   double physics_dt_s = 0.001;   ///< MuJoCo timestep
   double gravity_mps2 = 9.8;     ///< thesis §3.8.1
   double mass_kg = 1.2;          ///< §3.8.1

@@ -1,4 +1,5 @@
 #include "sim/scenario.hpp"
+#include "plant/plant.hpp"
 
 #include <yaml-cpp/yaml.h>
 
@@ -639,7 +640,7 @@ void ApplyOverride(YAML::Node& root, const std::string& assignment,
 
 }  // namespace
 
-std::string DefaultModelPath() { return std::string(IBVS_SOURCE_DIR) + "/models/quadrotor_scene.xml"; }
+std::string DefaultModelPath() { return PlantParams{}.model_path; }
 
 Scenario ParseScenario(const std::string& yaml_text, const std::string& source,
                        const std::vector<std::string>& overrides, const std::string& base_dir) {

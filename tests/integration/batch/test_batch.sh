@@ -31,7 +31,7 @@ ids=$(tail -n +2 "$S" | cut -d, -f1 | tr '\n' ' ')
 [[ "$ids" == "r0000 r0001 r0002 r0003 r0004 r0005 r0006 r0007 " ]] && pass "ids in order" || fail "ids: $ids"
 [[ $(grep -c ',nmpc,' "$S") -eq 4 && $(grep -c ',empc,' "$S") -eq 4 ]] && pass "4 nmpc + 4 empc" \
   || fail "controller column"
-[[ $(grep -c ',ok,' "$S") -eq 8 ]] && pass "all ok" || fail "status column"
+[[ $(grep -c ',completed,' "$S") -eq 8 ]] && pass "all completed" || fail "status column"
 # The target is seen at 240 px: a positive FOV margin in every run (min_fov_margin_px).
 bad=$(tail -n +2 "$S" | awk -F'"' '{print $3}' | awk -F, '!($7 > 0)' | wc -l)
 [[ $bad -eq 0 ]] && pass "target detected in every run" || fail "$bad runs without a FOV margin"

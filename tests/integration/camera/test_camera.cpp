@@ -15,19 +15,10 @@
 namespace ibvs {
 namespace {
 
-PlantParams Params() {
-  PlantParams p;
-  p.model_path = std::string(IBVS_SOURCE_DIR) + "/models/quadrotor_scene.xml";
-  return p;
-}
+PlantParams Params() { return PlantParams{}; }  // models/quadrotor_scene.xml, thesis vehicle
 
-/// The thesis camera's field of view (λ = 2.8 mm, 3.92 mm sensor) at `px` × `px`.
-CameraIntrinsics ThesisFovCamera(int px) {
-  CameraIntrinsics K;
-  K.width_px = K.height_px = px;
-  K.pixel_size_m = 1.4e-6 * 2800.0 / px;
-  return K;
-}
+/// The thesis camera's field of view at px × px.
+CameraIntrinsics ThesisFovCamera(int px) { return ThesisFieldOfView(px, px); }
 
 /// Exact centre of the image of a disc (centre c, radius r on z_N = 0): the disc maps to an
 /// ellipse through the plane homography H = K [r1 r2 t]; its area centroid is the ellipse's

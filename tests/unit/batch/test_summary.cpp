@@ -49,15 +49,18 @@ TEST(Summary, HeaderAndRowFromMetrics) {
                     "convergence_time_s", "final_position_error_m", "final_yaw_error_rad",
                     "min_fov_margin_px", "frames_target_lost", "solver_failures"}));
   const CsvRow row = SummaryRow(s.runs[1], kMetrics);
-  EXPECT_EQ(row, (CsvRow{"r0001", "nmpc", "[0.5, 0.4, -2.5]", "ok", "true", "1.53",
+  EXPECT_EQ(row, (CsvRow{"r0001", "nmpc", "[0.5, 0.4, -2.5]", "completed", "true", "1.53",
                          "0.012345678901234567", "-0.0021", "", "3", "0"}));
   // A failed run: its overrides, status failed, no metrics.
   const CsvRow failed = SummaryRow(s.runs[2], "");
-  EXPECT_EQ(failed, (CsvRow{"r0002", "empc", "[-1, -0.6, -3]", "failed", "", "", "", "", "", "",
-                            ""}));
+  EXPECT_EQ(failed,
+            (CsvRow{"r0002", "empc", "[-1, -0.6, -3]", "failed", "", "", "", "", "", "", ""}));
   EXPECT_EQ(TimingHeader(), (CsvRow{"id", "wall_time_s", "realtime_factor"}));
   EXPECT_EQ(TimingRow(s.runs[1], kMetrics), (CsvRow{"r0001", "0.25", "8.0"}));
   EXPECT_THROW(SummaryRow(s.runs[0], "{not json"), std::runtime_error);
+  // A run stopped by a numerical health check has metrics.json with its status.
+  EXPECT_EQ(SummaryRow(s.runs[0], R"({"status": "numerical_error", "converged": false})")[3],
+            "numerical_error");
 }
 
 TEST(Summary, CsvQuotingRoundTrips) {
@@ -93,10 +96,10 @@ TEST(Merge, ShardsGiveTheUnshardedSummaryByteForByte) {
   FakeShard(w / "shard_1", s, 1, 3);
   FakeShard(w / "shard_2", s, 2, 3);
   // Folder order does not matter: rows are ordered by run id.
-  ASSERT_EQ(MergeCommand({(w / "shard_2").string(), (w / "shard_0").string(),
-                          (w / "shard_1").string()},
-                         (w / "merged").string()),
-            0);
+  ASSERT_EQ(
+      MergeCommand({(w / "shard_2").string(), (w / "shard_0").string(), (w / "shard_1").string()},
+                   (w / "merged").string()),
+      0);
   EXPECT_EQ(ReadFile(w / "merged" / "summary.csv"), ReadFile(w / "all" / "summary.csv"));
   EXPECT_EQ(ReadFile(w / "merged" / "timing.csv"), ReadFile(w / "all" / "timing.csv"));
   // Merging a shard twice (identical rows) is harmless.
@@ -118,31 +121,42 @@ TEST(Merge, MissingShardOrFailedRunExitsOneDifferentSweepTwo) {
   EXPECT_EQ(MergeCommand({(w / "shard_0").string(), (w / "shard_1_failed").string()},
                          (w / "m4").string()),
             1);
-  const Sweep other = ParseSweep("base: " + kBase + "\ngrid: {duration_s: [1, 2, 3, 4]}\n", "o.yaml", "");
+  const Sweep other =
+      ParseSweep("base: " + kBase + "\ngrid: {duration_s: [1, 2, 3, 4]}\n", "o.yaml", "");
   FakeShard(w / "other", other, 1, 2);
-  EXPECT_EQ(MergeCommand({(w / "shard_0").string(), (w / "other").string()}, (w / "m2").string()), 2);
-  EXPECT_EQ(MergeCommand({(w / "shard_0").string(), (w / "nope").string()}, (w / "m3").string()), 2);
+  EXPECT_EQ(MergeCommand({(w / "shard_0").string(), (w / "other").string()}, (w / "m2").string()),
+            2);
+  EXPECT_EQ(MergeCommand({(w / "shard_0").string(), (w / "nope").string()}, (w / "m3").string()),
+            2);
 }
 
-/// A stand-in for `ibvs run`: writes metrics.json into --out (all that the runner reads),
-/// appends the run folder to calls.txt, and fails (exit 3) for controller.type=empc when
-/// FAIL_EMPC is in the environment file next to it.
+/// A stand-in for `ibvs run`: writes metrics.json into --out (all that the runner reads) and
+/// appends the run folder to calls.txt. controller.type=empc fails (exit 3, no metrics.json)
+/// while the file fail_empc exists; controller.type=nmpc with duration_s=3 stops with a
+/// numerical error (metrics.json with that status, exit 3), as build/ibvs does.
 fs::path FakeIbvs(const fs::path& w) {
   const fs::path exe = w / "fake_ibvs.sh";
   Write(exe,
         "#!/bin/sh\n"
-        "out=''; fail=0\n"
+        "out=''; empc=0; d3=0\n"
         "while [ $# -gt 0 ]; do\n"
         "  case \"$1\" in\n"
         "    --out) out=\"$2\"; shift ;;\n"
-        "    --set) [ \"$2\" = controller.type=empc ] && [ -e \"" + (w / "fail_empc").string() +
-            "\" ] && fail=1; shift ;;\n"
+        "    --set) [ \"$2\" = controller.type=empc ] && empc=1;"
+        " [ \"$2\" = duration_s=3 ] && d3=1; shift ;;\n"
         "  esac; shift\n"
         "done\n"
-        "echo \"$out\" >> \"" + (w / "calls.txt").string() + "\"\n"
-        "[ $fail = 1 ] && { echo 'simulated failure' >&2; exit 3; }\n"
-        "printf '{\"converged\": false, \"convergence_time_s\": null, \"frames_target_lost\": 0,"
-        " \"solver_failures\": 0, \"wall_time_s\": 0.01}' > \"$out/metrics.json\"\n");
+        "echo \"$out\" >> \"" +
+            (w / "calls.txt").string() +
+            "\"\n"
+            "if [ $empc = 1 ] && [ -e \"" +
+            (w / "fail_empc").string() +
+            "\" ]; then echo 'simulated failure' >&2; exit 3; fi\n"
+            "status=completed; [ $empc = 0 ] && [ $d3 = 1 ] && status=numerical_error\n"
+            "printf '{\"status\": \"%s\", \"converged\": false, \"convergence_time_s\": null,"
+            " \"frames_target_lost\": 0, \"solver_failures\": 0, \"wall_time_s\": 0.01}' "
+            "$status > \"$out/metrics.json\"\n"
+            "[ $status = completed ] || exit 3\n");
   ::chmod(exe.c_str(), 0755);
   return exe;
 }
@@ -159,33 +173,38 @@ TEST(Runner, RunsResumesReportsFailuresAndShards) {
   const fs::path w = Work("runner");
   const fs::path exe = FakeIbvs(w);
   const fs::path sweep = w / "sweep.yaml";
-  Write(sweep, "base: " + kBase + "\ngrid:\n  controller.type: [nmpc, empc]\n  duration_s: [1, 2, 3]\n");
+  Write(sweep,
+        "base: " + kBase + "\ngrid:\n  controller.type: [nmpc, empc]\n  duration_s: [1, 2, 3]\n");
   BatchOptions o;
   o.sweep_path = sweep.string();
   o.out_dir = (w / "out").string();
   o.jobs = 2;
   o.ibvs_executable = exe.string();
 
-  // A failing run: exit 1, status failed in its row, the others ok.
+  // Failing runs: exit 1; status failed (no metrics.json) or numerical_error in their rows.
   Write(w / "fail_empc", "");
   EXPECT_EQ(RunBatchCommand(o), 1);
   EXPECT_EQ(Lines(w / "calls.txt"), 6);
   std::vector<CsvRow> t = ParseCsv(ReadFile(w / "out" / "summary.csv"));
   ASSERT_EQ(t.size(), 7u);
-  EXPECT_EQ(t[1][3], "ok");
+  EXPECT_EQ(t[1][3], "completed");
+  EXPECT_EQ(t[3][3], "numerical_error");
   EXPECT_EQ(t[4][3], "failed");
+  EXPECT_EQ(t[4][4], "");
   EXPECT_TRUE(fs::exists(w / "out" / "runs" / "r0003" / "ibvs.log"));
   EXPECT_NE(ReadFile(w / "out" / "runs" / "r0003" / "ibvs.log").find("simulated failure"),
             std::string::npos);
 
-  // Resume: only the three failed runs run again.
+  // Resume: only the three runs without metrics.json run again (the numerical error is
+  // deterministic and stays); still exit 1 for it.
   fs::remove(w / "fail_empc");
-  EXPECT_EQ(RunBatchCommand(o), 0);
+  EXPECT_EQ(RunBatchCommand(o), 1);
   EXPECT_EQ(Lines(w / "calls.txt"), 9);
   const std::string full = ReadFile(w / "out" / "summary.csv");
   EXPECT_EQ(full.find("failed"), std::string::npos);
+  EXPECT_NE(full.find("numerical_error"), std::string::npos);
   // Nothing left to run: identical summary.
-  EXPECT_EQ(RunBatchCommand(o), 0);
+  EXPECT_EQ(RunBatchCommand(o), 1);
   EXPECT_EQ(Lines(w / "calls.txt"), 9);
   EXPECT_EQ(ReadFile(w / "out" / "summary.csv"), full);
 
@@ -195,13 +214,13 @@ TEST(Runner, RunsResumesReportsFailuresAndShards) {
     so.out_dir = (w / ("shard_" + std::to_string(i))).string();
     so.shard_index = i;
     so.shard_count = 2;
-    EXPECT_EQ(RunBatchCommand(so), 0);
+    EXPECT_EQ(RunBatchCommand(so), i == 0 ? 1 : 0);  // r0002 (numerical error) is in shard 0
     EXPECT_EQ(ParseCsv(ReadFile(fs::path(so.out_dir) / "summary.csv")).size(), 4u);
   }
   EXPECT_EQ(Lines(w / "calls.txt"), 15);
-  ASSERT_EQ(MergeCommand({(w / "shard_0").string(), (w / "shard_1").string()},
-                         (w / "merged").string()),
-            0);
+  EXPECT_EQ(
+      MergeCommand({(w / "shard_0").string(), (w / "shard_1").string()}, (w / "merged").string()),
+      1);  // complete, but a run has a numerical error
   EXPECT_EQ(ReadFile(w / "merged" / "summary.csv"), full);
 
   // The folder belongs to one sweep and shard: another one is refused before running.

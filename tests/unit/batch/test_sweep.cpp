@@ -42,7 +42,8 @@ std::string ParseSweepError(const std::string& text) {
 
 void ExpectMentions(const std::string& msg, const std::vector<std::string>& parts) {
   EXPECT_FALSE(msg.empty()) << "expected an error";
-  for (const std::string& p : parts) EXPECT_NE(msg.find(p), std::string::npos) << msg << " lacks " << p;
+  for (const std::string& p : parts)
+    EXPECT_NE(msg.find(p), std::string::npos) << msg << " lacks " << p;
 }
 
 std::string Override(const SweepRun& r, const std::string& key) {
@@ -156,7 +157,8 @@ TEST(SweepRandom, SeedDeterminesTheSamplesAndRangesHold) {
   EXPECT_TRUE(any_differs) << "another seed should give other samples";
   // Samples differ from each other, and sample k is shared by every grid combination
   // (run = g * count + k), so controllers are compared on the same initial conditions.
-  EXPECT_NE(Override(a.runs[0], "initial.position_ned"), Override(a.runs[1], "initial.position_ned"));
+  EXPECT_NE(Override(a.runs[0], "initial.position_ned"),
+            Override(a.runs[1], "initial.position_ned"));
   for (size_t k = 0; k < 5; ++k) {
     EXPECT_EQ(Override(a.runs[k], "controller.type"), "nmpc");
     EXPECT_EQ(Override(a.runs[5 + k], "controller.type"), "empc");
@@ -164,7 +166,8 @@ TEST(SweepRandom, SeedDeterminesTheSamplesAndRangesHold) {
               Override(a.runs[5 + k], "initial.position_ned"));
   }
   // Both choices appear over enough samples.
-  const Sweep many = Parse("random: {observer.init: {choice: [zero, first_measurement]}}\ncount: 40\n");
+  const Sweep many =
+      Parse("random: {observer.init: {choice: [zero, first_measurement]}}\ncount: 40\n");
   std::set<std::string> seen;
   for (const SweepRun& r : many.runs) seen.insert(Override(r, "observer.init"));
   EXPECT_EQ(seen.size(), 2u);
@@ -191,8 +194,7 @@ TEST(SweepErrors, StructureErrorsAreLocated) {
   ExpectMentions(ErrorOf("grid: {duration_s: 3}\n"),
                  {"test.yaml:2", "grid key 'duration_s'", "list of values"});
   ExpectMentions(ErrorOf("grid: {duration_s: []}\n"), {"grid key 'duration_s'", "non-empty"});
-  ExpectMentions(ErrorOf("random: {duration_s: {uniform: [1, 2]}}\n"),
-                 {"key 'count'", "required"});
+  ExpectMentions(ErrorOf("random: {duration_s: {uniform: [1, 2]}}\n"), {"key 'count'", "required"});
   ExpectMentions(ErrorOf("random: {duration_s: {uniform: [2, 1]}}\ncount: 2\n"),
                  {"random key 'duration_s'", "lo <= hi"});
   ExpectMentions(ErrorOf("random: {duration_s: {normal: [0, 1]}}\ncount: 2\n"),
@@ -202,13 +204,15 @@ TEST(SweepErrors, StructureErrorsAreLocated) {
   ExpectMentions(ErrorOf("count: 3\n"), {"key 'count'", "random"});
   ExpectMentions(ErrorOf("set: {duration_s: 2}\ngrid: {duration_s: [1, 2]}\n"),
                  {"key 'duration_s'", "more than once"});
-  ExpectMentions(ParseSweepError("base: no/such.yaml\n"), {"x/test.yaml:1", "key 'base'", "no/such.yaml"});
+  ExpectMentions(ParseSweepError("base: no/such.yaml\n"),
+                 {"x/test.yaml:1", "key 'base'", "no/such.yaml"});
 }
 
 TEST(SweepErrors, InvalidScenarioKeysAndValuesNameTheSweepFileAndKey) {
   // Keys and values are checked by the scenario loader, run by run.
-  ExpectMentions(ErrorOf("set: {duration_s: 2}\ngrid:\n  camera.widht: [240, 320]\n", true),
-                 {"test.yaml:4", "grid key 'camera.widht'", "run r0000", "unknown key 'camera.widht'"});
+  ExpectMentions(
+      ErrorOf("set: {duration_s: 2}\ngrid:\n  camera.widht: [240, 320]\n", true),
+      {"test.yaml:4", "grid key 'camera.widht'", "run r0000", "unknown key 'camera.widht'"});
   ExpectMentions(ErrorOf("grid:\n  camera.width: [240, wide]\n", true),
                  {"test.yaml:3", "grid key 'camera.width'", "run r0001", "expected an integer"});
   ExpectMentions(ErrorOf("set:\n  controller: {type: fuzzy}\n", true),

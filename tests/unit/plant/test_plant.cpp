@@ -6,11 +6,7 @@
 namespace ibvs {
 namespace {
 
-PlantParams Params() {
-  PlantParams p;
-  p.model_path = std::string(IBVS_SOURCE_DIR) + "/models/quadrotor_scene.xml";
-  return p;
-}
+PlantParams Params() { return PlantParams{}; }  // models/quadrotor_scene.xml, thesis vehicle
 
 RotorCommand Uniform(double f) {
   RotorCommand c;
