@@ -59,6 +59,26 @@ void ExpectFiniteStateAndActuators(const std::string& dir) {
   EXPECT_GT(rows, 0);
 }
 
+/// One numeric column of log.csv.
+std::vector<double> Column(const std::string& dir, const std::string& name) {
+  std::ifstream in(dir + "/log.csv");
+  std::string line;
+  std::getline(in, line);
+  std::stringstream hs(line);
+  int index = -1, i = 0;
+  for (std::string c; std::getline(hs, c, ','); ++i) {
+    if (c == name) index = i;
+  }
+  std::vector<double> v;
+  while (std::getline(in, line)) {
+    std::stringstream ls(line);
+    std::string c;
+    for (int j = 0; j <= index; ++j) std::getline(ls, c, ',');
+    v.push_back(std::stod(c));
+  }
+  return v;
+}
+
 RunResult RunCase(const std::string& name, const std::vector<std::string>& sets) {
   RunOptions o;
   o.out_dir = OutDir(name);
@@ -137,6 +157,36 @@ TEST(HealthCheck, InjectedNanStopsTheRunWithALocatedError) {
     EXPECT_EQ(m["status"], "numerical_error");
     EXPECT_NE(m["numerical_error"].get<std::string>().find(signal), std::string::npos);
   }
+}
+
+// Sensor realism options as wired into the loop (the effects themselves are unit-tested in
+// tests/unit/camera_effects).
+TEST(SensorRealism, DropBurstDeliversNoFrames) {
+  RunCase("burst", {"camera.drop_bursts=[{start_s: 1, duration_s: 0.3}]"});
+  const nlohmann::json m = Metrics(OutDir("burst"));
+  EXPECT_EQ(m["frames_dropped"], 10);  // 0.3 s at 30 ms
+  EXPECT_EQ(m["frames_target_lost"], 0);
+  ExpectFiniteStateAndActuators(OutDir("burst"));
+}
+
+TEST(SensorRealism, LatencyDeliversTheFrameCapturedEarlier) {
+  RunCase("base", {});
+  RunCase("latency", {"camera.latency_frames=2"});
+  EXPECT_EQ(Metrics(OutDir("latency"))["frames_dropped"], 2);  // warm-up
+  // The vehicle hovers at rest until the first frame arrives, so the frame delivered at step 2
+  // is the one captured at t = 0: the same s1 as the baseline's first step.
+  const std::vector<double> base = Column(OutDir("base"), "s1");
+  const std::vector<double> late = Column(OutDir("latency"), "s1");
+  EXPECT_TRUE(std::isnan(late[0]) && std::isnan(late[1]));
+  EXPECT_DOUBLE_EQ(late[2], base[0]);
+}
+
+TEST(SensorRealism, PixelNoiseChangesTheImageNotTheFeaturesMuch) {
+  RunCase("base_noise", {});
+  RunCase("noise", {"camera.noise.read_std=8"});
+  const double a = Column(OutDir("base_noise"), "s1")[0], b = Column(OutDir("noise"), "s1")[0];
+  EXPECT_NE(a, b);
+  EXPECT_NEAR(a, b, 5e-3);  // 0.6 % of s1 at 240 px
 }
 
 TEST(Outputs, UnwritableLocationFailsBeforeSimulating) {
