@@ -334,10 +334,9 @@ int RunBatchCommand(const BatchOptions& options) {
     }
     progress.End();
     std::fprintf(stderr,
-                 "ibvs batch: interrupted (%s); %d of %zu runs complete; rerun the same command "
+                 "ibvs batch: interrupted (%s); %d of %zu runs finished; rerun the same command "
                  "to resume\n",
-                 ::strsignal(g_stop_signal), done - static_cast<int>(running.size()),
-                 selected.size());
+                 ::strsignal(g_stop_signal), done, selected.size());
     return kExitInterrupted;
   }
   if (!queue.empty()) progress.End();

@@ -21,6 +21,7 @@ struct OffscreenRenderer::Gl {
   mjrContext con;
   mjrRect viewport{0, 0, 0, 0};
   int ground_geom = -1;  // the plane treated as uniform background when cropping
+  cv::Size bound_size;   // size the OSMesa buffer is bound with
 };
 
 OffscreenRenderer::OffscreenRenderer(const mjModel* m, int camera_id, const CameraIntrinsics& K,
@@ -135,7 +136,12 @@ const CameraFrame& OffscreenRenderer::Render(const mjData* d) {
   const bool cropped = window_.area() < static_cast<long>(W) * H;
 
   // Draw into the OSMesa buffer (or MuJoCo's off-screen buffer plus a read-back).
-  OSMesaMakeCurrent(gl_->ctx, gl_->rgba.data(), GL_UNSIGNED_BYTE, window_.width, window_.height);
+  // Re-bind the buffer only when the window size changes or another context is current
+  // (rebinding makes OSMesa rebuild its framebuffer).
+  if (OSMesaGetCurrentContext() != gl_->ctx || window_.size() != gl_->bound_size) {
+    OSMesaMakeCurrent(gl_->ctx, gl_->rgba.data(), GL_UNSIGNED_BYTE, window_.width, window_.height);
+    gl_->bound_size = window_.size();
+  }
   mjv_updateScene(rm, rd, &gl_->opt, nullptr, &gl_->cam, mjCAT_ALL, &gl_->scn);
   if (cropped) {
     // Off-centre sub-frustum: the near-plane rectangle of the window's pixels.
