@@ -2,6 +2,8 @@
 //
 //   ibvs run [SCENARIO.yaml] [--out DIR] [--set key=value]... [--frames]
 //   ibvs resolve [SCENARIO.yaml] [--set key=value]...
+//   ibvs batch SWEEP.yaml --out DIR [--jobs N] [--shard i/n]
+//   ibvs merge DIR... --out DIR
 //   ibvs regress GOLDEN.json... [--update] [--out DIR]
 //   ibvs empc build CONFIG.yaml -o FILE [--set key=value]...
 //   ibvs calibrate [SCENARIO.yaml] [--set key=value]... [--views N] [--seed S] [--json FILE]
@@ -14,6 +16,8 @@
 #include <fstream>
 #include <iostream>
 
+#include "batch/batch.hpp"
+#include "batch/batch_cli.hpp"
 #include "calibration/calibration.hpp"
 #include "io/output_dir.hpp"
 #include "io/regression.hpp"
@@ -122,10 +126,17 @@ int main(int argc, char** argv) {
       ->allow_extra_args(false)
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
 
+  ibvs::batch::BatchOptions batch_opts;
+  ibvs::batch::MergeOptions merge_opts;
+  CLI::App* batch_cmd = ibvs::batch::AddBatchSubcommand(app, batch_opts);
+  CLI::App* merge_cmd = ibvs::batch::AddMergeSubcommand(app, merge_opts);
+
   CLI11_PARSE(app, argc, argv);
 
   try {
     if (*run) return RunCommand(scenario, out, sets, frames);
+    if (*batch_cmd) return ibvs::batch::RunBatchCommand(batch_opts);
+    if (*merge_cmd) return ibvs::batch::MergeCommand(merge_opts.dirs, merge_opts.out);
     if (*empc_build) {
       ibvs::Scenario s = ibvs::LoadScenarioFile(empc_config, empc_sets);
       s.empc_file.clear();  // always build

@@ -4,5 +4,5 @@
 add_test(NAME batch
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_batch.sh ${CMAKE_CURRENT_BINARY_DIR}/work
                  ${CMAKE_SOURCE_DIR}/scenarios/sweeps/smoke.yaml
-                 $<TARGET_FILE:ibvs_batch_driver> --ibvs $<TARGET_FILE:ibvs>)
+                 $<TARGET_FILE:ibvs>)
 set_tests_properties(batch PROPERTIES LABELS integration TIMEOUT 600)
