@@ -1,6 +1,6 @@
 // ibvs — command-line front end of the testbed (contract: DESIGN.md §4).
 //
-//   ibvs run [SCENARIO.yaml] [--out DIR] [--set key=value]... [--frames]
+//   ibvs run [SCENARIO.yaml] [--out DIR] [--set key=value]... [--frames] [--video] [--overlay]
 //   ibvs resolve [SCENARIO.yaml] [--set key=value]...
 //   ibvs batch SWEEP.yaml --out DIR [--jobs N] [--shard i/n]
 //   ibvs merge DIR... --out DIR
@@ -32,20 +32,23 @@ constexpr int kExitInvalidInput = 2;
 constexpr int kExitSimulationError = 3;
 
 int RunCommand(const std::string& scenario_path, const std::string& out_dir,
-               const std::vector<std::string>& sets, bool frames) {
+               const std::vector<std::string>& sets, bool frames, bool video, bool overlay) {
   using namespace ibvs;
   const Scenario s = scenario_path.empty() ? DefaultScenario(sets) : LoadScenarioFile(scenario_path, sets);
   RunOptions opt;
   opt.out_dir = out_dir.empty() ? "out/" + s.name : out_dir;
   opt.write_frames = frames;
+  opt.write_video = video;
+  opt.overlay = overlay;
   std::printf("ibvs run: scenario '%s' (%s), %.3g s simulated, camera %dx%d, controller %s\n",
               s.name.c_str(), scenario_path.empty() ? "embedded default" : scenario_path.c_str(),
               s.duration_s, s.camera.width_px, s.camera.height_px, s.controller_type.c_str());
   const RunResult r = RunScenario(s, opt);
   std::printf("ibvs run: %ld outer steps in %.2f s wall (%.2fx real time)\n", r.summary.outer_steps,
               r.summary.wall_time_s, r.summary.sim_time_s / std::max(r.summary.wall_time_s, 1e-9));
-  std::printf("ibvs run: results in %s (scenario.yaml, log.csv, metrics.json%s)\n",
-              std::filesystem::absolute(r.out_dir).string().c_str(), frames ? ", frames/" : "");
+  std::printf("ibvs run: results in %s (scenario.yaml, log.csv, metrics.json%s%s)\n",
+              std::filesystem::absolute(r.out_dir).string().c_str(), frames ? ", frames/" : "",
+              video ? ", video.mp4" : "");
   return 0;
 }
 
@@ -70,7 +73,12 @@ int main(int argc, char** argv) {
       ->expected(1)
       ->allow_extra_args(false)
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
-  run->add_flag("--frames", frames, "Write every camera frame to DIR/frames/NNNNNN.png");
+  run->add_flag("--frames", frames,
+                "Write the camera frames to DIR/frames/NNNNNN.png (every output.frames_every-th)");
+  bool video = false, overlay = false;
+  run->add_flag("--video", video, "Write the camera frames as DIR/video.mp4 (mp4v)");
+  run->add_flag("--overlay", overlay,
+                "Draw detected points, virtual-plane points, status and FOV margin on frames/video");
 
   std::string resolve_path;
   std::vector<std::string> resolve_sets;
@@ -134,7 +142,7 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
 
   try {
-    if (*run) return RunCommand(scenario, out, sets, frames);
+    if (*run) return RunCommand(scenario, out, sets, frames, video, overlay);
     if (*batch_cmd) return ibvs::batch::RunBatchCommand(batch_opts);
     if (*merge_cmd) return ibvs::batch::MergeCommand(merge_opts.dirs, merge_opts.out);
     if (*empc_build) {

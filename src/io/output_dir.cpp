@@ -39,7 +39,17 @@ OutputDir::OutputDir(const std::string& dir) : dir_(dir) {
   fs::remove(probe, ec);
 }
 
-fs::path OutputDir::Partial(const std::string& name) const { return dir_ / (name + ".partial"); }
+fs::path OutputDir::Partial(const std::string& name) const {
+  // "log.csv" → "log.partial.csv": the extension stays last (OpenCV picks a video container
+  // by it).
+  const fs::path n(name);
+  return dir_ / (n.stem().string() + ".partial" + n.extension().string());
+}
+
+fs::path OutputDir::PartialFile(const std::string& name) {
+  if (std::find(pending_.begin(), pending_.end(), name) == pending_.end()) pending_.push_back(name);
+  return Partial(name);
+}
 
 std::ofstream OutputDir::Open(const std::string& name) {
   std::ofstream out(Partial(name), std::ios::binary);

@@ -1,5 +1,5 @@
 // A run's output folder, written so that an interrupted run never leaves files that look
-// complete: every file is first written under a temporary name (".partial" suffix) and renamed
+// complete: every file is first written under a temporary name ("x.partial.ext") and renamed
 // into place by Commit(); metrics.json is renamed last, so its presence marks a finished run.
 // Opening the folder removes the outputs of an earlier run and checks that it is writable,
 // before anything is simulated.
@@ -23,6 +23,8 @@ class OutputDir {
   explicit OutputDir(const std::string& dir);
   /// Opens `name` for writing under its temporary name.
   std::ofstream Open(const std::string& name);
+  /// Temporary path of `name` for writers that open files themselves (e.g. a video).
+  std::filesystem::path PartialFile(const std::string& name);
   /// Temporary folder for `name` (e.g. frames/), created on first call.
   std::filesystem::path Folder(const std::string& name);
   /// Throws OutputError if `s` failed (disk full, I/O error).

@@ -7,6 +7,8 @@
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
 #include <vector>
 
 #include "io/output_dir.hpp"
@@ -33,9 +35,17 @@ void Put(std::string& line, const char* s) {
 /// Writes log.csv rows and, optionally, the camera frames.
 class LogWriter final : public StepObserver {
  public:
-  LogWriter(OutputDir& dir, bool frames, int frames_every)
-      : dir_(dir), csv_(dir.Open("log.csv")), frames_every_(frames_every) {
-    if (frames) frames_dir_ = dir.Folder("frames");
+  LogWriter(OutputDir& dir, const RunOptions& o, const Scenario& s)
+      : dir_(dir), csv_(dir.Open("log.csv")), frames_every_(s.frames_every), overlay_(o.overlay),
+        camera_(s.camera) {
+    if (o.write_frames) frames_dir_ = dir.Folder("frames");
+    if (o.write_video) {
+      const double fps = 1.0 / (s.outer_period_s * s.frames_every);
+      const std::string path = dir.PartialFile("video.mp4").string();
+      video_.open(path, cv::VideoWriter::fourcc('m', 'p', '4', 'v'), fps,
+                  cv::Size(s.camera.width_px, s.camera.height_px), true);
+      if (!video_.isOpened()) throw OutputError("cannot open a video writer for '" + path + "'");
+    }
     csv_ << LogCsvHeader() << '\n';
   }
 
@@ -83,20 +93,61 @@ class LogWriter final : public StepObserver {
     csv_ << l << '\n';
     dir_.Check(csv_, "log.csv");
 
-    if (!frames_dir_.empty() && r.frame && r.step % frames_every_ == 0) {
-      char name[32];
-      std::snprintf(name, sizeof name, "%06ld.png", r.step / frames_every_);
-      const std::string path = (frames_dir_ / name).string();
-      // PNG compression level 1: faster to write than the default 3, files a little larger.
-      if (!cv::imwrite(path, r.frame->gray, {cv::IMWRITE_PNG_COMPRESSION, 1})) {
-        throw OutputError("cannot write frame '" + path + "'");
+    if ((!frames_dir_.empty() || video_.isOpened()) && r.frame && r.step % frames_every_ == 0) {
+      const cv::Mat image = overlay_ ? Overlay(r) : r.frame->gray;
+      if (!frames_dir_.empty()) {
+        char name[32];
+        std::snprintf(name, sizeof name, "%06ld.png", r.step / frames_every_);
+        const std::string path = (frames_dir_ / name).string();
+        // PNG compression level 1: faster to write than the default 3, files a little larger.
+        if (!cv::imwrite(path, image, {cv::IMWRITE_PNG_COMPRESSION, 1})) {
+          throw OutputError("cannot write frame '" + path + "'");
+        }
+      }
+      if (video_.isOpened()) {
+        cv::Mat bgr;
+        if (image.channels() == 1) cv::cvtColor(image, bgr, cv::COLOR_GRAY2BGR);
+        video_.write(image.channels() == 1 ? bgr : image);
       }
     }
+  }
+
+  /// The frame in colour with the detected points (green), the virtual-plane points (blue),
+  /// the extraction status and the FOV margin.
+  cv::Mat Overlay(const StepRecord& r) const {
+    cv::Mat bgr;
+    cv::cvtColor(r.frame->gray, bgr, cv::COLOR_GRAY2BGR);
+    const int radius = std::max(3, camera_.width_px / 150), thick = std::max(1, camera_.width_px / 400);
+    double margin = kNaN;
+    if (r.points.valid()) {
+      margin = 1e300;
+      for (int k = 0; k < kNumTargetPoints; ++k) {
+        const Vec2& p = r.points.point_px[k];
+        cv::circle(bgr, cv::Point(int(std::lround(p.x())), int(std::lround(p.y()))), radius,
+                   r.points.measured[k] ? cv::Scalar(0, 200, 0) : cv::Scalar(0, 200, 255), thick);
+        margin = std::min({margin, p.x(), camera_.width_px - 1 - p.x(), p.y(), camera_.height_px - 1 - p.y()});
+      }
+    }
+    for (const Vec2& uv : r.feature_detail.uv_V_m) {
+      if (!uv.allFinite()) continue;
+      const Vec2 px = PixelFromSensor(camera_, uv);
+      cv::drawMarker(bgr, cv::Point(int(std::lround(px.x())), int(std::lround(px.y()))),
+                     cv::Scalar(255, 80, 0), cv::MARKER_CROSS, 2 * radius, thick);
+    }
+    char text[96];
+    std::snprintf(text, sizeof text, "t=%.2f s  %s  %s  margin %s px", r.t_s,
+                  ToString(r.points.status), r.outer.mode,
+                  std::isfinite(margin) ? std::to_string(std::lround(margin)).c_str() : "-");
+    const double scale = std::max(0.4, camera_.width_px / 1400.0);
+    cv::putText(bgr, text, cv::Point(10, int(30 * scale)), cv::FONT_HERSHEY_SIMPLEX, scale,
+                cv::Scalar(0, 0, 255), std::max(1, int(2 * scale)));
+    return bgr;
   }
 
   void Close() {
     csv_.close();
     dir_.Check(csv_, "log.csv");
+    if (video_.isOpened()) video_.release();
   }
 
  private:
@@ -104,6 +155,9 @@ class LogWriter final : public StepObserver {
   std::ofstream csv_;
   std::filesystem::path frames_dir_;
   int frames_every_;
+  bool overlay_;
+  CameraIntrinsics camera_;
+  cv::VideoWriter video_;
 };
 
 /// Accumulates the metrics of metrics.json over the run.
@@ -300,7 +354,7 @@ RunResult RunScenario(const Scenario& scenario, const RunOptions& options) {
   }
 
   ClosedLoop loop(scenario);
-  LogWriter log(dir, options.write_frames, scenario.frames_every);
+  LogWriter log(dir, options, scenario);
   MetricsAccumulator metrics(scenario, loop.gust_end_times_s());
   Tee tee;
   tee.sinks = {&log, &metrics};

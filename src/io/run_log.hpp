@@ -56,6 +56,8 @@ struct SimulationStopped : std::runtime_error {
 struct RunOptions {
   std::string out_dir = "out/run";
   bool write_frames = false;
+  bool write_video = false;  ///< DIR/video.mp4 (OpenCV VideoWriter, mp4v), frames_every decimates
+  bool overlay = false;      ///< draw points, virtual-plane points, status and FOV margin
 };
 
 struct RunResult {

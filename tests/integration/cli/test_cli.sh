@@ -48,6 +48,15 @@ ls -a "$WORK/a" | grep -q partial && fail "partial files left" || pass "no parti
 "$IBVS" run --set duration_s=0.06 --set camera.width=160 "$WORK/a/scenario.yaml" --out "$WORK/order" >/dev/null \
   && [[ $(($(wc -l < "$WORK/order/log.csv") - 1)) -eq 2 ]] && pass "--set before the scenario" || fail "--set before the scenario"
 
+# 3c. --video and --overlay: an MP4 and colour frames with the overlay, nothing left partial.
+"$IBVS" run "${SMALL[@]}" --set output.frames_every=5 --frames --video --overlay --out "$WORK/v" >/dev/null || fail "run v"
+[[ -s "$WORK/v/video.mp4" ]] && head -c 12 "$WORK/v/video.mp4" | grep -q ftyp && pass "video.mp4" || fail "video.mp4"
+[[ $(ls "$WORK/v/frames" | wc -l) -eq 2 ]] && pass "frames_every=5 writes 2 of 10 frames" || fail "frame decimation"
+# PNG colour type (byte 25): 2 = RGB with the overlay, 0 = grey without.
+[[ $(od -An -tu1 -j25 -N1 "$WORK/v/frames/000000.png" | tr -d ' ') -eq 2 ]] && pass "overlay frames in colour" || fail "overlay colour"
+[[ $(od -An -tu1 -j25 -N1 "$WORK/a/frames/000000.png" | tr -d ' ') -eq 0 ]] && pass "plain frames grey" || fail "plain frames grey"
+ls -a "$WORK/v" | grep -q partial && fail "partial files left (video)" || pass "no partial files (video)"
+
 # 4. Determinism: same scenario and seed → byte-identical log.csv and frames.
 "$IBVS" run "${SMALL[@]}" --frames --out "$WORK/b" >/dev/null || fail "run b"
 cmp -s "$WORK/a/log.csv" "$WORK/b/log.csv" && pass "log.csv identical" || fail "log.csv differs"
