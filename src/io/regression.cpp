@@ -2,11 +2,15 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <stdexcept>
 
+#include "batch/batch.hpp"
+#include "batch/summary.hpp"
 #include "io/run_log.hpp"
 
 namespace ibvs {
@@ -78,9 +82,88 @@ std::string Check(const std::string& key, const Json& rule, const Json& actual, 
 
 }  // namespace
 
+namespace {
+
+/// Sweep goldens: run the batch, then check every run's summary.csv columns.
+RegressionOutcome RunSweepRegression(Json g, const std::string& golden_path,
+                                     const std::string& out_dir, bool update) {
+  batch::BatchOptions bo;
+  bo.sweep_path = std::string(IBVS_SOURCE_DIR) + "/" + g["sweep"].get<std::string>();
+  bo.out_dir = out_dir;
+  std::filesystem::remove_all(out_dir);  // a fresh batch, not a resumed one
+  if (batch::RunBatchCommand(bo) != 0) {
+    throw std::runtime_error(golden_path + ": the batch of '" + bo.sweep_path + "' had failed runs");
+  }
+  const std::vector<batch::CsvRow> rows =
+      batch::ParseCsv(batch::ReadFile(std::filesystem::path(out_dir) / "summary.csv"));
+  const batch::CsvRow& header = rows.at(0);
+  // The summary as JSON: id → {column → value}; numbers where the cell parses as one.
+  Json runs = Json::object();
+  for (size_t r = 1; r < rows.size(); ++r) {
+    Json row = Json::object();
+    for (size_t c = 1; c < header.size() && c < rows[r].size(); ++c) {
+      const std::string& cell = rows[r][c];
+      char* end = nullptr;
+      const double v = std::strtod(cell.c_str(), &end);
+      if (cell.empty()) row[header[c]] = nullptr;
+      else if (cell == "true" || cell == "false") row[header[c]] = cell == "true";
+      else if (end && *end == '\0') row[header[c]] = v;
+      else row[header[c]] = cell;
+    }
+    runs[rows[r][0]] = row;
+  }
+  RegressionOutcome out;
+  std::ostringstream rep;
+  if (update) {
+    const Json old = g.value("golden", Json::object());
+    for (const auto& [id, row] : runs.items()) {
+      for (const auto& [col, rule] : g["checks"].items()) {
+        (void)rule;
+        const Json before = old.contains(id) ? old[id].value(col, Json()) : Json();
+        if (before != row.value(col, Json())) {
+          rep << "  CHANGED  " << id << "." << col << ": " << Fmt(before) << " -> "
+              << Fmt(row.value(col, Json())) << "\n";
+        }
+      }
+    }
+    g["golden"] = runs;
+    std::ofstream o(golden_path);
+    o << g.dump(2) << "\n";
+    if (!o) throw std::runtime_error(golden_path + ": cannot write");
+    out.passed = true;
+    out.report = rep.str().empty() ? "  (no changes)\n" : rep.str();
+    return out;
+  }
+  out.passed = true;
+  const Json golden = g.value("golden", Json::object());
+  const Json tolerances = g.value("tolerances", Json::object());
+  if (golden.size() != runs.size()) {
+    out.passed = false;
+    rep << "  FAIL  " << runs.size() << " runs, golden has " << golden.size() << "\n";
+  }
+  for (const auto& [id, row] : runs.items()) {
+    for (const auto& [col, rule] : g["checks"].items()) {
+      const Json gold = golden.contains(id) ? golden[id].value(col, Json()) : Json();
+      const std::string why = Check(col, rule, row.value(col, Json()), gold, tolerances, golden_path);
+      if (!why.empty()) {
+        rep << "  FAIL  " << id << "." << col << " = " << Fmt(row.value(col, Json())) << "  (" << why
+            << ")\n";
+        out.passed = false;
+      }
+    }
+  }
+  rep << "  " << runs.size() << " runs x " << g["checks"].size() << " checks"
+      << (out.passed ? ", all ok" : "") << "\n";
+  out.report = rep.str();
+  return out;
+}
+
+}  // namespace
+
 RegressionOutcome RunRegression(const std::string& golden_path, const std::string& out_dir,
                                 bool update) {
   Json g = ReadJson(golden_path);
+  if (g.contains("sweep")) return RunSweepRegression(g, golden_path, out_dir, update);
   for (const char* k : {"scenario", "checks"}) {
     if (!g.contains(k)) throw std::runtime_error(golden_path + ": missing key '" + k + "'");
   }

@@ -15,6 +15,9 @@
 //     "golden": { <metrics.json values recorded by --update> } }
 // `ibvs regress FILE` runs and checks (exit 1 on any failure); `--update` rewrites "golden"
 // from a fresh run and prints what changed.
+// Sweep goldens name a sweep instead ("sweep": "scenarios/sweeps/smoke.yaml"): the batch runs
+// (one process per run) and each "checks" rule applies to that column of summary.csv for every
+// run, against "golden": {run id → {column → value}}.
 #pragma once
 
 #include <string>
