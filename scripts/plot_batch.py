@@ -20,8 +20,7 @@ and writes PNGs into BATCH_DIR/plots/ (or --out):
                                  without it)
 
 Swept keys: a key whose values are all numbers (or lists of numbers: one parameter per varying
-component) is numeric; any other key (strings, booleans) is categorical. A numeric key with at
-most 5 distinct values shared by several runs (a grid) is treated as categorical as well.
+component) is numeric (scatter plots); any other key (strings, booleans) is categorical (rates per value).
 Runs with status `failed` (no metrics.json) count as not converged and are listed.
 
 Output is deterministic for the same input: Agg backend, fixed DPI, no software tag in the PNGs.
@@ -49,7 +48,6 @@ METRIC_COLUMNS = ("status", "converged", "convergence_time_s", "final_position_e
                   "solver_failures")
 FLOAT_METRICS = ("convergence_time_s", "final_position_error_m", "final_yaw_error_rad",
                  "min_fov_margin_px", "frames_target_lost", "solver_failures")
-MAX_GRID_VALUES = 5
 Z95 = 1.959963984540054
 
 
@@ -175,11 +173,9 @@ def classify_keys(batch):
     for key in batch["keys"]:
         texts = [r["values"][key] for r in runs]
         flat = [_flatten_numbers(parse_value(t)) for t in texts]
-        distinct = sorted(set(texts))
         is_numeric = all(f is not None for f in flat) and len({len(f) for f in flat}) == 1
-        if not is_numeric or (len(distinct) <= MAX_GRID_VALUES and len(distinct) < len(texts)):
-            categorical.append(key)
         if not is_numeric:
+            categorical.append(key)
             continue
         width = len(flat[0])
         for c in range(width):
@@ -362,10 +358,11 @@ def plot_scatter(batch, categorical, param):
         y = np.array([r[name] for r in runs])
         for lab in order:
             m = np.array([l == lab for l in labels]) & np.isfinite(y)
-            ax.scatter(x[m & conv], y[m & conv], s=12, color=colours[lab], marker="o",
-                       label=f"{lab}, converged")
-            ax.scatter(x[m & ~conv], y[m & ~conv], s=16, color=colours[lab], marker="x",
-                       label=f"{lab}, not converged")
+            for sel, marker, what in ((m & conv, "o", "converged"),
+                                      (m & ~conv, "x", "not converged")):
+                if sel.any():
+                    ax.scatter(x[sel], y[sel], s=12, color=colours[lab], marker=marker,
+                               label=f"{lab}, {what}")
         if name == "final_position_error_m" and np.any(y[np.isfinite(y)] > 0):
             ax.set_yscale("log")
         if name == "min_fov_margin_px":

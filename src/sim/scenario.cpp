@@ -483,7 +483,9 @@ struct YamlWriter {
            ", direction_ned: [" + FormatDouble(g.direction_N.x()) + ", " +
            FormatDouble(g.direction_N.y()) + ", " + FormatDouble(g.direction_N.z()) +
            "], start_s: " + FormatDouble(g.start_s) + ", duration_s: " +
-           FormatDouble(g.duration_s) + ", length_m: " + FormatDouble(g.length_m) +
+           FormatDouble(g.duration_s) +
+           // length_m = 0 means "use duration_s" and is not a valid value to load: omit it.
+           (g.length_m > 0 ? ", length_m: " + FormatDouble(g.length_m) : std::string()) +
            ", hold_s: " + FormatDouble(g.hold_s) + "}";
     }
     Key(p, s + "]");

@@ -1,3 +1,7 @@
 add_test(NAME plot_run COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_plot_run.sh $<TARGET_FILE:ibvs>
                                ${CMAKE_CURRENT_BINARY_DIR}/work)
 set_tests_properties(plot_run PROPERTIES LABELS integration)
+
+add_test(NAME plot_batch COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_plot_batch.sh $<TARGET_FILE:ibvs>
+                                 ${CMAKE_CURRENT_BINARY_DIR}/work_batch)
+set_tests_properties(plot_batch PROPERTIES LABELS integration)
