@@ -17,7 +17,7 @@
 # no mean wind; the scenario seed (drawn per run, 6-digit integer) changes the turbulence.
 # Reduced resolution, same field of view: 700 x 700 px, 5.6e-6 m pixels.
 #   build/ibvs batch scenarios/sweeps/robustness_empc.yaml --out /tmp/mc/empc --jobs 2
-#   scripts/mc_report.py docs/robustness/report.md /tmp/mc/nmpc /tmp/mc/nmpc_adaptive /tmp/mc/empc
+#   scripts/mc_report.py scenarios/sweeps/robustness/report.md /tmp/mc/nmpc /tmp/mc/nmpc_adaptive /tmp/mc/empc
 name: robustness_empc
 base: ../thesis/empc.yaml
 set:
