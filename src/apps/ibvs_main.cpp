@@ -34,7 +34,8 @@ constexpr int kExitSimulationError = 3;
 int RunCommand(const std::string& scenario_path, const std::string& out_dir,
                const std::vector<std::string>& sets, bool frames, bool video, bool overlay) {
   using namespace ibvs;
-  const Scenario s = scenario_path.empty() ? DefaultScenario(sets) : LoadScenarioFile(scenario_path, sets);
+  const Scenario s =
+      scenario_path.empty() ? DefaultScenario(sets) : LoadScenarioFile(scenario_path, sets);
   RunOptions opt;
   opt.out_dir = out_dir.empty() ? "out/" + s.name : out_dir;
   opt.write_frames = frames;
@@ -77,8 +78,9 @@ int main(int argc, char** argv) {
                 "Write the camera frames to DIR/frames/NNNNNN.png (every output.frames_every-th)");
   bool video = false, overlay = false;
   run->add_flag("--video", video, "Write the camera frames as DIR/video.mp4 (mp4v)");
-  run->add_flag("--overlay", overlay,
-                "Draw detected points, virtual-plane points, status and FOV margin on frames/video");
+  run->add_flag(
+      "--overlay", overlay,
+      "Draw detected points, virtual-plane points, status and FOV margin on frames/video");
 
   std::string resolve_path;
   std::vector<std::string> resolve_sets;
@@ -98,7 +100,8 @@ int main(int argc, char** argv) {
       "calibrate",
       "Render checkerboard views with a scenario's camera, run cv::calibrateCamera and report "
       "the reprojection error and the recovered intrinsics against the ground truth (§4.3.1)");
-  calibrate->add_option("scenario", calib_path, "Scenario whose camera is calibrated (default: embedded)");
+  calibrate->add_option("scenario", calib_path,
+                        "Scenario whose camera is calibrated (default: embedded)");
   calibrate->add_option("--set", calib_sets, "Override a scenario key; repeatable")
       ->expected(1)
       ->allow_extra_args(false)
@@ -124,7 +127,8 @@ int main(int argc, char** argv) {
   std::vector<std::string> empc_sets;
   CLI::App* empc_cmd = app.add_subcommand("empc", "Explicit MPC tools");
   CLI::App* empc_build = empc_cmd->add_subcommand(
-      "build", "Build the explicit controller of a scenario's controller.empc settings and write it");
+      "build",
+      "Build the explicit controller of a scenario's controller.empc settings and write it");
   empc_cmd->require_subcommand(1);
   empc_build->add_option("config", empc_config, "Scenario YAML with controller.empc settings")
       ->required();

@@ -26,7 +26,9 @@ Mat3 Rz(double psi) {
   return R;
 }
 
-Mat3 RotationFromEuler(const EulerRPY& e) { return Rz(e.yaw_rad) * Ry(e.pitch_rad) * Rx(e.roll_rad); }
+Mat3 RotationFromEuler(const EulerRPY& e) {
+  return Rz(e.yaw_rad) * Ry(e.pitch_rad) * Rx(e.roll_rad);
+}
 
 EulerRPY EulerFromRotation(const Mat3& R) {
   // From the last row and first column of (2.1): R31 = −sθ, R32 = cθ sφ, R33 = cθ cφ,

@@ -27,10 +27,10 @@ struct RotorCommand {
 /// True rigid-body state of the vehicle (COG = origin of B), from the plant.
 struct PlantState {
   double t_s = 0.0;
-  Vec3 p_NB_N = Vec3::Zero();      ///< position of the COG in N, m
-  Mat3 R_NB = Mat3::Identity();    ///< orientation of B in N
-  Vec3 v_NB_N = Vec3::Zero();      ///< linear velocity in N, m/s
-  Vec3 w_NB_B = Vec3::Zero();      ///< angular velocity Ω^c of B w.r.t. N expressed in B, rad/s
+  Vec3 p_NB_N = Vec3::Zero();    ///< position of the COG in N, m
+  Mat3 R_NB = Mat3::Identity();  ///< orientation of B in N
+  Vec3 v_NB_N = Vec3::Zero();    ///< linear velocity in N, m/s
+  Vec3 w_NB_B = Vec3::Zero();    ///< angular velocity Ω^c of B w.r.t. N expressed in B, rad/s
   std::array<double, kNumRotors> rotor_thrust_N{};  ///< thrust each rotor produces now, N
 };
 
@@ -39,19 +39,19 @@ struct PlantState {
 /// IMU output (§3.7: η and η̇ are measurable from the IMU).
 struct ImuReading {
   double t_s = 0.0;
-  EulerRPY euler;                ///< η = (φ, θ, ψ), rad
+  EulerRPY euler;                  ///< η = (φ, θ, ψ), rad
   Vec3 euler_rate = Vec3::Zero();  ///< η̇ = W(η) Ω^c, rad/s
-  Vec3 w_NB_B = Vec3::Zero();    ///< gyro: Ω^c, rad/s
+  Vec3 w_NB_B = Vec3::Zero();      ///< gyro: Ω^c, rad/s
 };
 
 // ---- Perception (pixels → features) ---------------------------------------------------------
 
 /// Outcome of blob extraction on one image (thesis Alg. 1–3).
 enum class ExtractionStatus {
-  kFound = 0,        ///< all four blobs detected directly
-  kCompleted = 1,    ///< some blobs recovered from the board corners by a homography
-  kNotFound = 2,     ///< no valid target: no points are reported
-  kNoImage = 3,      ///< no frame was available at this step
+  kFound = 0,      ///< all four blobs detected directly
+  kCompleted = 1,  ///< some blobs recovered from the board corners by a homography
+  kNotFound = 2,   ///< no valid target: no points are reported
+  kNoImage = 3,    ///< no frame was available at this step
 };
 const char* ToString(ExtractionStatus s);
 
@@ -76,7 +76,7 @@ struct ImageMoments {
 /// What the outer loop receives from perception at a camera instant.
 struct FeatureMeasurement {
   double t_s = 0.0;
-  bool valid = false;   ///< false: target not measured at this instant (s is NaN)
+  bool valid = false;  ///< false: target not measured at this instant (s is NaN)
   ImageMoments s;
 };
 
@@ -91,14 +91,14 @@ struct VelocityEstimate {
 
 /// Outer-loop input u = (ψ̇, f1, f2, f3) of (3.3), with f = g E3 − R_VC E3 T/m (3.1), m/s².
 struct OuterCommand {
-  double psi_rate_d = 0.0;         ///< ψ̇_d, rad/s
-  Vec3 f_V = Vec3::Zero();         ///< (f1d, f2d, f3d), m/s², in V
+  double psi_rate_d = 0.0;  ///< ψ̇_d, rad/s
+  Vec3 f_V = Vec3::Zero();  ///< (f1d, f2d, f3d), m/s², in V
 };
 
 /// Thrust and attitude set-point for the inner loop, from (3.23)–(3.24).
 struct AttitudeSetpoint {
-  double thrust_N = 0.0;           ///< T_d
-  EulerRPY euler_d;                ///< η_d = (φ_d, θ_d, ψ_d), rad
+  double thrust_N = 0.0;              ///< T_d
+  EulerRPY euler_d;                   ///< η_d = (φ_d, θ_d, ψ_d), rad
   Vec3 euler_rate_d = Vec3::Zero();   ///< η̇_d feed-forward (zero unless a reference gives it)
   Vec3 euler_accel_d = Vec3::Zero();  ///< η̈_d feed-forward
 };
@@ -107,8 +107,8 @@ struct AttitudeSetpoint {
 
 /// Collective thrust and body torque τ^c demanded from the mixer (2.14).
 struct BodyWrenchCommand {
-  double thrust_N = 0.0;          ///< T along −b3
-  Vec3 tau_B = Vec3::Zero();      ///< τ^c in B, N·m
+  double thrust_N = 0.0;      ///< T along −b3
+  Vec3 tau_B = Vec3::Zero();  ///< τ^c in B, N·m
 };
 
 }  // namespace ibvs

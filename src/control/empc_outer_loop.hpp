@@ -20,11 +20,11 @@
 namespace ibvs {
 
 struct EmpcOuterLoopParams {
-  double yaw_gain = 2.0;               ///< K_ψ of (3.31), 1/s (§3.8.4: 2; §4.4.2: 10)
-  double switch_to_yaw_below = 0.1;    ///< weighted position error that counts as converged
-  double switch_back_above = 1.0;      ///< weighted position error that interrupts yaw control
-  double yaw_tolerance_rad = 0.01;     ///< |s4| below which yaw counts as regulated
-  double yaw_retrigger_rad = 0.03;     ///< |s4| above which a regulated yaw is regulated again
+  double yaw_gain = 2.0;             ///< K_ψ of (3.31), 1/s (§3.8.4: 2; §4.4.2: 10)
+  double switch_to_yaw_below = 0.1;  ///< weighted position error that counts as converged
+  double switch_back_above = 1.0;    ///< weighted position error that interrupts yaw control
+  double yaw_tolerance_rad = 0.01;   ///< |s4| below which yaw counts as regulated
+  double yaw_retrigger_rad = 0.03;   ///< |s4| above which a regulated yaw is regulated again
   double lost_hold_s = 0.5;
 };
 

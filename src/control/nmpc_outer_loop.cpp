@@ -31,8 +31,8 @@ OuterCommand NmpcOuterLoop::Compute(const OuterLoopInput& in) {
 
   // x_k = (s, v̂) (3.21) → ū_0.
   nmpc::State x0;
-  x0 << in.features.s.s1, in.features.s.s2, in.features.s.s3, in.features.s.s4,
-      in.velocity.v_V.x(), in.velocity.v_V.y(), in.velocity.v_V.z();
+  x0 << in.features.s.s1, in.features.s.s2, in.features.s.s3, in.features.s.s4, in.velocity.v_V.x(),
+      in.velocity.v_V.y(), in.velocity.v_V.z();
   solver_->Solve(x0, &result_);
   diag_.mode = "nmpc";
   diag_.solver_failed = !result_.success;

@@ -17,9 +17,9 @@ namespace ibvs {
 
 struct NmpcOuterLoopParams {
   NmpcParams nmpc = NmpcParams::ThesisSimulation();
-  bool fov_adjustment = false;     ///< (3.27)–(3.29) on the roll/pitch bounds
-  FovAdjustmentParams fov;         ///< its initial limits replace nmpc.roll/pitch_max_rad
-  double lost_hold_s = 0.5;        ///< hold the last command this long after losing the target
+  bool fov_adjustment = false;  ///< (3.27)–(3.29) on the roll/pitch bounds
+  FovAdjustmentParams fov;      ///< its initial limits replace nmpc.roll/pitch_max_rad
+  double lost_hold_s = 0.5;     ///< hold the last command this long after losing the target
 };
 
 class NmpcOuterLoop final : public OuterLoopController {

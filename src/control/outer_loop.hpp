@@ -11,18 +11,18 @@ struct OuterLoopInput {
   FeatureMeasurement features;  ///< latest measurement (valid == false when the target is lost)
   VelocityEstimate velocity;    ///< observer output, V frame
   ImuReading imu;
-  TargetPointsPx points;        ///< real-image points (used by the FOV adjustment law)
+  TargetPointsPx points;  ///< real-image points (used by the FOV adjustment law)
 };
 
 /// What the last Compute did (logged per step; counted in metrics.json).
 struct OuterLoopDiagnostics {
-  const char* mode = "hover";   ///< active law: nmpc, empc, yaw, hold (target lost), hover
+  const char* mode = "hover";         ///< active law: nmpc, empc, yaw, hold (target lost), hover
   bool outside_feasible_set = false;  ///< EMPC: state outside the explored partition
-  bool solver_failed = false;   ///< the optimiser did not converge (a fallback was applied)
-  int iterations = 0;           ///< optimiser iterations
-  double roll_max_rad = kNaN;   ///< roll/pitch bounds in force (3.25), (3.27)
+  bool solver_failed = false;         ///< the optimiser did not converge (a fallback was applied)
+  int iterations = 0;                 ///< optimiser iterations
+  double roll_max_rad = kNaN;         ///< roll/pitch bounds in force (3.25), (3.27)
   double pitch_max_rad = kNaN;
-  double scaling_factor = kNaN; ///< SF of the adjustment law (3.28), when enabled
+  double scaling_factor = kNaN;  ///< SF of the adjustment law (3.28), when enabled
 };
 
 class OuterLoopController {

@@ -8,8 +8,8 @@ namespace ibvs {
 namespace fs = std::filesystem;
 
 const std::vector<std::string>& OutputDir::OutputNames() {
-  static const std::vector<std::string> names{"metrics.json", "log.csv", "scenario.yaml",
-                                              "frames", "video.mp4"};
+  static const std::vector<std::string> names{"metrics.json", "log.csv", "scenario.yaml", "frames",
+                                              "video.mp4"};
   return names;
 }
 
@@ -17,14 +17,16 @@ OutputDir::OutputDir(const std::string& dir) : dir_(dir) {
   std::error_code ec;
   fs::create_directories(dir_, ec);
   if (ec || !fs::is_directory(dir_)) {
-    throw OutputError("cannot create output folder '" + dir + "': " +
-                      (ec ? ec.message() : "not a directory"));
+    throw OutputError("cannot create output folder '" + dir +
+                      "': " + (ec ? ec.message() : "not a directory"));
   }
   // Remove an earlier run's outputs (metrics.json first: the folder stops looking complete).
   for (const std::string& name : OutputNames()) {
     fs::remove_all(dir_ / name, ec);
     fs::remove_all(Partial(name), ec);
-    if (ec) throw OutputError("cannot remove old output '" + (dir_ / name).string() + "': " + ec.message());
+    if (ec)
+      throw OutputError("cannot remove old output '" + (dir_ / name).string() +
+                        "': " + ec.message());
   }
   // Writability probe, so a read-only or full location fails before simulating.
   const fs::path probe = dir_ / ".write_probe.partial";

@@ -34,7 +34,8 @@ std::string Fmt(const Json& v) { return v.dump(); }
 std::string Check(const std::string& key, const Json& rule, const Json& actual, const Json& golden,
                   const Json& tolerances, const std::string& file) {
   auto number = [&](const Json& v, const char* what) {
-    if (!v.is_number()) throw std::runtime_error(file + ": check '" + key + "': " + what + " is not a number");
+    if (!v.is_number())
+      throw std::runtime_error(file + ": check '" + key + "': " + what + " is not a number");
     return v.get<double>();
   };
   if (rule.contains("equals")) {
@@ -43,9 +44,11 @@ std::string Check(const std::string& key, const Json& rule, const Json& actual, 
   }
   if (rule.contains("near")) {
     const std::string tname = rule.value("tol", "");
-    if (!tolerances.contains(tname)) throw std::runtime_error(file + ": check '" + key + "': unknown tolerance '" + tname + "'");
+    if (!tolerances.contains(tname))
+      throw std::runtime_error(file + ": check '" + key + "': unknown tolerance '" + tname + "'");
     const double tol = number(tolerances[tname], "tolerance");
-    if (actual.is_null() || golden.is_null()) return actual == golden ? "" : "expected " + Fmt(golden);
+    if (actual.is_null() || golden.is_null())
+      return actual == golden ? "" : "expected " + Fmt(golden);
     if (actual.is_array() || golden.is_array()) {  // element by element, same length
       if (!actual.is_array() || !golden.is_array() || actual.size() != golden.size()) {
         return "expected " + std::to_string(golden.size()) + " elements like " + Fmt(golden);
@@ -65,7 +68,8 @@ std::string Check(const std::string& key, const Json& rule, const Json& actual, 
   if (rule.contains("max") || rule.contains("min")) {
     if (actual.is_null()) return "is null";
     const double a = number(actual, "metric");
-    if (rule.contains("max") && a > number(rule["max"], "max")) return "exceeds " + Fmt(rule["max"]);
+    if (rule.contains("max") && a > number(rule["max"], "max"))
+      return "exceeds " + Fmt(rule["max"]);
     if (rule.contains("min") && a < number(rule["min"], "min")) return "below " + Fmt(rule["min"]);
     return "";
   }
@@ -73,11 +77,13 @@ std::string Check(const std::string& key, const Json& rule, const Json& actual, 
     const double bound = number(rule["abs_max"], "abs_max");
     const Json list = actual.is_array() ? actual : Json::array({actual});
     for (const Json& v : list) {
-      if (v.is_null() || std::fabs(number(v, "metric")) > bound) return "an element exceeds " + Fmt(rule["abs_max"]);
+      if (v.is_null() || std::fabs(number(v, "metric")) > bound)
+        return "an element exceeds " + Fmt(rule["abs_max"]);
     }
     return "";
   }
-  throw std::runtime_error(file + ": check '" + key + "': expected equals, near, max, min or abs_max");
+  throw std::runtime_error(file + ": check '" + key +
+                           "': expected equals, near, max, min or abs_max");
 }
 
 }  // namespace
@@ -92,7 +98,8 @@ RegressionOutcome RunSweepRegression(Json g, const std::string& golden_path,
   bo.out_dir = out_dir;
   std::filesystem::remove_all(out_dir);  // a fresh batch, not a resumed one
   if (batch::RunBatchCommand(bo) != 0) {
-    throw std::runtime_error(golden_path + ": the batch of '" + bo.sweep_path + "' had failed runs");
+    throw std::runtime_error(golden_path + ": the batch of '" + bo.sweep_path +
+                             "' had failed runs");
   }
   const std::vector<batch::CsvRow> rows =
       batch::ParseCsv(batch::ReadFile(std::filesystem::path(out_dir) / "summary.csv"));
@@ -105,10 +112,14 @@ RegressionOutcome RunSweepRegression(Json g, const std::string& golden_path,
       const std::string& cell = rows[r][c];
       char* end = nullptr;
       const double v = std::strtod(cell.c_str(), &end);
-      if (cell.empty()) row[header[c]] = nullptr;
-      else if (cell == "true" || cell == "false") row[header[c]] = cell == "true";
-      else if (end && *end == '\0') row[header[c]] = v;
-      else row[header[c]] = cell;
+      if (cell.empty())
+        row[header[c]] = nullptr;
+      else if (cell == "true" || cell == "false")
+        row[header[c]] = cell == "true";
+      else if (end && *end == '\0')
+        row[header[c]] = v;
+      else
+        row[header[c]] = cell;
     }
     runs[rows[r][0]] = row;
   }
@@ -144,10 +155,11 @@ RegressionOutcome RunSweepRegression(Json g, const std::string& golden_path,
   for (const auto& [id, row] : runs.items()) {
     for (const auto& [col, rule] : g["checks"].items()) {
       const Json gold = golden.contains(id) ? golden[id].value(col, Json()) : Json();
-      const std::string why = Check(col, rule, row.value(col, Json()), gold, tolerances, golden_path);
+      const std::string why =
+          Check(col, rule, row.value(col, Json()), gold, tolerances, golden_path);
       if (!why.empty()) {
-        rep << "  FAIL  " << id << "." << col << " = " << Fmt(row.value(col, Json())) << "  (" << why
-            << ")\n";
+        rep << "  FAIL  " << id << "." << col << " = " << Fmt(row.value(col, Json())) << "  ("
+            << why << ")\n";
         out.passed = false;
       }
     }
@@ -168,8 +180,10 @@ RegressionOutcome RunRegression(const std::string& golden_path, const std::strin
     if (!g.contains(k)) throw std::runtime_error(golden_path + ": missing key '" + k + "'");
   }
   std::vector<std::string> overrides;
-  for (const Json& o : g.value("overrides", Json::array())) overrides.push_back(o.get<std::string>());
-  const std::string scenario_path = std::string(IBVS_SOURCE_DIR) + "/" + g["scenario"].get<std::string>();
+  for (const Json& o : g.value("overrides", Json::array()))
+    overrides.push_back(o.get<std::string>());
+  const std::string scenario_path =
+      std::string(IBVS_SOURCE_DIR) + "/" + g["scenario"].get<std::string>();
 
   // Run the scenario.
   RunOptions opt;
@@ -201,7 +215,8 @@ RegressionOutcome RunRegression(const std::string& golden_path, const std::strin
   out.passed = true;
   const Json tolerances = g.value("tolerances", Json::object());
   for (const auto& [key, rule] : g["checks"].items()) {
-    if (!metrics.contains(key)) throw std::runtime_error(golden_path + ": metrics.json has no '" + key + "'");
+    if (!metrics.contains(key))
+      throw std::runtime_error(golden_path + ": metrics.json has no '" + key + "'");
     const std::string why =
         Check(key, rule, metrics[key], golden.value(key, Json()), tolerances, golden_path);
     rep << (why.empty() ? "  ok    " : "  FAIL  ") << key << " = " << Fmt(metrics[key])

@@ -36,7 +36,10 @@ void Put(std::string& line, const char* s) {
 class LogWriter final : public StepObserver {
  public:
   LogWriter(OutputDir& dir, const RunOptions& o, const Scenario& s)
-      : dir_(dir), csv_(dir.Open("log.csv")), frames_every_(s.frames_every), overlay_(o.overlay),
+      : dir_(dir),
+        csv_(dir.Open("log.csv")),
+        frames_every_(s.frames_every),
+        overlay_(o.overlay),
         camera_(s.camera) {
     if (o.write_frames) frames_dir_ = dir.Folder("frames");
     if (o.write_video) {
@@ -117,7 +120,8 @@ class LogWriter final : public StepObserver {
   cv::Mat Overlay(const StepRecord& r) const {
     cv::Mat bgr;
     cv::cvtColor(r.frame->gray, bgr, cv::COLOR_GRAY2BGR);
-    const int radius = std::max(3, camera_.width_px / 150), thick = std::max(1, camera_.width_px / 400);
+    const int radius = std::max(3, camera_.width_px / 150),
+              thick = std::max(1, camera_.width_px / 400);
     double margin = kNaN;
     if (r.points.valid()) {
       margin = 1e300;
@@ -125,7 +129,8 @@ class LogWriter final : public StepObserver {
         const Vec2& p = r.points.point_px[k];
         cv::circle(bgr, cv::Point(int(std::lround(p.x())), int(std::lround(p.y()))), radius,
                    r.points.measured[k] ? cv::Scalar(0, 200, 0) : cv::Scalar(0, 200, 255), thick);
-        margin = std::min({margin, p.x(), camera_.width_px - 1 - p.x(), p.y(), camera_.height_px - 1 - p.y()});
+        margin = std::min(
+            {margin, p.x(), camera_.width_px - 1 - p.x(), p.y(), camera_.height_px - 1 - p.y()});
       }
     }
     for (const Vec2& uv : r.feature_detail.uv_V_m) {
@@ -171,8 +176,8 @@ class MetricsAccumulator final : public StepObserver {
   void OnStep(const StepRecord& r) override {
     // After the §4.4.1 termination (landing) the servoing metrics are frozen; the final pose
     // metrics still use the last step.
-    const bool servoing = std::strcmp(r.outer.mode, "landing") != 0 &&
-                          std::strcmp(r.outer.mode, "landed") != 0;
+    const bool servoing =
+        std::strcmp(r.outer.mode, "landing") != 0 && std::strcmp(r.outer.mode, "landed") != 0;
     // Sequence of active outer-loop laws (e.g. empc → yaw → empc, Fig. 3.12c).
     if (sequence_.empty() || sequence_.back() != r.outer.mode) {
       sequence_.push_back(r.outer.mode);
@@ -226,8 +231,8 @@ class MetricsAccumulator final : public StepObserver {
       const ImageMoments& s = r.features.s;
       last_error_ = {s.s1, s.s2, s.s3 - 1.0, s.s4};
       have_error_ = true;
-      const double e = std::max({std::fabs(s.s1), std::fabs(s.s2), std::fabs(s.s3 - 1.0),
-                                 std::fabs(s.s4)});
+      const double e =
+          std::max({std::fabs(s.s1), std::fabs(s.s2), std::fabs(s.s3 - 1.0), std::fabs(s.s4)});
       const bool within = e < sc_.convergence_tolerance;
       if (within) {
         if (converged_since_ < 0) converged_since_ = r.t_s;
@@ -259,7 +264,8 @@ class MetricsAccumulator final : public StepObserver {
     const double t_conv = landing_started_ && converged_since_ < 0 ? landing_t_ : converged_since_;
     j["convergence_time_s"] = converged ? ordered_json(t_conv) : ordered_json(nullptr);
     ordered_json fe = ordered_json::array();
-    for (double e : last_error_) fe.push_back(have_error_ ? ordered_json(e) : ordered_json(nullptr));
+    for (double e : last_error_)
+      fe.push_back(have_error_ ? ordered_json(e) : ordered_json(nullptr));
     j["final_feature_error"] = fe;
     Vec2 c = Vec2::Zero();
     for (const Vec2& p : sc_.disc_centres_ned) c += p / kNumTargetPoints;
@@ -274,20 +280,24 @@ class MetricsAccumulator final : public StepObserver {
     j["max_abs_roll_cmd_rad"] = max_roll_;
     j["max_abs_pitch_cmd_rad"] = max_pitch_;
     j["min_fov_margin_px"] = any_point_ && std::isfinite(min_margin_) ? ordered_json(min_margin_)
-                                                                       : ordered_json(nullptr);
+                                                                      : ordered_json(nullptr);
     j["frames_target_lost"] = frames_lost_;
     j["frames_dropped"] = frames_dropped_;
     j["solver_failures"] = solver_failures_;
     j["empc_outside_steps"] = empc_outside_;
     std::vector<double> t = solve_ms_;
     std::sort(t.begin(), t.end());
-    auto q = [&](double f) { return t.empty() ? 0.0 : t[std::min(t.size() - 1, size_t(f * t.size()))]; };
-    j["controller_solve_ms"] = {{"median", q(0.5)}, {"p99", q(0.99)}, {"max", t.empty() ? 0.0 : t.back()}};
+    auto q = [&](double f) {
+      return t.empty() ? 0.0 : t[std::min(t.size() - 1, size_t(f * t.size()))];
+    };
+    j["controller_solve_ms"] = {
+        {"median", q(0.5)}, {"p99", q(0.99)}, {"max", t.empty() ? 0.0 : t.back()}};
     j["attitude_error_settled_max_rad"] = att_settled_max_;
     j["max_position_deviation_after_convergence_m"] =
         ever_converged_ ? ordered_json(max_dev_after_conv_) : ordered_json(nullptr);
     ordered_json rec = ordered_json::array();
-    for (double g : gust_recovery_s_) rec.push_back(g >= 0 ? ordered_json(g) : ordered_json(nullptr));
+    for (double g : gust_recovery_s_)
+      rec.push_back(g >= 0 ? ordered_json(g) : ordered_json(nullptr));
     j["gust_recovery_s"] = rec;
     j["observer_error_rms_mps"] = obs_n_ ? std::sqrt(obs_err_sq_ / obs_n_) : 0.0;
     j["observer_error_max_mps"] = obs_err_max_;
@@ -373,8 +383,9 @@ RunResult RunScenario(const Scenario& scenario, const RunOptions& options) {
   mj["status"] = numerical_error.empty() ? "completed" : "numerical_error";
   if (!numerical_error.empty()) mj["numerical_error"] = numerical_error;
   mj["imu_fault_steps"] = loop.imu_fault_steps();
-  mj["terminated_at_s"] = loop.terminated_at_s() >= 0 ? nlohmann::ordered_json(loop.terminated_at_s())
-                                                      : nlohmann::ordered_json(nullptr);
+  mj["terminated_at_s"] = loop.terminated_at_s() >= 0
+                              ? nlohmann::ordered_json(loop.terminated_at_s())
+                              : nlohmann::ordered_json(nullptr);
   mj["landed"] = loop.landed();
   if (scenario.controller_type == "empc") mj["empc_regions"] = loop.empc_regions();
   result.metrics_json = mj.dump(2) + "\n";
@@ -386,7 +397,8 @@ RunResult RunScenario(const Scenario& scenario, const RunOptions& options) {
   }
   dir.Commit("metrics.json");
   result.out_dir = dir.path().string();
-  if (!numerical_error.empty()) throw SimulationStopped(numerical_error + " (outputs in " + result.out_dir + ")");
+  if (!numerical_error.empty())
+    throw SimulationStopped(numerical_error + " (outputs in " + result.out_dir + ")");
   return result;
 }
 

@@ -75,8 +75,8 @@ void QuadrotorPlant::ApplyParams() {
     m->site_pos[3 * site + 1] = r_F.y();
     mjtNum* gear = m->actuator_gear + 6 * actuator_id_[i];
     gear[0] = gear[1] = gear[3] = gear[4] = 0.0;
-    gear[2] = 1.0;                                             // thrust along +z_F = −b3
-    gear[5] = -kYawSignB3[i] * p.yaw_moment_per_thrust_m;      // about z_F = −b3
+    gear[2] = 1.0;                                         // thrust along +z_F = −b3
+    gear[5] = -kYawSignB3[i] * p.yaw_moment_per_thrust_m;  // about z_F = −b3
     m->actuator_ctrllimited[actuator_id_[i]] = 1;
     m->actuator_ctrlrange[2 * actuator_id_[i]] = p.rotor_thrust_min_N;
     m->actuator_ctrlrange[2 * actuator_id_[i] + 1] = p.rotor_thrust_max_N;
@@ -106,9 +106,8 @@ void QuadrotorPlant::ApplyParams() {
   }
 
   // Motor lag as an exact first-order discretisation over one physics step.
-  lag_alpha_ = p.motor_time_constant_s > 0
-                   ? 1.0 - std::exp(-p.physics_dt_s / p.motor_time_constant_s)
-                   : 1.0;
+  lag_alpha_ =
+      p.motor_time_constant_s > 0 ? 1.0 - std::exp(-p.physics_dt_s / p.motor_time_constant_s) : 1.0;
 }
 
 void QuadrotorPlant::Reset(const InitialState& x0) {

@@ -22,23 +22,23 @@ struct TargetParams {
   double board_width_m = 0.6;   ///< along n2
   double disc_radius_m = 0.05;
   /// Disc centres (x_N, y_N) on the ground plane z_N = 0, thesis §3.8.1 order.
-  std::array<Vec2, kNumTargetPoints> disc_centres_N{
-      Vec2(0.25, 0.2), Vec2(-0.25, 0.2), Vec2(-0.25, -0.2), Vec2(0.25, -0.2)};
+  std::array<Vec2, kNumTargetPoints> disc_centres_N{Vec2(0.25, 0.2), Vec2(-0.25, 0.2),
+                                                    Vec2(-0.25, -0.2), Vec2(0.25, -0.2)};
 };
 
 struct PlantParams {
   /// MJCF with the names used in models/quadrotor_scene.xml (default: that file).
   std::string model_path = IBVS_SOURCE_DIR "/models/quadrotor_scene.xml";
-  double physics_dt_s = 0.001;   ///< MuJoCo timestep
-  double gravity_mps2 = 9.8;     ///< thesis §3.8.1
-  double mass_kg = 1.2;          ///< §3.8.1
+  double physics_dt_s = 0.001;                  ///< MuJoCo timestep
+  double gravity_mps2 = 9.8;                    ///< thesis §3.8.1
+  double mass_kg = 1.2;                         ///< §3.8.1
   Vec3 inertia_diag_kgm2{0.013, 0.013, 0.023};  ///< §3.8.1, principal axes = B
-  double arm_length_m = 0.225;   ///< l of (2.12): COG to rotor axis
-  double yaw_moment_per_thrust_m = 0.016;  ///< K_τ / K_T of (2.13)
-  double rotor_thrust_min_N = 0.0;          ///< < 0 only for idealised (reversible) rotors
-  double rotor_thrust_max_N = 5.88;        ///< per rotor: thrust-to-weight 2 at 1.2 kg
-  double motor_time_constant_s = 0.0;      ///< 0 = thrust follows the command instantly
-  Vec3 camera_offset_B_m = Vec3::Zero();   ///< d: camera origin relative to the COG, in B (§4.3.3)
+  double arm_length_m = 0.225;                  ///< l of (2.12): COG to rotor axis
+  double yaw_moment_per_thrust_m = 0.016;       ///< K_τ / K_T of (2.13)
+  double rotor_thrust_min_N = 0.0;              ///< < 0 only for idealised (reversible) rotors
+  double rotor_thrust_max_N = 5.88;             ///< per rotor: thrust-to-weight 2 at 1.2 kg
+  double motor_time_constant_s = 0.0;           ///< 0 = thrust follows the command instantly
+  Vec3 camera_offset_B_m = Vec3::Zero();  ///< d: camera origin relative to the COG, in B (§4.3.3)
   TargetParams target;
 };
 
@@ -79,7 +79,7 @@ class QuadrotorPlant {
   int body_id_ = -1, camera_id_ = -1;
   std::array<int, kNumRotors> actuator_id_{};
   std::array<double, kNumRotors> thrust_N_{};  ///< motor-lag state: thrust produced now
-  double lag_alpha_ = 1.0;                      ///< 1 − exp(−dt/τ_m)
+  double lag_alpha_ = 1.0;                     ///< 1 − exp(−dt/τ_m)
 };
 
 }  // namespace ibvs

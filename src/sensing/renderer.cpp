@@ -39,8 +39,10 @@ OffscreenRenderer::OffscreenRenderer(const mjModel* m, int camera_id, const Came
   rm->vis.global.offheight = H;
   rm->vis.quality.offsamples = options.multisamples;
   for (int i = 0; i < 3; ++i) {
-    rm->vis.headlight.ambient[i] = static_cast<float>(rm->vis.headlight.ambient[i] * options.light_scale);
-    rm->vis.headlight.diffuse[i] = static_cast<float>(rm->vis.headlight.diffuse[i] * options.light_scale);
+    rm->vis.headlight.ambient[i] =
+        static_cast<float>(rm->vis.headlight.ambient[i] * options.light_scale);
+    rm->vis.headlight.diffuse[i] =
+        static_cast<float>(rm->vis.headlight.diffuse[i] * options.light_scale);
   }
   gl_->data.reset(mj_makeData(rm));
 
@@ -182,10 +184,11 @@ const CameraFrame& OffscreenRenderer::Render(const mjData* d) {
   ++frame_.index;
   frame_.t_s = d->time;
   const Eigen::Map<const Eigen::Matrix<mjtNum, 3, 3, Eigen::RowMajor>> R_WCam(rd->cam_xmat +
-                                                                                9 * camera_id_);
+                                                                              9 * camera_id_);
   frame_.R_NC = RotationNBFromWF(R_WCam);
-  frame_.p_NC_N = PositionNFromW(Vec3(rd->cam_xpos[3 * camera_id_], rd->cam_xpos[3 * camera_id_ + 1],
-                                      rd->cam_xpos[3 * camera_id_ + 2]));
+  frame_.p_NC_N =
+      PositionNFromW(Vec3(rd->cam_xpos[3 * camera_id_], rd->cam_xpos[3 * camera_id_ + 1],
+                          rd->cam_xpos[3 * camera_id_ + 2]));
   return frame_;
 }
 
@@ -196,13 +199,14 @@ bool OffscreenRenderer::ContentWindow(cv::Rect* window) const {
   const Vec3 cam_p(rd->cam_xpos[3 * camera_id_], rd->cam_xpos[3 * camera_id_ + 1],
                    rd->cam_xpos[3 * camera_id_ + 2]);
   const Eigen::Map<const Eigen::Matrix<mjtNum, 3, 3, Eigen::RowMajor>> R_WCam(rd->cam_xmat +
-                                                                                9 * camera_id_);
+                                                                              9 * camera_id_);
   const double f = K_.fy_px(), cx = 0.5 * (K_.width_px - 1), cy = 0.5 * (K_.height_px - 1);
   const double near = rm->vis.map.znear * rm->stat.extent;
   double c_min = 1e300, c_max = -1e300, r_min = 1e300, r_max = -1e300;
   bool any = false;
   for (int g = 0; g < rm->ngeom; ++g) {
-    if (g == gl_->ground_geom || !gl_->opt.geomgroup[std::clamp(rm->geom_group[g], 0, mjNGROUP - 1)]) {
+    if (g == gl_->ground_geom ||
+        !gl_->opt.geomgroup[std::clamp(rm->geom_group[g], 0, mjNGROUP - 1)]) {
       continue;
     }
     if (rm->geom_rgba[4 * g + 3] == 0) continue;  // invisible

@@ -30,20 +30,20 @@
 namespace ibvs {
 
 struct RenderOptions {
-  int multisamples = 0;        ///< MSAA samples (0 = off; 4 = MuJoCo's default, ~2x slower)
-  bool shadows = false;        ///< shadow mapping (~3x slower with reflections)
+  int multisamples = 0;  ///< MSAA samples (0 = off; 4 = MuJoCo's default, ~2x slower)
+  bool shadows = false;  ///< shadow mapping (~3x slower with reflections)
   bool reflections = false;
-  double light_scale = 1.0;    ///< scales the headlight's ambient and diffuse intensity
-  bool crop_to_content = true; ///< rasterise only the window that can show non-ground geoms
+  double light_scale = 1.0;     ///< scales the headlight's ambient and diffuse intensity
+  bool crop_to_content = true;  ///< rasterise only the window that can show non-ground geoms
 };
 
 /// One camera image with the instant and the true camera pose it was rendered at.
 struct CameraFrame {
-  long index = 0;               ///< frame counter from 0
+  long index = 0;  ///< frame counter from 0
   double t_s = 0.0;
-  cv::Mat gray;                 ///< CV_8UC1, height × width; owned by the renderer until the next frame
-  Vec3 p_NC_N = Vec3::Zero();   ///< camera origin in N, m
-  Mat3 R_NC = Mat3::Identity(); ///< camera orientation in N
+  cv::Mat gray;  ///< CV_8UC1, height × width; owned by the renderer until the next frame
+  Vec3 p_NC_N = Vec3::Zero();    ///< camera origin in N, m
+  Mat3 R_NC = Mat3::Identity();  ///< camera orientation in N
 };
 
 class OffscreenRenderer {

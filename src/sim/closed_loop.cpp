@@ -38,8 +38,8 @@ ClosedLoop::ClosedLoop(const Scenario& scenario) : sc_(scenario) {
     ro.shadows = sc_.camera_shadows;
     ro.reflections = sc_.camera_reflections;
     ro.light_scale = sc_.camera_light_scale;
-    renderer_ = std::make_unique<OffscreenRenderer>(plant_->model(), plant_->camera_id(),
-                                                    sc_.camera, ro);
+    renderer_ =
+        std::make_unique<OffscreenRenderer>(plant_->model(), plant_->camera_id(), sc_.camera, ro);
   }
   // Sensor realism: only built when an effect is on (so the default path is untouched).
   const CameraEffectsParams& fx = sc_.camera_effects;
@@ -107,7 +107,8 @@ ClosedLoop::ClosedLoop(const Scenario& scenario) : sc_(scenario) {
     np.nmpc.mass_kg = sc_.mass_kg;
     np.nmpc.g = sc_.gravity_mps2;
     np.nmpc.z_star_m = sc_.z_star_m;
-    np.nmpc.T_pred_s = sc_.nmpc_prediction_step_s > 0 ? sc_.nmpc_prediction_step_s : sc_.outer_period_s;
+    np.nmpc.T_pred_s =
+        sc_.nmpc_prediction_step_s > 0 ? sc_.nmpc_prediction_step_s : sc_.outer_period_s;
     np.nmpc.thrust_min_N = sc_.nmpc_thrust_min_mg * sc_.mass_kg * sc_.gravity_mps2;
     np.nmpc.thrust_max_N = sc_.nmpc_thrust_max_mg * sc_.mass_kg * sc_.gravity_mps2;
     np.fov_adjustment = sc_.fov_adjustment;
@@ -149,8 +150,8 @@ ClosedLoop::ClosedLoop(const Scenario& scenario) : sc_(scenario) {
 ClosedLoop::~ClosedLoop() = default;
 
 NumericalHealthError::NumericalHealthError(const std::string& sig, double t)
-    : std::runtime_error("numerical health check: non-finite " + sig + " at t = " +
-                         std::to_string(t) + " s"),
+    : std::runtime_error("numerical health check: non-finite " + sig +
+                         " at t = " + std::to_string(t) + " s"),
       signal(sig),
       t_s(t) {}
 
@@ -190,7 +191,8 @@ double ClosedLoop::StepTime(long physics_steps) const {
   // n / rate is correctly rounded when the rate 1/dt is an integer (5520 / 1000 = 5.52), where
   // n · dt is not (5520 · 0.001 = 5.5200000000000005).
   const double rate = std::round(1.0 / sc_.physics_dt_s);
-  if (std::fabs(rate * sc_.physics_dt_s - 1.0) < 1e-12) return static_cast<double>(physics_steps) / rate;
+  if (std::fabs(rate * sc_.physics_dt_s - 1.0) < 1e-12)
+    return static_cast<double>(physics_steps) / rate;
   return static_cast<double>(physics_steps) * sc_.physics_dt_s;
 }
 
@@ -217,15 +219,16 @@ void ClosedLoop::PhysicsStep(const RotorCommand& rotors) {
   if (blur_data_) {  // poses of the last exposure window, for motion-blur sub-frames
     const mjData* d = plant_->data();
     qpos_history_.emplace_back(d->qpos, d->qpos + plant_->model()->nq);
-    const size_t keep = static_cast<size_t>(std::ceil(sc_.camera_effects.exposure_time_s / sc_.physics_dt_s)) + 2;
+    const size_t keep =
+        static_cast<size_t>(std::ceil(sc_.camera_effects.exposure_time_s / sc_.physics_dt_s)) + 2;
     while (qpos_history_.size() > keep) qpos_history_.pop_front();
   }
 }
 
 ImageMoments ClosedLoop::IdealMoments() const {
   const PlantState x = plant_->state();
-  return MomentsFromPose(x.p_NB_N + x.R_NB * sc_.camera_offset_body_m, x.R_NB,
-                         features_.target_N, features_);
+  return MomentsFromPose(x.p_NB_N + x.R_NB * sc_.camera_offset_body_m, x.R_NB, features_.target_N,
+                         features_);
 }
 
 void ClosedLoop::Perceive(StepRecord& r) {
@@ -316,7 +319,8 @@ const CameraFrame* ClosedLoop::SensorFrame(const CameraFrame* rendered, long k, 
     for (double ts : effects_->SubframeTimesFor(t_s)) {
       const long back = std::lround((t_s - ts) / sc_.physics_dt_s);
       const long idx = static_cast<long>(qpos_history_.size()) - 1 - back;
-      const std::vector<double>& q = qpos_history_[std::clamp(idx, 0L, static_cast<long>(qpos_history_.size()) - 1)];
+      const std::vector<double>& q =
+          qpos_history_[std::clamp(idx, 0L, static_cast<long>(qpos_history_.size()) - 1)];
       mju_copy(blur_data_->qpos, q.data(), plant_->model()->nq);
       subframes.push_back(renderer_->Render(blur_data_.get()).gray.clone());
     }
@@ -361,7 +365,8 @@ StepRecord ClosedLoop::Sense(long k, double t_s) {
       if (sc_.fault_camera == "garbage") {
         for (int row = 0; row < faulty_frame_.gray.rows; ++row) {
           uchar* px = faulty_frame_.gray.ptr<uchar>(row);
-          for (int c = 0; c < faulty_frame_.gray.cols; ++c) px[c] = static_cast<uchar>(fault_rng_() & 0xff);
+          for (int c = 0; c < faulty_frame_.gray.cols; ++c)
+            px[c] = static_cast<uchar>(fault_rng_() & 0xff);
         }
       }
       r.frame = &faulty_frame_;
@@ -428,8 +433,8 @@ void ClosedLoop::ComputeOuterCommand(StepRecord& r) {
   if (sc_.delay_mode == "measured") delay_s = 1e-3 * r.controller_solve_ms;
   if (sc_.delay_mode == "fixed") delay_s = sc_.fixed_delay_s;
   if (sc_.delay_mode == "rate") delay_s = every * sc_.outer_period_s;
-  const long due = r.step * inner_per_outer_ +
-                   static_cast<long>(std::ceil(delay_s / sc_.inner_period_s - 1e-9));
+  const long due =
+      r.step * inner_per_outer_ + static_cast<long>(std::ceil(delay_s / sc_.inner_period_s - 1e-9));
   if (InjectNow("command", r.t_s)) u.f_V.z() = kNaN;
   Check(std::isfinite(u.psi_rate_d) && u.f_V.allFinite(), "outer-loop command", r.t_s);
   pending_.push_back({due, u});

@@ -16,14 +16,14 @@
 #include <stdexcept>
 #include <string>
 
+#include "camera_effects/camera_effects.hpp"
+#include "camera_effects/frame_delay_line.hpp"
 #include "common/signals.hpp"
 #include "control/attitude_pd.hpp"
 #include "control/attitude_reference.hpp"
 #include "control/landing.hpp"
 #include "control/mixer.hpp"
 #include "control/nmpc_outer_loop.hpp"
-#include "camera_effects/camera_effects.hpp"
-#include "camera_effects/frame_delay_line.hpp"
 #include "control/outer_loop.hpp"
 #include "estimation/high_gain_observer.hpp"
 #include "features/feature_pipeline.hpp"
@@ -47,12 +47,12 @@ struct StepRecord {
   TargetPointsPx points;               ///< extraction result (real image, px)
   std::array<Vec2, kNumTargetPoints> true_points_px{};  ///< (2.15)–(2.16) of the disc centres
   FeatureIntermediates feature_detail;  ///< metric and virtual-plane points, raw moments
-  FeatureMeasurement features;         ///< measured s (valid == false when not measured)
-  VelocityEstimate velocity;           ///< observer estimate
-  OuterCommand command;                ///< u applied over the next period
-  AttitudeSetpoint setpoint;           ///< (3.23)–(3.24) applied over the next period
-  OuterLoopDiagnostics outer;          ///< active law, solver status, roll/pitch bounds
-  double controller_solve_ms = 0.0;    ///< wall time of the outer-loop computation
+  FeatureMeasurement features;          ///< measured s (valid == false when not measured)
+  VelocityEstimate velocity;            ///< observer estimate
+  OuterCommand command;                 ///< u applied over the next period
+  AttitudeSetpoint setpoint;            ///< (3.23)–(3.24) applied over the next period
+  OuterLoopDiagnostics outer;           ///< active law, solver status, roll/pitch bounds
+  double controller_solve_ms = 0.0;     ///< wall time of the outer-loop computation
 };
 
 /// A non-finite value found by the per-step health check (which signal, at which time).

@@ -19,7 +19,9 @@ EmpcProvision ProvideEmpcController(const Scenario& s) {
       throw ScenarioError("key 'controller.empc.file': " + std::string(e.what()));
     }
     if (p.controller->form() != EmpcFormOf(s)) {
-      throw ScenarioError(s.empc_file + ": key 'controller.empc.file': the controller's form differs from controller.empc.form");
+      throw ScenarioError(
+          s.empc_file +
+          ": key 'controller.empc.file': the controller's form differs from controller.empc.form");
     }
     p.source = "loaded " + s.empc_file;
     return p;

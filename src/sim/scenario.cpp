@@ -1,5 +1,4 @@
 #include "sim/scenario.hpp"
-#include "plant/plant.hpp"
 
 #include <yaml-cpp/yaml.h>
 
@@ -12,6 +11,8 @@
 #include <map>
 #include <set>
 #include <sstream>
+
+#include "plant/plant.hpp"
 
 namespace ibvs {
 namespace {
@@ -236,9 +237,12 @@ class Loader {
     }
     if (!from_set && n.Mark().line >= 0) where += ":" + std::to_string(n.Mark().line + 1);
     std::string got;
-    if (n.IsScalar()) got = ", got '" + n.Scalar() + "'";
-    else if (n.IsSequence()) got = ", got a list";
-    else if (n.IsMap()) got = ", got a mapping";
+    if (n.IsScalar())
+      got = ", got '" + n.Scalar() + "'";
+    else if (n.IsSequence())
+      got = ", got a list";
+    else if (n.IsMap())
+      got = ", got a mapping";
     throw ScenarioError(where + ": key '" + path + "': expected " + expected + got);
   }
 
@@ -316,15 +320,21 @@ class Loader {
         if (!n[i].IsMap()) Fail(item, what, n[i]);
         GustParams g;
         for (const auto& kv : n[i]) {
-          const std::string k = kv.first.as<std::string>();
+          const std::string k = KeyName(kv.first, item);
           const std::string kp = item + "." + k;
-          if (k == "amplitude_mps") g.amplitude_mps = ToDouble(kp, kv.second, NonNegative);
-          else if (k == "start_s") g.start_s = ToDouble(kp, kv.second, NonNegative);
-          else if (k == "duration_s") g.duration_s = ToDouble(kp, kv.second, Positive);
-          else if (k == "length_m") g.length_m = ToDouble(kp, kv.second, Positive);
-          else if (k == "hold_s") g.hold_s = ToDouble(kp, kv.second, NonNegative);
+          if (k == "amplitude_mps")
+            g.amplitude_mps = ToDouble(kp, kv.second, NonNegative);
+          else if (k == "start_s")
+            g.start_s = ToDouble(kp, kv.second, NonNegative);
+          else if (k == "duration_s")
+            g.duration_s = ToDouble(kp, kv.second, Positive);
+          else if (k == "length_m")
+            g.length_m = ToDouble(kp, kv.second, Positive);
+          else if (k == "hold_s")
+            g.hold_s = ToDouble(kp, kv.second, NonNegative);
           else if (k == "direction_ned") {
-            if (!kv.second.IsSequence() || kv.second.size() != 3) Fail(kp, "a list of 3 numbers", kv.second);
+            if (!kv.second.IsSequence() || kv.second.size() != 3)
+              Fail(kp, "a list of 3 numbers", kv.second);
             for (int a = 0; a < 3; ++a) g.direction_N[a] = ToDouble(kp, kv.second[a], AnyFinite);
             if (g.direction_N.norm() < 1e-9) Fail(kp, "a non-zero direction", kv.second);
           } else {
@@ -345,10 +355,13 @@ class Loader {
         if (!n[i].IsMap()) Fail(item, what, n[i]);
         DropBurst b;
         for (const auto& kv : n[i]) {
-          const std::string k = kv.first.as<std::string>();
-          if (k == "start_s") b.start_s = ToDouble(item + ".start_s", kv.second, NonNegative);
-          else if (k == "duration_s") b.duration_s = ToDouble(item + ".duration_s", kv.second, NonNegative);
-          else throw ScenarioError(source_ + ": unknown key '" + item + "." + k + "'");
+          const std::string k = KeyName(kv.first, item);
+          if (k == "start_s")
+            b.start_s = ToDouble(item + ".start_s", kv.second, NonNegative);
+          else if (k == "duration_s")
+            b.duration_s = ToDouble(item + ".duration_s", kv.second, NonNegative);
+          else
+            throw ScenarioError(source_ + ": unknown key '" + item + "." + k + "'");
         }
         out.push_back(b);
       }
@@ -363,6 +376,13 @@ class Loader {
         for (int i = 0; i < 2; ++i) out[k][i] = ToDouble(path, n[k][i], AnyFinite, what);
       }
     }
+  }
+
+  /// A mapping key as a name; a list or mapping used as a key (`{[1, 2]: 3}`) is rejected here
+  /// (YAML::Node::as<std::string> would throw a YAML exception instead of a ScenarioError).
+  std::string KeyName(const YAML::Node& key, const std::string& where) const {
+    if (!key.IsScalar() && !key.IsNull()) Fail(where, "plain key names", key);
+    return key.as<std::string>();
   }
 
   /// Every leaf of the document must be a known key.
@@ -390,7 +410,8 @@ class Loader {
     return v;
   }
 
-  void Walk(const YAML::Node& n, const std::string& prefix, const std::set<std::string>& known) const {
+  void Walk(const YAML::Node& n, const std::string& prefix,
+            const std::set<std::string>& known) const {
     if (!n.IsMap()) {
       if (!prefix.empty() && !known.count(prefix)) {
         std::string where = set_by_.count(prefix) ? set_by_.at(prefix) : source_;
@@ -403,7 +424,7 @@ class Loader {
       Loader(root_, source_, set_by_).Fail(prefix, "a value, not a mapping", n);
     }
     for (const auto& kv : n) {
-      const std::string key = kv.first.as<std::string>();
+      const std::string key = KeyName(kv.first, prefix.empty() ? "<top level>" : prefix);
       Walk(kv.second, prefix.empty() ? key : prefix + "." + key, known);
     }
   }
@@ -417,25 +438,45 @@ class Loader {
 struct KeyCollector {
   std::set<std::string> keys;
   template <class... A>
-  void Num(const std::string& p, A&&...) { keys.insert(p); }
+  void Num(const std::string& p, A&&...) {
+    keys.insert(p);
+  }
   template <class... A>
-  void Int(const std::string& p, A&&...) { keys.insert(p); }
+  void Int(const std::string& p, A&&...) {
+    keys.insert(p);
+  }
   template <class... A>
-  void U64(const std::string& p, A&&...) { keys.insert(p); }
+  void U64(const std::string& p, A&&...) {
+    keys.insert(p);
+  }
   template <class... A>
-  void Bool(const std::string& p, A&&...) { keys.insert(p); }
+  void Bool(const std::string& p, A&&...) {
+    keys.insert(p);
+  }
   template <class... A>
-  void Str(const std::string& p, A&&...) { keys.insert(p); }
+  void Str(const std::string& p, A&&...) {
+    keys.insert(p);
+  }
   template <class... A>
-  void Vec(const std::string& p, A&&...) { keys.insert(p); }
+  void Vec(const std::string& p, A&&...) {
+    keys.insert(p);
+  }
   template <class... A>
-  void Points(const std::string& p, A&&...) { keys.insert(p); }
+  void Points(const std::string& p, A&&...) {
+    keys.insert(p);
+  }
   template <class... A>
-  void Bounds(const std::string& p, A&&...) { keys.insert(p); }
+  void Bounds(const std::string& p, A&&...) {
+    keys.insert(p);
+  }
   template <class... A>
-  void Gusts(const std::string& p, A&&...) { keys.insert(p); }
+  void Gusts(const std::string& p, A&&...) {
+    keys.insert(p);
+  }
   template <class... A>
-  void Bursts(const std::string& p, A&&...) { keys.insert(p); }
+  void Bursts(const std::string& p, A&&...) {
+    keys.insert(p);
+  }
 };
 
 /// Writes `key: value` lines, opening a section whenever the dotted prefix changes.
@@ -482,8 +523,8 @@ struct YamlWriter {
       s += std::string(i ? ", " : "") + "{amplitude_mps: " + FormatDouble(g.amplitude_mps) +
            ", direction_ned: [" + FormatDouble(g.direction_N.x()) + ", " +
            FormatDouble(g.direction_N.y()) + ", " + FormatDouble(g.direction_N.z()) +
-           "], start_s: " + FormatDouble(g.start_s) + ", duration_s: " +
-           FormatDouble(g.duration_s) +
+           "], start_s: " + FormatDouble(g.start_s) +
+           ", duration_s: " + FormatDouble(g.duration_s) +
            // length_m = 0 means "use duration_s" and is not a valid value to load: omit it.
            (g.length_m > 0 ? ", length_m: " + FormatDouble(g.length_m) : std::string()) +
            ", hold_s: " + FormatDouble(g.hold_s) + "}";
@@ -529,7 +570,8 @@ void ValidateScenario(const Scenario& s, const std::string& source) {
                                      FormatDouble(s.outer_period_s));
   }
   if (s.duration_s < s.outer_period_s) {
-    fail("duration_s", "expected at least one outer period (" + FormatDouble(s.outer_period_s) + " s)");
+    fail("duration_s",
+         "expected at least one outer period (" + FormatDouble(s.outer_period_s) + " s)");
   }
   if (!(s.rotor_thrust_max_N > s.rotor_thrust_min_N)) {
     fail("vehicle.rotor_thrust_max_N", "expected > vehicle.rotor_thrust_min_N");
@@ -557,7 +599,8 @@ void ValidateScenario(const Scenario& s, const std::string& source) {
   }
   if (s.nmpc.Nc > s.nmpc.Np) fail("controller.nmpc.Nc", "expected <= controller.nmpc.Np");
   if (s.delay_mode == "rate" && s.loop_rate_hz * s.outer_period_s > 1.0 + 1e-9) {
-    fail("controller.delay.loop_rate_hz", "expected at most the camera rate 1 / rates.outer_period_s");
+    fail("controller.delay.loop_rate_hz",
+         "expected at most the camera rate 1 / rates.outer_period_s");
   }
   if ((s.empc.x_min.array() >= s.empc.x_max.array()).any()) {
     fail("controller.empc.state_min", "expected state_min < state_max");
@@ -565,8 +608,11 @@ void ValidateScenario(const Scenario& s, const std::string& source) {
   if ((s.empc.u_min.array() >= s.empc.u_max.array()).any()) {
     fail("controller.empc.input_min", "expected input_min < input_max");
   }
-  if (((s.empc.x_ref.array() < s.empc.x_min.array()) || (s.empc.x_ref.array() > s.empc.x_max.array())).any()) {
-    fail("controller.empc.state_min", "expected the reference (0, 0, 1, 0, 0, 0) inside the state box");
+  if (((s.empc.x_ref.array() < s.empc.x_min.array()) ||
+       (s.empc.x_ref.array() > s.empc.x_max.array()))
+          .any()) {
+    fail("controller.empc.state_min",
+         "expected the reference (0, 0, 1, 0, 0, 0) inside the state box");
   }
   if (s.empc_loop.yaw_retrigger_rad < s.empc_loop.yaw_tolerance_rad) {
     fail("controller.empc.yaw_retrigger_rad", "expected >= controller.empc.yaw_tolerance_rad");
@@ -576,7 +622,9 @@ void ValidateScenario(const Scenario& s, const std::string& source) {
   }
   if (s.controller_type == "empc" && !s.empc_file.empty() && !s.empc_build_if_missing &&
       !std::filesystem::is_regular_file(s.empc_file)) {
-    fail("controller.empc.file", "expected an existing controller file (or build_if_missing: true), got '" + s.empc_file + "'");
+    fail("controller.empc.file",
+         "expected an existing controller file (or build_if_missing: true), got '" + s.empc_file +
+             "'");
   }
   if (!(s.nmpc_thrust_max_mg > s.nmpc_thrust_min_mg)) {
     fail("controller.nmpc.thrust_max_mg", "expected > controller.nmpc.thrust_min_mg");
@@ -648,7 +696,8 @@ Scenario ParseScenario(const std::string& yaml_text, const std::string& source,
                        const std::vector<std::string>& overrides, const std::string& base_dir) {
   YAML::Node root = ParseYaml(yaml_text, source);
   if (root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
-  if (!root.IsMap()) throw ScenarioError(source + ": expected a mapping of scenario keys at the top");
+  if (!root.IsMap())
+    throw ScenarioError(source + ": expected a mapping of scenario keys at the top");
   std::map<std::string, std::string> set_by;
   for (const std::string& o : overrides) ApplyOverride(root, o, set_by);
 
@@ -663,10 +712,12 @@ Scenario ParseScenario(const std::string& yaml_text, const std::string& source,
   if (s.model.empty()) {
     s.model = DefaultModelPath();
   } else if (std::filesystem::path(s.model).is_relative()) {
-    s.model = (std::filesystem::path(base_dir.empty() ? "." : base_dir) / s.model).lexically_normal();
+    s.model =
+        (std::filesystem::path(base_dir.empty() ? "." : base_dir) / s.model).lexically_normal();
   }
   if (!s.empc_file.empty() && std::filesystem::path(s.empc_file).is_relative()) {
-    s.empc_file = (std::filesystem::path(base_dir.empty() ? "." : base_dir) / s.empc_file).lexically_normal();
+    s.empc_file =
+        (std::filesystem::path(base_dir.empty() ? "." : base_dir) / s.empc_file).lexically_normal();
   }
   s.empc.z_star_m = s.z_star_m;
   s.empc_loop.lost_hold_s = s.lost_hold_s;

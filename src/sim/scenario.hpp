@@ -7,18 +7,17 @@
 #pragma once
 
 #include <array>
-#include <vector>
 #include <cstdint>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "camera_effects/camera_effects.hpp"
 #include "common/camera_model.hpp"
 #include "common/signals.hpp"
 #include "control/attitude_reference.hpp"
 #include "control/empc_outer_loop.hpp"
 #include "control/landing.hpp"
-#include "camera_effects/camera_effects.hpp"
 #include "control/nmpc_outer_loop.hpp"
 #include "disturbance/drag.hpp"
 #include "disturbance/wind.hpp"
@@ -31,15 +30,15 @@ struct ScenarioError : std::runtime_error {
 
 struct Scenario {
   // ---- Run ----
-  std::string name = "thesis_nmpc";   ///< label used in summaries
-  double duration_s = 20.0;           ///< simulated time
-  std::uint64_t seed = 1;             ///< every random stream derives from it
-  std::string model = "";             ///< MJCF path; empty = models/quadrotor_scene.xml
+  std::string name = "thesis_nmpc";  ///< label used in summaries
+  double duration_s = 20.0;          ///< simulated time
+  std::uint64_t seed = 1;            ///< every random stream derives from it
+  std::string model = "";            ///< MJCF path; empty = models/quadrotor_scene.xml
 
   // ---- Rates (multi-rate loop; each a multiple of the one below) ----
-  double physics_dt_s = 0.001;        ///< MuJoCo step
-  double inner_period_s = 0.003;      ///< attitude PD + mixer (thesis: Ts/10)
-  double outer_period_s = 0.03;       ///< camera + outer loop, Ts (§3.8.2)
+  double physics_dt_s = 0.001;    ///< MuJoCo step
+  double inner_period_s = 0.003;  ///< attitude PD + mixer (thesis: Ts/10)
+  double outer_period_s = 0.03;   ///< camera + outer loop, Ts (§3.8.2)
 
   // ---- Vehicle (§3.8.1) ----
   double mass_kg = 1.2;
@@ -58,14 +57,14 @@ struct Scenario {
   Vec3 initial_body_rates = Vec3::Zero();
 
   // ---- Target (§3.8.1) ----
-  Vec2 board_size_m{0.8, 0.6};        ///< (along n1, along n2)
+  Vec2 board_size_m{0.8, 0.6};  ///< (along n1, along n2)
   double disc_radius_m = 0.05;
-  std::array<Vec2, kNumTargetPoints> disc_centres_ned{
-      Vec2(0.25, 0.2), Vec2(-0.25, 0.2), Vec2(-0.25, -0.2), Vec2(0.25, -0.2)};
+  std::array<Vec2, kNumTargetPoints> disc_centres_ned{Vec2(0.25, 0.2), Vec2(-0.25, 0.2),
+                                                      Vec2(-0.25, -0.2), Vec2(0.25, -0.2)};
 
   // ---- Camera (§3.8.1) ----
-  bool camera_enabled = true;         ///< false: no rendering at all
-  CameraIntrinsics camera;            ///< width, height, focal_length_m, pixel_size_m, ...
+  bool camera_enabled = true;                ///< false: no rendering at all
+  CameraIntrinsics camera;                   ///< width, height, focal_length_m, pixel_size_m, ...
   Vec3 camera_offset_body_m = Vec3::Zero();  ///< d of §4.3.3, in B
   int camera_multisamples = 0;
   bool camera_shadows = false;
@@ -98,8 +97,8 @@ struct Scenario {
   bool drag_enabled = false;
   DragParams drag;
   Vec3 wind_constant_ned_mps = Vec3::Zero();
-  std::vector<GustParams> wind_gusts;   ///< 1-cosine gusts
-  bool dryden_enabled = false;          ///< Dryden turbulence (MIL-HDBK-1797 low altitude)
+  std::vector<GustParams> wind_gusts;  ///< 1-cosine gusts
+  bool dryden_enabled = false;         ///< Dryden turbulence (MIL-HDBK-1797 low altitude)
   DrydenParams dryden;
   bool wind_configured() const {
     return !wind_constant_ned_mps.isZero() || !wind_gusts.empty() || dryden_enabled;
@@ -120,8 +119,8 @@ struct Scenario {
   /// then land with `landing`.
   double termination_weighted_error = 0.0;
   LandingParams landing;
-  double z_star_m = 1.0;                   ///< desired height Z* (§3.8.1)
-  double lost_hold_s = 0.5;                ///< hold the last command this long when the target is lost
+  double z_star_m = 1.0;     ///< desired height Z* (§3.8.1)
+  double lost_hold_s = 0.5;  ///< hold the last command this long when the target is lost
   /// Computation delay: none | measured (the controller's wall-clock solve time; breaks
   /// byte-identical reruns) | fixed (fixed_delay_s) | rate (the controller runs at
   /// loop_rate_hz and its command takes effect one loop period later, e.g. the thesis's
@@ -131,9 +130,9 @@ struct Scenario {
   double loop_rate_hz = 1.8;
   /// NMPC (3.18)–(3.26); mass, g and Z* come from the vehicle and controller keys.
   NmpcParams nmpc = NmpcParams::ThesisSimulation();
-  double nmpc_prediction_step_s = 0.0;     ///< 0 = the outer period Ts
-  double nmpc_thrust_min_mg = 0.5;         ///< Tmin / (m g), (3.26)
-  double nmpc_thrust_max_mg = 1.5;         ///< Tmax / (m g)
+  double nmpc_prediction_step_s = 0.0;  ///< 0 = the outer period Ts
+  double nmpc_thrust_min_mg = 0.5;      ///< Tmin / (m g), (3.26)
+  double nmpc_thrust_max_mg = 1.5;      ///< Tmax / (m g)
   /// Explicit MPC (3.30) + yaw law (3.31) + switching (§3.6); Z* comes from controller.z_star_m.
   empc::EmpcSettings empc = empc::EmpcSettings{};
   std::string empc_form = "separated";  ///< separated (three 2-D partitions) | joint (6-D)
@@ -145,15 +144,15 @@ struct Scenario {
   /// Roll/pitch limit adjustment law (3.27)–(3.29); boundary 0 = half the smaller image side.
   bool fov_adjustment = false;
   FovAdjustmentParams fov;
-  Vec3 inner_kp{3600, 3600, 3600};         ///< (3.41)
+  Vec3 inner_kp{3600, 3600, 3600};  ///< (3.41)
   Vec3 inner_kd{100, 100, 100};
   bool inner_feedforward = false;
 
   // ---- Fault injection (each off by default) ----
   std::string fault_camera = "none";  ///< none | black | saturated | garbage frames …
   double fault_camera_start_s = 0.0, fault_camera_duration_s = 0.0;  ///< … over this window
-  std::string fault_imu = "none";     ///< none | nan | stale (frozen) readings …
-  double fault_imu_start_s = 0.0, fault_imu_duration_s = 0.0;        ///< … over this window
+  std::string fault_imu = "none";  ///< none | nan | stale (frozen) readings …
+  double fault_imu_start_s = 0.0, fault_imu_duration_s = 0.0;  ///< … over this window
   /// Inject one NaN into a signal (none | state | features | estimate | command | setpoint |
   /// rotors) at the first step at or after inject_nan_at_s: the numerical health check must
   /// stop the run there with a located error.
@@ -161,8 +160,8 @@ struct Scenario {
   double inject_nan_at_s = 0.0;
 
   // ---- Outputs ----
-  int frames_every = 1;                    ///< with --frames: write every n-th camera frame
-  double convergence_tolerance = 0.02;     ///< |s − s_ref|∞ below which a step counts as converged
+  int frames_every = 1;                 ///< with --frames: write every n-th camera frame
+  double convergence_tolerance = 0.02;  ///< |s − s_ref|∞ below which a step counts as converged
 };
 
 /// Load a scenario file and apply `key=value` overrides (values are YAML). Throws ScenarioError.

@@ -418,8 +418,9 @@ ExplicitController LoadExplicitController(const std::string& path, const EmpcSet
       const int rows = r.Count("rows", 100000);
       const int n_active = r.Count("active", 100000);
       g.radius = r.Real("radius");
-      r.Fits(static_cast<size_t>(n_active) + static_cast<size_t>(rows) * static_cast<size_t>(p.nx + 1),
-             "region rows");
+      r.Fits(
+          static_cast<size_t>(n_active) + static_cast<size_t>(rows) * static_cast<size_t>(p.nx + 1),
+          "region rows");
       r.Expect("active");
       g.active.resize(static_cast<size_t>(n_active));
       for (int& a : g.active) a = r.Count("active index", 100000);

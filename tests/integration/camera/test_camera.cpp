@@ -51,7 +51,8 @@ std::vector<Blob> DarkBlobs(const cv::Mat& gray) {
   std::vector<Blob> blobs;
   for (int i = 1; i < n; ++i) {
     const double area = stats.at<int>(i, cv::CC_STAT_AREA);
-    if (area >= 20) blobs.push_back({Vec2(centroids.at<double>(i, 0), centroids.at<double>(i, 1)), area});
+    if (area >= 20)
+      blobs.push_back({Vec2(centroids.at<double>(i, 0), centroids.at<double>(i, 1)), area});
   }
   return blobs;
 }
@@ -95,7 +96,8 @@ TEST_P(CameraProjection, DiscCentroidsMatchPinholeProjection) {
         ProjectedDiscCentroid(K, frame.R_NC, frame.p_NC_N, c, pp.target.disc_radius_m);
     const Blob* match = &blobs[0];
     for (const Blob& b : blobs) {
-      if ((b.centroid_px - projected_centre).norm() < (match->centroid_px - projected_centre).norm()) {
+      if ((b.centroid_px - projected_centre).norm() <
+          (match->centroid_px - projected_centre).norm()) {
         match = &b;
       }
     }
@@ -165,8 +167,10 @@ TEST(Camera, CroppedRenderMatchesFullRender) {
   OffscreenRenderer cropped(plant.model(), plant.camera_id(), K);
   OffscreenRenderer full(plant.model(), plant.camera_id(), K, full_opt);
   const std::vector<std::pair<Vec3, EulerRPY>> poses{
-      {Vec3(-1.0, -0.6, -3.0), {0.0, 0.0, -0.174}}, {Vec3(0.0, 0.0, -1.0), {0.0, 0.0, 0.0}},
-      {Vec3(0.2, -0.1, -0.6), {0.2, -0.1, 0.7}},    {Vec3(-0.4, 0.3, -2.0), {-0.3, 0.25, 2.0}},
+      {Vec3(-1.0, -0.6, -3.0), {0.0, 0.0, -0.174}},
+      {Vec3(0.0, 0.0, -1.0), {0.0, 0.0, 0.0}},
+      {Vec3(0.2, -0.1, -0.6), {0.2, -0.1, 0.7}},
+      {Vec3(-0.4, 0.3, -2.0), {-0.3, 0.25, 2.0}},
       {Vec3(4.0, 4.0, -1.0), {0.0, 0.0, 0.0}}};  // target out of view: ground only
   for (const auto& [p, e] : poses) {
     InitialState x0;
@@ -228,7 +232,8 @@ TEST(Camera, BebopIntrinsicsNonSquarePixels) {
   const std::vector<Blob> blobs = DarkBlobs(f.gray);
   ASSERT_EQ(blobs.size(), 4u);
   for (const Vec2& c : plant.params().target.disc_centres_N) {
-    const Vec2 expected = ProjectToPixel(K, f.R_NC.transpose() * (Vec3(c.x(), c.y(), 0) - f.p_NC_N));
+    const Vec2 expected =
+        ProjectToPixel(K, f.R_NC.transpose() * (Vec3(c.x(), c.y(), 0) - f.p_NC_N));
     double best = 1e9;
     for (const Blob& b : blobs) best = std::min(best, (b.centroid_px - expected).norm());
     EXPECT_LT(best, 0.5);

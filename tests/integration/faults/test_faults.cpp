@@ -19,8 +19,8 @@ namespace {
 // 240×240 px with the thesis field of view (the smallest size at which the target is found
 // reliably from 3 m), 4 s.
 std::vector<std::string> Small(std::vector<std::string> extra) {
-  std::vector<std::string> o{"camera.width=240", "camera.height=240", "camera.pixel_size_m=1.63333e-5",
-                             "duration_s=4"};
+  std::vector<std::string> o{"camera.width=240", "camera.height=240",
+                             "camera.pixel_size_m=1.63333e-5", "duration_s=4"};
   o.insert(o.end(), extra.begin(), extra.end());
   return o;
 }
@@ -42,9 +42,9 @@ void ExpectFiniteStateAndActuators(const std::string& dir) {
   std::vector<std::string> names;
   std::stringstream hs(header);
   for (std::string c; std::getline(hs, c, ',');) names.push_back(c);
-  const std::vector<std::string> must{"x", "y", "z", "roll", "pitch", "yaw", "vn_x", "v1",
-                                      "psi_rate_d", "f1_d", "f3_d", "phi_d", "theta_d",
-                                      "thrust_d", "rotor1", "rotor4", "v1_hat"};
+  const std::vector<std::string> must{
+      "x",    "y",    "z",     "roll",    "pitch",    "yaw",    "vn_x",   "v1",    "psi_rate_d",
+      "f1_d", "f3_d", "phi_d", "theta_d", "thrust_d", "rotor1", "rotor4", "v1_hat"};
   int rows = 0;
   while (std::getline(in, line)) {
     std::vector<std::string> cells;
@@ -88,7 +88,7 @@ RunResult RunCase(const std::string& name, const std::vector<std::string>& sets)
 TEST(Faults, CameraBlackoutIsCountedAndServoingResumes) {
   for (const char* mode : {"black", "saturated", "garbage"}) {
     RunCase(mode, {std::string("faults.camera.mode=") + mode, "faults.camera.start_s=1",
-               "faults.camera.duration_s=0.3"});
+                   "faults.camera.duration_s=0.3"});
     const nlohmann::json m = Metrics(OutDir(mode));
     // 0.3 s at 30 ms: 10 frames without a measurement, then measurements again.
     EXPECT_EQ(m["frames_target_lost"], 10) << mode;
@@ -101,7 +101,8 @@ TEST(Faults, CameraBlackoutIsCountedAndServoingResumes) {
 }
 
 TEST(Faults, LongBlackoutHoldsThenHovers) {
-  RunCase("long", {"faults.camera.mode=black", "faults.camera.start_s=1", "faults.camera.duration_s=2"});
+  RunCase("long",
+          {"faults.camera.mode=black", "faults.camera.start_s=1", "faults.camera.duration_s=2"});
   const nlohmann::json m = Metrics(OutDir("long"));
   const std::vector<std::string> seq = m["controller_sequence"];
   EXPECT_EQ(seq, (std::vector<std::string>{"nmpc", "hold", "hover", "nmpc"}));
@@ -113,7 +114,7 @@ TEST(Faults, LongBlackoutHoldsThenHovers) {
 TEST(Faults, ImuNanAndStaleUseTheLastValidSample) {
   for (const char* mode : {"nan", "stale"}) {
     RunCase(std::string("imu_") + mode, {std::string("faults.imu.mode=") + mode,
-                                     "faults.imu.start_s=1", "faults.imu.duration_s=0.06"});
+                                         "faults.imu.start_s=1", "faults.imu.duration_s=0.06"});
     const nlohmann::json m = Metrics(OutDir(std::string("imu_") + mode));
     EXPECT_EQ(m["status"], "completed");
     EXPECT_GE(m["imu_fault_steps"].get<int>(), 19) << mode;  // 20 inner steps of 3 ms
@@ -141,8 +142,8 @@ TEST(Faults, TargetOutOfViewAtStartHovers) {
 
 TEST(HealthCheck, InjectedNanStopsTheRunWithALocatedError) {
   const std::vector<std::pair<std::string, std::string>> stages{
-      {"state", "plant state"},       {"features", "features s"},
-      {"estimate", "velocity estimate"}, {"command", "outer-loop command"},
+      {"state", "plant state"},           {"features", "features s"},
+      {"estimate", "velocity estimate"},  {"command", "outer-loop command"},
       {"setpoint", "attitude set-point"}, {"rotors", "rotor command"}};
   for (const auto& [stage, signal] : stages) {
     try {

@@ -26,8 +26,7 @@ FeatureParams Features(const CameraIntrinsics& K) {
 
 /// Renders the camera at a pose and returns the frame (renderer kept alive by the fixture).
 struct Scene {
-  explicit Scene(int px, double light_scale = 1.0)
-      : plant(Params()), K(ThesisFovCamera(px)) {
+  explicit Scene(int px, double light_scale = 1.0) : plant(Params()), K(ThesisFovCamera(px)) {
     RenderOptions o;
     o.light_scale = light_scale;
     renderer = std::make_unique<OffscreenRenderer>(plant.model(), plant.camera_id(), K, o);
@@ -52,7 +51,8 @@ struct Scene {
     double worst = 0.0;
     for (const Vec2& p : pts.point_px) {
       double best = 1e9;
-      for (int k = 0; k < kNumTargetPoints; ++k) best = std::min(best, (p - TrueProjection(k)).norm());
+      for (int k = 0; k < kNumTargetPoints; ++k)
+        best = std::min(best, (p - TrueProjection(k)).norm());
       worst = std::max(worst, best);
     }
     return worst;
@@ -82,8 +82,8 @@ TEST(Perception, ThesisInitialPoseFeatures) {
   EXPECT_NEAR(m.s.s2, 0.764, 0.005 * 0.764);
   EXPECT_NEAR(m.s.s3, 3.0, 0.005 * 3.0);
   EXPECT_NEAR(m.s.s4, 0.174, 0.002);
-  std::printf("[ measure ] s_initial from the 2800x2800 render: (%.5f, %.5f, %.5f, %.5f)\n",
-              m.s.s1, m.s.s2, m.s.s3, m.s.s4);
+  std::printf("[ measure ] s_initial from the 2800x2800 render: (%.5f, %.5f, %.5f, %.5f)\n", m.s.s1,
+              m.s.s2, m.s.s3, m.s.s4);
 }
 
 // a* computed from the target geometry equals the a of a rendered image at the desired pose
@@ -194,7 +194,8 @@ TEST(PerceptionRobustness, DarkClutterOffTheBoard) {
     const cv::Point c(u(rng), u(rng));
     const Vec2 cc(c.x, c.y);
     bool near_board = false;
-    for (int k = 0; k < kNumTargetPoints; ++k) near_board |= (cc - scene.TrueProjection(k)).norm() < 350;
+    for (int k = 0; k < kNumTargetPoints; ++k)
+      near_board |= (cc - scene.TrueProjection(k)).norm() < 350;
     if (near_board) continue;
     cv::circle(img, c, 8 + drawn % 20, cv::Scalar(drawn % 3 * 20), cv::FILLED);
     ++drawn;

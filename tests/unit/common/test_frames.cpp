@@ -19,9 +19,9 @@ TEST(Frames, EulerMatrixMatchesExpandedForm21) {
     const double cf = std::cos(e.roll_rad), sf = std::sin(e.roll_rad);
     const double ct = std::cos(e.pitch_rad), st = std::sin(e.pitch_rad);
     const double cp = std::cos(e.yaw_rad), sp = std::sin(e.yaw_rad);
-    Mat3 expanded;  // the third line of (2.1)
+    Mat3 expanded;                                                        // the third line of (2.1)
     expanded << ct * cp, st * sf * cp - sp * cf, st * cf * cp + sp * sf,  //
-        ct * sp, st * sf * sp + cp * cf, st * cf * sp - sf * cp,           //
+        ct * sp, st * sf * sp + cp * cf, st * cf * sp - sf * cp,          //
         -st, ct * sf, ct * cf;
     EXPECT_LT((RotationFromEuler(e) - expanded).norm(), kTol);
   }
@@ -111,7 +111,11 @@ TEST(CameraModel, ThesisFieldOfViewAndPrincipalPoint) {
 
 TEST(CameraModel, UndistortInvertsDistort) {
   CameraIntrinsics K;
-  K.k1 = -0.2; K.k2 = 0.05; K.p1 = 1e-3; K.p2 = -5e-4; K.k3 = 0.01;
+  K.k1 = -0.2;
+  K.k2 = 0.05;
+  K.p1 = 1e-3;
+  K.p2 = -5e-4;
+  K.k3 = 0.01;
   for (double x = -0.6; x <= 0.6; x += 0.2)
     for (double y = -0.6; y <= 0.6; y += 0.2) {
       const Vec2 xn(x, y);

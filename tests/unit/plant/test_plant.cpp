@@ -79,9 +79,9 @@ TEST(Plant, RotorTorqueGivesEulerEquationAcceleration) {
   QuadrotorPlant plant(p);
   const Mat3 I = p.inertia_diag_kgm2.asDiagonal();
   const double h = p.mass_kg * p.gravity_mps2 / 4.0;
-  const std::array<RotorCommand, 4> cases{{{{h + 0.5, h + 0.5, h - 0.5, h - 0.5}},   // roll −
-                                           {{h + 0.3, h - 0.3, h - 0.3, h + 0.3}},   // pitch +
-                                           {{h - 1.0, h + 1.0, h - 1.0, h + 1.0}},   // yaw +
+  const std::array<RotorCommand, 4> cases{{{{h + 0.5, h + 0.5, h - 0.5, h - 0.5}},  // roll −
+                                           {{h + 0.3, h - 0.3, h - 0.3, h + 0.3}},  // pitch +
+                                           {{h - 1.0, h + 1.0, h - 1.0, h + 1.0}},  // yaw +
                                            {{h + 0.4, h - 0.2, h + 0.1, h - 0.6}}}};
   for (const RotorCommand& c : cases) {
     InitialState x0;

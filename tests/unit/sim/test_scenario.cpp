@@ -19,7 +19,8 @@ std::string ErrorOf(const std::string& yaml, const std::vector<std::string>& set
 
 void ExpectMentions(const std::string& msg, const std::vector<std::string>& parts) {
   EXPECT_FALSE(msg.empty()) << "expected an error";
-  for (const std::string& p : parts) EXPECT_NE(msg.find(p), std::string::npos) << msg << " lacks " << p;
+  for (const std::string& p : parts)
+    EXPECT_NE(msg.find(p), std::string::npos) << msg << " lacks " << p;
 }
 
 TEST(Scenario, DefaultsAreTheThesisSetup) {
@@ -84,9 +85,12 @@ TEST(Scenario, ImpossibleValuesAreRejected) {
                  {"rates.outer_period_s", "multiple of rates.inner_period_s"});
   ExpectMentions(ErrorOf("duration_s: 0.01\n"), {"duration_s", "at least one outer period"});
   ExpectMentions(ErrorOf("vehicle: {rotor_thrust_max_N: 2}\n"), {"cannot hover"});
-  ExpectMentions(ErrorOf("target: {disc_radius_m: 0.2}\n"), {"target.disc_centres_ned", "inside the board"});
-  ExpectMentions(ErrorOf("initial: {position_ned: [0, 0, 1]}\n"), {"initial.position_ned", "above the ground"});
-  ExpectMentions(ErrorOf("model: /no/such/model.xml\n"), {"model", "existing MJCF file", "/no/such/model.xml"});
+  ExpectMentions(ErrorOf("target: {disc_radius_m: 0.2}\n"),
+                 {"target.disc_centres_ned", "inside the board"});
+  ExpectMentions(ErrorOf("initial: {position_ned: [0, 0, 1]}\n"),
+                 {"initial.position_ned", "above the ground"});
+  ExpectMentions(ErrorOf("model: /no/such/model.xml\n"),
+                 {"model", "existing MJCF file", "/no/such/model.xml"});
 }
 
 TEST(Scenario, BadOverridesAndYamlAreRejected) {
