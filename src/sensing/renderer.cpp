@@ -138,12 +138,7 @@ const CameraFrame& OffscreenRenderer::Render(const mjData* d) {
   const bool cropped = window_.area() < static_cast<long>(W) * H;
 
   // Draw into the OSMesa buffer (or MuJoCo's off-screen buffer plus a read-back).
-  // Re-bind the buffer only when the window size changes or another context is current
-  // (rebinding makes OSMesa rebuild its framebuffer).
-  if (OSMesaGetCurrentContext() != gl_->ctx || window_.size() != gl_->bound_size) {
-    OSMesaMakeCurrent(gl_->ctx, gl_->rgba.data(), GL_UNSIGNED_BYTE, window_.width, window_.height);
-    gl_->bound_size = window_.size();
-  }
+  OSMesaMakeCurrent(gl_->ctx, gl_->rgba.data(), GL_UNSIGNED_BYTE, window_.width, window_.height);
   mjv_updateScene(rm, rd, &gl_->opt, nullptr, &gl_->cam, mjCAT_ALL, &gl_->scn);
   if (cropped) {
     // Off-centre sub-frustum: the near-plane rectangle of the window's pixels.
