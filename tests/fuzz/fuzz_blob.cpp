@@ -1,6 +1,4 @@
 // Harness (d): the blob extractor on arbitrary images; see fuzz_entries.hpp.
-#include "fuzz_entries.hpp"
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -8,6 +6,7 @@
 #include <opencv2/core.hpp>
 #include <typeinfo>
 
+#include "fuzz_entries.hpp"
 #include "vision/blob_extractor.hpp"
 
 namespace ibvs::fuzz {

@@ -1,6 +1,4 @@
 // Harness (c): the EMPC controller-file loader; see fuzz_entries.hpp.
-#include "fuzz_entries.hpp"
-
 #include <unistd.h>
 
 #include <cstdio>
@@ -10,6 +8,7 @@
 #include <typeinfo>
 
 #include "control/empc/explicit_mpc.hpp"
+#include "fuzz_entries.hpp"
 
 namespace ibvs::fuzz {
 namespace {

@@ -1,10 +1,9 @@
 // Harnesses (a) and (b): the scenario loader and the --set parser; see fuzz_entries.hpp.
-#include "fuzz_entries.hpp"
-
 #include <exception>
 #include <typeinfo>
 #include <vector>
 
+#include "fuzz_entries.hpp"
 #include "sim/scenario.hpp"
 
 namespace ibvs::fuzz {
