@@ -10,22 +10,10 @@ WORK="$2"
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/../../.." && pwd)"
 PLOT="$ROOT/scripts/plot_batch.py"
 REPORT="$ROOT/scripts/mc_report.py"
-PY=/usr/bin/python3
 rm -rf "$WORK" && mkdir -p "$WORK"
-failures=0
-fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
-pass() { echo "ok: $*"; }
+source "$(dirname "${BASH_SOURCE[0]}")/plot_test_lib.sh"
 
-if ! "$PY" -c "import matplotlib, numpy" 2>"$WORK/import.err"; then
-  echo "FAIL: $PY cannot import matplotlib/numpy (apt-get install python3-matplotlib" \
-       "python3-numpy; scripts/bootstrap installs them):"
-  cat "$WORK/import.err"
-  exit 1
-fi
-is_png() {  # is_png FILE: PNG signature and more than 5 kB
-  [[ -f "$1" ]] && [[ $(head -c 8 "$1" | od -An -tx1 | tr -d ' \n') == 89504e470d0a1a0a ]] &&
-    [[ $(stat -c %s "$1") -gt 5000 ]]
-}
+require_matplotlib
 
 # 1. The smoke batch.
 B="$WORK/b"

@@ -8,19 +8,10 @@ IBVS="$1"
 WORK="$2"
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/../../.." && pwd)"
 PLOT="$ROOT/scripts/plot_run.py"
-PY=/usr/bin/python3
 rm -rf "$WORK" && mkdir -p "$WORK"
-failures=0
-fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
-pass() { echo "ok: $*"; }
+source "$(dirname "${BASH_SOURCE[0]}")/plot_test_lib.sh"
 
-# The set-up installs Debian's python3-matplotlib and python3-numpy: their absence is a failure.
-if ! "$PY" -c "import matplotlib, numpy" 2>"$WORK/import.err"; then
-  echo "FAIL: $PY cannot import matplotlib/numpy (apt-get install python3-matplotlib" \
-       "python3-numpy; scripts/bootstrap installs them):"
-  cat "$WORK/import.err"
-  exit 1
-fi
+require_matplotlib
 
 # 1. A short §3.8.3 run (adjustment law on) on a small camera with the thesis field of view:
 #    the target starts near the border, so a few frames are lost and SF is finite.
@@ -30,10 +21,6 @@ RUN="$WORK/run"
 "$IBVS" run "$ROOT/scenarios/thesis/nmpc_adaptive.yaml" "${SMALL[@]}" --out "$RUN" >/dev/null \
   || fail "ibvs run"
 out=$("$PY" "$PLOT" "$RUN" 2>&1) && pass "plot_run exit 0" || fail "plot_run: $out"
-is_png() {  # is_png FILE: PNG signature and more than 5 kB
-  [[ -f "$1" ]] && [[ $(head -c 8 "$1" | od -An -tx1 | tr -d ' \n') == 89504e470d0a1a0a ]] &&
-    [[ $(stat -c %s "$1") -gt 5000 ]]
-}
 for f in features trajectory_3d inputs attitude image_points observer scaling_factor status; do
   png="$RUN/plots/$f.png"
   if is_png "$png"; then pass "$f.png"; else fail "$f.png missing, not a PNG or too small"; fi

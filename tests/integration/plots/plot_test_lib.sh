@@ -1,0 +1,21 @@
+# Shared by the plot tests (sourced): pass/fail counters, the Python check and a PNG check.
+# Expects WORK to be set.
+PY=/usr/bin/python3
+failures=0
+fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
+pass() { echo "ok: $*"; }
+
+# The set-up installs Debian's python3-matplotlib and python3-numpy: their absence is a failure.
+require_matplotlib() {
+  if ! "$PY" -c "import matplotlib, numpy" 2>"$WORK/import.err"; then
+    echo "FAIL: $PY cannot import matplotlib/numpy (apt-get install python3-matplotlib" \
+         "python3-numpy; scripts/bootstrap installs them):"
+    cat "$WORK/import.err"
+    exit 1
+  fi
+}
+
+is_png() {  # is_png FILE: PNG signature and more than 5 kB
+  [[ -f "$1" ]] && [[ $(head -c 8 "$1" | od -An -tx1 | tr -d ' \n') == 89504e470d0a1a0a ]] &&
+    [[ $(stat -c %s "$1") -gt 5000 ]]
+}
