@@ -25,10 +25,7 @@ const Frame& GetFrame(int w, int h, double height_m) {
       std::to_string(w) + "x" + std::to_string(h) + "@" + std::to_string(height_m);
   auto it = cache.find(key);
   if (it != cache.end()) return it->second;
-  CameraIntrinsics K;
-  K.width_px = w;
-  K.height_px = h;
-  K.pixel_size_m = 1.4e-6 * 2800.0 / w;
+  const CameraIntrinsics K = ThesisFieldOfView(w, h);
   CameraPose pose;
   pose.R_NC = RotationFromEuler({0.08, -0.1, 0.35});
   const Vec3 d = pose.R_NC.col(2);

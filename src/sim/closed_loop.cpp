@@ -306,8 +306,7 @@ RunSummary ClosedLoop::Run(StepObserver* observer) {
 
 const CameraFrame* ClosedLoop::SensorFrame(const CameraFrame* rendered, long k, double t_s) {
   if (!effects_ && !delay_line_) return rendered;
-  effect_frame_ = *rendered;
-  effect_frame_.gray = rendered->gray.clone();
+  effect_frame_ = *rendered;  // pose and time; the image is replaced below
   if (effects_ && sc_.camera_effects.has_blur()) {
     // Motion blur: average renders at the sub-frame times of the exposure window, from the
     // recorded past poses (physics-step resolution).
@@ -324,15 +323,18 @@ const CameraFrame* ClosedLoop::SensorFrame(const CameraFrame* rendered, long k, 
       mju_copy(blur_data_->qpos, q.data(), plant_->model()->nq);
       subframes.push_back(renderer_->Render(blur_data_.get()).gray.clone());
     }
+    effect_frame_.gray = cv::Mat();  // Compose allocates its own output
     effects_->Compose(subframes, k, t_s, effect_frame_.gray);
   } else if (effects_) {
+    effect_frame_.gray = rendered->gray.clone();  // the renderer owns its buffer
     effects_->Apply(effect_frame_.gray, k, t_s);
   }
   if (!delay_line_) return &effect_frame_;
-  // Latency and drops: the frame delivered now was captured latency_frames periods ago.
-  DelayedFrame d = delay_line_->Push(effect_frame_.gray, t_s);
+  // Latency and drops: the frame delivered now was captured latency_frames periods ago. Push
+  // copies its input; the delivered image stays valid until the next Push (next camera step).
+  const DelayedFrame d = delay_line_->Push(effects_ ? effect_frame_.gray : rendered->gray, t_s);
   if (!d.delivered()) return nullptr;
-  effect_frame_.gray = d.gray.clone();
+  effect_frame_.gray = d.gray;
   effect_frame_.t_s = d.t_capture_s;
   return &effect_frame_;
 }

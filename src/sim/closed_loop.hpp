@@ -85,6 +85,8 @@ class ClosedLoop {
   /// Time the §4.4.1 termination rule fired (negative: never).
   double terminated_at_s() const { return terminated_at_s_; }
   bool landed() const { return phase_ == Phase::kLanded; }
+  /// Inner steps whose IMU sample was non-finite or stale (the last valid one was used).
+  long imu_fault_steps() const { return imu_fault_steps_; }
   /// Regions of the explicit controller (0 unless controller.type is empc).
   long long empc_regions() const { return empc_regions_; }
   /// End times of the configured 1-cosine gusts, s (for the recovery metric).
@@ -149,10 +151,6 @@ class ClosedLoop {
   long imu_fault_steps_ = 0;
   std::mt19937_64 fault_rng_;
   mutable bool injected_ = false;
-
- public:
-  /// Inner steps whose IMU sample was non-finite or stale (the last valid one was used).
-  long imu_fault_steps() const { return imu_fault_steps_; }
   std::unique_ptr<QuadrotorPlant> plant_;
   std::unique_ptr<OffscreenRenderer> renderer_;
   std::unique_ptr<Imu> imu_;

@@ -18,12 +18,7 @@ namespace ibvs {
 namespace {
 
 /// The thesis camera's field of view (λ = 2.8 mm, 3.92 mm sensor) at `px` × `px`.
-CameraIntrinsics ThesisFovCamera(int px) {
-  CameraIntrinsics K;
-  K.width_px = K.height_px = px;
-  K.pixel_size_m = 1.4e-6 * 2800.0 / px;
-  return K;
-}
+CameraIntrinsics ThesisFovCamera(int px) { return ThesisFieldOfView(px, px); }
 
 /// The thesis' real camera (§4.3.1): 856 × 480, λ = 1.8 mm, fx ≈ 530 px.
 CameraIntrinsics ThesisRealCamera() {

@@ -24,11 +24,7 @@ constexpr double kCornerTolPx = 0.3;     // refined board corner vs projected bo
 
 // Same field of view at every resolution: fx = 2000 px × width / 2800 (the default camera).
 CameraIntrinsics Camera(int w, int h) {
-  CameraIntrinsics K;
-  K.width_px = w;
-  K.height_px = h;
-  K.pixel_size_m = 1.4e-6 * 2800.0 / w;
-  return K;
+  return ThesisFieldOfView(w, h);  // w >= h in every use
 }
 
 // Camera at height h whose optical axis meets the ground at `aim` (N frame), attitude (φ,θ,ψ).
