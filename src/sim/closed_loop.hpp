@@ -104,14 +104,14 @@ class ClosedLoop {
   bool ActivateDueCommands(long inner_index);
   /// Set-point (3.23)–(3.24) of the active command (or the study's reference) at this time.
   AttitudeSetpoint SetpointNow(double yaw_m, double t_s) const;
-  /// Camera and IMU faults of the scenario's `faults.*` window (in place).
+  /// Whether t_s lies in a `faults.*` window.
   bool InFaultWindow(double t_s, double start_s, double duration_s) const {
     return t_s >= start_s && t_s < start_s + duration_s;
   }
   /// The IMU sample with the configured fault; a non-finite sample is replaced by the last
   /// valid one (counted), so no NaN reaches the attitude controller.
   ImuReading MeasureImu(const PlantState& x);
-  /// Throws NumericalHealthError when `ok` is false; injects the configured NaN first.
+  /// Throws NumericalHealthError naming `signal` and the time when `ok` is false.
   void Check(bool ok, const char* signal, double t_s) const;
   bool InjectNow(const char* stage, double t_s) const;
   /// Simulated time after a number of physics steps.
