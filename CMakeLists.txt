@@ -72,8 +72,7 @@ function(ibvs_add_benchmark name)
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
 endfunction()
 
-file(GLOB IBVS_TEST_DIRS LIST_DIRECTORIES true ${CMAKE_SOURCE_DIR}/tests/* ${CMAKE_SOURCE_DIR}/tests/*/*
-     ${CMAKE_SOURCE_DIR}/bench/*)
+file(GLOB IBVS_TEST_DIRS LIST_DIRECTORIES true ${CMAKE_SOURCE_DIR}/tests/* ${CMAKE_SOURCE_DIR}/tests/*/*)
 list(SORT IBVS_TEST_DIRS)
 foreach(dir ${IBVS_TEST_DIRS})
   if(IS_DIRECTORY ${dir} AND EXISTS ${dir}/CMakeLists.txt)
