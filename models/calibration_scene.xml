@@ -23,7 +23,12 @@
 
   <visual>
     <global offwidth="640" offheight="480"/>
-    <quality shadowsize="0" offsamples="0" numslices="64"/>
+    <!-- Tessellation: every visible geom is flat under the directional headlight, so its shade
+         is constant over a face and only the outline matters: 64 slices per circle (a 64-gon,
+         radius error 0.12 %), and the fewest stacks / quads MuJoCo can draw (a disc top is a
+         64-triangle fan instead of 1024 triangles, a box face one quad instead of 16). The
+         default 32 stacks and 4 quads cost 0.6 ms of every 700x700 frame for no visible change. -->
+    <quality shadowsize="0" offsamples="0" numslices="64" numstacks="2" numquads="1"/>
     <map znear="0.01" zfar="20"/>
     <headlight ambient="0.45 0.45 0.45" diffuse="0.55 0.55 0.55" specular="0 0 0"/>
   </visual>

@@ -307,6 +307,10 @@ class MetricsAccumulator final : public StepObserver {
     j["sim_time_s"] = sum.sim_time_s;
     j["wall_time_s"] = sum.wall_time_s;
     j["realtime_factor"] = sum.wall_time_s > 0 ? sum.sim_time_s / sum.wall_time_s : 0.0;
+    const StageWallTimes& st = sum.stages;
+    j["wall_time_breakdown_s"] = {{"render", st.render_s},         {"perception", st.perception_s},
+                                  {"observer", st.observer_s},     {"controller", st.controller_s},
+                                  {"inner_loop", st.inner_s},      {"logging", st.logging_s}};
     return j;
   }
 

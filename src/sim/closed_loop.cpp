@@ -8,6 +8,24 @@
 #include "sim/empc_controller.hpp"
 
 namespace ibvs {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+/// Adds the wall time of its scope to an accumulator (s).
+class ScopedWallTime {
+ public:
+  explicit ScopedWallTime(double& total_s) : total_s_(total_s), t0_(Clock::now()) {}
+  ~ScopedWallTime() { total_s_ += std::chrono::duration<double>(Clock::now() - t0_).count(); }
+  ScopedWallTime(const ScopedWallTime&) = delete;
+  ScopedWallTime& operator=(const ScopedWallTime&) = delete;
+
+ private:
+  double& total_s_;
+  Clock::time_point t0_;
+};
+
+}  // namespace
 
 PlantParams PlantParamsFromScenario(const Scenario& s) {
   PlantParams p;
@@ -252,7 +270,6 @@ void ClosedLoop::Perceive(StepRecord& r) {
 }
 
 RunSummary ClosedLoop::Run(StepObserver* observer) {
-  using Clock = std::chrono::steady_clock;
   const auto wall0 = Clock::now();
   const long physics_per_outer = physics_per_inner_ * inner_per_outer_;
   const long outer_steps = std::lround(sc_.duration_s / sc_.physics_dt_s) / physics_per_outer;
@@ -272,10 +289,14 @@ RunSummary ClosedLoop::Run(StepObserver* observer) {
     r.setpoint = setpoint_;
     if (phase_ == Phase::kLanded) r.outer.mode = "landed";
     if (sc_.controller_type == "attitude_square_wave") r.outer.mode = "attitude_square_wave";
-    if (observer) observer->OnStep(r);
+    if (observer) {
+      ScopedWallTime timer(stage_times_.logging_s);
+      observer->OnStep(r);
+    }
 
     // Inner loop at Ts/10 with the physics in between; a delayed command takes effect at the
     // first inner step at or after its due time.
+    ScopedWallTime timer(stage_times_.inner_s);
     for (long i = 0; i < inner_per_outer_; ++i) {
       const ImuReading imu = i == 0 ? r.imu : MeasureImu(plant_->state());
       if (i > 0 && ActivateDueCommands(inner0 + i)) {
@@ -301,6 +322,7 @@ RunSummary ClosedLoop::Run(StepObserver* observer) {
   summary.outer_steps = outer_steps;
   summary.sim_time_s = StepTime(outer_steps * physics_per_outer);
   summary.wall_time_s = std::chrono::duration<double>(Clock::now() - wall0).count();
+  summary.stages = stage_times_;
   return summary;
 }
 
@@ -355,6 +377,7 @@ StepRecord ClosedLoop::Sense(long k, double t_s) {
 
   // Render the true pose (with a camera fault, if configured), extract, compute the features.
   if (renderer_) {
+    ScopedWallTime timer(stage_times_.render_s);
     r.frame = SensorFrame(&renderer_->Render(plant_->data()), k, t_s);
   }
   if (r.frame) {
@@ -374,7 +397,10 @@ StepRecord ClosedLoop::Sense(long k, double t_s) {
       r.frame = &faulty_frame_;
     }
   }
-  Perceive(r);
+  {
+    ScopedWallTime timer(stage_times_.perception_s);
+    Perceive(r);
+  }
   if (InjectNow("features", t_s)) r.features.s.s1 = kNaN;
   Check(!r.features.valid || r.features.s.finite(), "features s", t_s);
 
@@ -382,7 +408,10 @@ StepRecord ClosedLoop::Sense(long k, double t_s) {
   // applied over that period); in ideal mode it runs at the inner rate (Run).
   const Vec3 y = r.features.valid ? Vec3(r.features.s.s1, r.features.s.s2, r.features.s.s3)
                                   : Vec3::Constant(kNaN);
-  if (k == 0 || sc_.perception_mode != "ideal") observer_->Update(sc_.outer_period_s, y, active_);
+  if (k == 0 || sc_.perception_mode != "ideal") {
+    ScopedWallTime timer(stage_times_.observer_s);
+    observer_->Update(sc_.outer_period_s, y, active_);
+  }
   r.velocity = observer_->estimate();
   if (sc_.velocity_source == "true") r.velocity.v_V = r.v_V_true;
   if (InjectNow("estimate", t_s)) r.velocity.v_V.y() = kNaN;
@@ -391,7 +420,6 @@ StepRecord ClosedLoop::Sense(long k, double t_s) {
 }
 
 void ClosedLoop::ComputeOuterCommand(StepRecord& r) {
-  using Clock = std::chrono::steady_clock;
   // At a fixed loop rate the controller only runs every `every` camera periods.
   const long every = sc_.delay_mode == "rate"
                          ? std::max(1L, std::lround(1.0 / (sc_.loop_rate_hz * sc_.outer_period_s)))
@@ -426,6 +454,7 @@ void ClosedLoop::ComputeOuterCommand(StepRecord& r) {
     r.outer.mode = phase_ == Phase::kLanded ? "landed" : "landing";
   }
   r.controller_solve_ms = std::chrono::duration<double, std::milli>(Clock::now() - c0).count();
+  stage_times_.controller_s += 1e-3 * r.controller_solve_ms;
   last_diag_ = r.outer;
 
   // Computation delay: the command takes effect after the measured solve time, a fixed delay,

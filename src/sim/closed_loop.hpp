@@ -68,10 +68,22 @@ class StepObserver {
   virtual void OnStep(const StepRecord& r) = 0;
 };
 
+/// Where the wall time of a run went, s (metrics.json `wall_time_breakdown_s`; varies run to
+/// run like `wall_time_s`).
+struct StageWallTimes {
+  double render_s = 0.0;      ///< rendering and the sensor effects (camera instants)
+  double perception_s = 0.0;  ///< blob extraction and features (or the ideal features)
+  double observer_s = 0.0;    ///< high-gain observer updates
+  double controller_s = 0.0;  ///< outer loop (MPC solve, landing law)
+  double inner_s = 0.0;       ///< inner loop, mixer, physics, wind
+  double logging_s = 0.0;     ///< the step observer (log.csv rows, frames, metrics)
+};
+
 struct RunSummary {
   long outer_steps = 0;
   double sim_time_s = 0.0;
   double wall_time_s = 0.0;
+  StageWallTimes stages;
 };
 
 class ClosedLoop {
@@ -162,6 +174,7 @@ class ClosedLoop {
   AttitudePdParams pd_;
   MixerParams mixer_;
   long physics_per_inner_ = 1, inner_per_outer_ = 1;
+  StageWallTimes stage_times_;
 };
 
 /// Plant parameters from a scenario (shared with tests and benchmarks).

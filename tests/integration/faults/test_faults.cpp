@@ -101,13 +101,18 @@ TEST(Faults, CameraBlackoutIsCountedAndServoingResumes) {
 }
 
 TEST(Faults, LongBlackoutHoldsThenHovers) {
-  RunCase("long",
-          {"faults.camera.mode=black", "faults.camera.start_s=1", "faults.camera.duration_s=2"});
+  // The blackout starts after the fast descent (at 1 s the vehicle still falls so fast that,
+  // hovering level without a measurement, it may drift too low to see the whole board again).
+  RunCase("long", {"faults.camera.mode=black", "faults.camera.start_s=3",
+                   "faults.camera.duration_s=2", "duration_s=6"});
   const nlohmann::json m = Metrics(OutDir("long"));
   const std::vector<std::string> seq = m["controller_sequence"];
   EXPECT_EQ(seq, (std::vector<std::string>{"nmpc", "hold", "hover", "nmpc"}));
   const std::vector<double> t = m["controller_switch_times_s"];
-  EXPECT_NEAR(t[2] - t[1], 0.51, 0.031);  // lost_hold_s = 0.5 s, then hover
+  // Hover from the first camera instant more than lost_hold_s = 0.5 s after the last valid
+  // measurement (one period Ts = 0.03 s before the hold began): 0.51 s.
+  EXPECT_NEAR(t[2] - (t[1] - 0.03), 0.51, 1e-9);
+  EXPECT_NEAR(t[3], 5.01, 1e-9);  // the first camera instant after the blackout [3, 5) s
   ExpectFiniteStateAndActuators(OutDir("long"));
 }
 
