@@ -66,6 +66,7 @@ class LogWriter final : public StepObserver {
     Put(l, ToString(r.points.status));
     Put(l, r.outer.mode);
     Put(l, r.outer.solver_failed ? 1.0 : 0.0);
+    Put(l, static_cast<double>(r.outer.iterations));
     Put(l, r.outer.roll_max_rad);
     Put(l, r.outer.pitch_max_rad);
     Put(l, r.outer.scaling_factor);
@@ -349,7 +350,7 @@ struct Tee final : StepObserver {
 }  // namespace
 
 std::string LogCsvHeader() {
-  return "t,x,y,z,roll,pitch,yaw,vn_x,vn_y,vn_z,v1,v2,v3,p,q,r,status,controller,solver_failed,"
+  return "t,x,y,z,roll,pitch,yaw,vn_x,vn_y,vn_z,v1,v2,v3,p,q,r,status,controller,solver_failed,solver_iterations,"
          "roll_max,pitch_max,scaling_factor,s1,s2,s3,s4,"
          "v1_hat,v2_hat,v3_hat,psi_rate_d,f1_d,f2_d,f3_d,phi_d,theta_d,psi_d,thrust_d,"
          "rotor1,rotor2,rotor3,rotor4,wind_n,wind_e,wind_d,"

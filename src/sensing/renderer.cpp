@@ -4,11 +4,34 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <mutex>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 #include <vector>
 
 namespace ibvs {
+namespace {
+
+// LP_NUM_THREADS chosen by the first renderer of the process (Mesa reads it only once).
+std::once_flag g_threads_once;
+std::string g_threads_in_effect;
+
+void ApplyRenderThreads(const RenderOptions& o, long pixels) {
+  std::call_once(g_threads_once, [&] {
+    const char* env = std::getenv("LP_NUM_THREADS");
+    if (o.threads >= 0) {
+      g_threads_in_effect = std::to_string(o.threads);
+    } else if (env) {
+      g_threads_in_effect = env;
+    } else if (pixels <= RenderOptions::kAutoThreadsMaxPixels) {
+      g_threads_in_effect = "0";
+    }
+    if (!g_threads_in_effect.empty()) setenv("LP_NUM_THREADS", g_threads_in_effect.c_str(), 1);
+  });
+}
+
+}  // namespace
 
 struct OffscreenRenderer::Gl {
   OSMesaContext ctx = nullptr;
@@ -47,6 +70,7 @@ OffscreenRenderer::OffscreenRenderer(const mjModel* m, int camera_id, const Came
   gl_->data.reset(mj_makeData(rm));
 
   // OSMesa context current on our own RGBA buffer, before mjr_makeContext (DESIGN.md §5).
+  ApplyRenderThreads(options, static_cast<long>(W) * H);
   gl_->ctx = OSMesaCreateContextExt(OSMESA_RGBA, 24, 8, 0, nullptr);
   if (!gl_->ctx) throw std::runtime_error("OSMesaCreateContextExt failed");
   gl_->rgba.assign(static_cast<size_t>(W) * H * 4, 0);
@@ -110,6 +134,8 @@ OffscreenRenderer::OffscreenRenderer(const mjModel* m, int camera_id, const Came
   gray_ideal_.create(H, W, CV_8UC1);
   frame_.index = -1;
 }
+
+std::string OffscreenRenderer::threads_in_effect() { return g_threads_in_effect; }
 
 OffscreenRenderer::~OffscreenRenderer() {
   OSMesaMakeCurrent(gl_->ctx, gl_->rgba.data(), GL_UNSIGNED_BYTE, K_.width_px, K_.height_px);

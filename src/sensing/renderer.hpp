@@ -22,6 +22,7 @@
 #pragma once
 
 #include <memory>
+#include <string>
 #include <opencv2/core.hpp>
 
 #include "common/camera_model.hpp"
@@ -35,6 +36,13 @@ struct RenderOptions {
   bool reflections = false;
   double light_scale = 1.0;     ///< scales the headlight's ambient and diffuse intensity
   bool crop_to_content = true;  ///< rasterise only the window that can show non-ground geoms
+  /// llvmpipe rasteriser threads (LP_NUM_THREADS): 0 renders in the calling thread; −1 (auto):
+  /// LP_NUM_THREADS from the environment if set, else 0 for images up to kAutoThreadsMaxPixels
+  /// (handing the small cropped windows to worker threads costs more than it saves) and Mesa's
+  /// default (one per core) above. Process-wide: Mesa reads it once, when the first renderer
+  /// of the process creates its context; later renderers get the same (threads_in_effect()).
+  int threads = -1;
+  static constexpr long kAutoThreadsMaxPixels = 1000000;
 };
 
 /// One camera image with the instant and the true camera pose it was rendered at.
@@ -55,6 +63,8 @@ class OffscreenRenderer {
   OffscreenRenderer(const OffscreenRenderer&) = delete;
   OffscreenRenderer& operator=(const OffscreenRenderer&) = delete;
 
+  /// LP_NUM_THREADS as set for this process by the first renderer (empty: Mesa's default).
+  static std::string threads_in_effect();
   /// Renders the camera at the kinematic state of `d` (only positions are read).
   const CameraFrame& Render(const mjData* d);
   /// Pixel window of the ideal image rasterised by the last Render (the whole image without

@@ -56,6 +56,7 @@ ClosedLoop::ClosedLoop(const Scenario& scenario) : sc_(scenario) {
     ro.shadows = sc_.camera_shadows;
     ro.reflections = sc_.camera_reflections;
     ro.light_scale = sc_.camera_light_scale;
+    ro.threads = sc_.camera_render_threads;
     renderer_ =
         std::make_unique<OffscreenRenderer>(plant_->model(), plant_->camera_id(), sc_.camera, ro);
   }

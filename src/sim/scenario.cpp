@@ -24,6 +24,9 @@ const char* Positive(double v) { return v > 0 ? nullptr : "a number > 0"; }
 const char* NonNegative(double v) { return v >= 0 ? nullptr : "a number >= 0"; }
 const char* PositiveInt(double v) { return v >= 1 ? nullptr : "an integer >= 1"; }
 const char* NonNegativeInt(double v) { return v >= 0 ? nullptr : "an integer >= 0"; }
+const char* AutoOrNonNegativeInt(double v) {
+  return v >= -1 ? nullptr : "an integer >= 0, or -1 for auto";
+}
 using Choices = std::vector<std::string>;
 const Choices kAnyString{};
 
@@ -92,6 +95,7 @@ void VisitScenario(Scenario& s, V& v) {
   v.Vec("camera.offset_body_m", s.camera_offset_body_m, AnyFinite);
   v.Int("camera.multisamples", s.camera_multisamples, NonNegativeInt);
   v.Bool("camera.shadows", s.camera_shadows);
+  v.Int("camera.render_threads", s.camera_render_threads, AutoOrNonNegativeInt);
   v.Bool("camera.reflections", s.camera_reflections);
   v.Num("camera.light_scale", s.camera_light_scale, NonNegative);
   CameraEffectsParams& fx = s.camera_effects;

@@ -68,6 +68,7 @@ struct Scenario {
   Vec3 camera_offset_body_m = Vec3::Zero();  ///< d of §4.3.3, in B
   int camera_multisamples = 0;
   bool camera_shadows = false;
+  int camera_render_threads = -1;  ///< llvmpipe threads; −1: auto (RenderOptions::threads)
   bool camera_reflections = false;
   double camera_light_scale = 1.0;
   /// Sensor realism, each off by default: read/shot noise, exposure gain and offset over time,
