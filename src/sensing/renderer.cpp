@@ -184,7 +184,15 @@ const CameraFrame& OffscreenRenderer::Render(const mjData* d) {
     const cv::Mat rgba(window_.height, window_.width, CV_8UC4, gl_->rgba.data());
     cv::Mat dst = gray_ideal_(window_);
     cv::cvtColor(rgba, dst, cv::COLOR_RGBA2GRAY);
-    if (cropped) FillOutside(gray_ideal_, window_, GroundLevel(gray_ideal_, window_));
+    if (cropped) {
+      // Outside the window the image is the uniform ground: refill only what the previous
+      // frames wrote there (everything when the level changes).
+      const uchar level = GroundLevel(gray_ideal_, window_);
+      const cv::Rect all(0, 0, W, H);
+      FillOutside(gray_ideal_, level == ground_level_ ? dirty_ : all, window_, level);
+      ground_level_ = level;
+    }
+    dirty_ = window_;
   } else {
     std::vector<unsigned char> rgb(static_cast<size_t>(K_.width_px) * K_.height_px * 3);
     mjr_readPixels(rgb.data(), nullptr, gl_->viewport, &gl_->con);
@@ -274,11 +282,17 @@ uchar OffscreenRenderer::GroundLevel(const cv::Mat& gray, const cv::Rect& w) {
   return gray.at<uchar>(w.y + w.height / 2, w.x + w.width - 1);
 }
 
-void OffscreenRenderer::FillOutside(cv::Mat& gray, const cv::Rect& w, uchar level) {
-  gray(cv::Rect(0, 0, gray.cols, w.y)).setTo(level);
-  gray(cv::Rect(0, w.y + w.height, gray.cols, gray.rows - w.y - w.height)).setTo(level);
-  gray(cv::Rect(0, w.y, w.x, w.height)).setTo(level);
-  gray(cv::Rect(w.x + w.width, w.y, gray.cols - w.x - w.width, w.height)).setTo(level);
+void OffscreenRenderer::FillOutside(cv::Mat& gray, const cv::Rect& region, const cv::Rect& w,
+                                    uchar level) {
+  // Four bands of `region` around w: above, below, left and right of it.
+  const int x0 = region.x, x1 = region.x + region.width;
+  const int y0 = region.y, y1 = region.y + region.height;
+  const int wy0 = std::clamp(w.y, y0, y1), wy1 = std::clamp(w.y + w.height, wy0, y1);
+  const int wx0 = std::clamp(w.x, x0, x1), wx1 = std::clamp(w.x + w.width, wx0, x1);
+  gray(cv::Rect(x0, y0, x1 - x0, wy0 - y0)).setTo(level);
+  gray(cv::Rect(x0, wy1, x1 - x0, y1 - wy1)).setTo(level);
+  gray(cv::Rect(x0, wy0, wx0 - x0, wy1 - wy0)).setTo(level);
+  gray(cv::Rect(wx1, wy0, x1 - wx1, wy1 - wy0)).setTo(level);
 }
 
 }  // namespace ibvs

@@ -81,13 +81,19 @@ class OffscreenRenderer {
   bool remap_ = false;
   bool crop_ = false;
   cv::Rect window_;
+  /// Pixels of gray_ideal_ that may differ from the uniform ground level `ground_level_`
+  /// (the previous window): only those are refilled outside the next window.
+  cv::Rect dirty_;
+  int ground_level_ = -1;  ///< −1: not filled yet
   CameraFrame frame_;
 
   /// Bounding window of every visible non-ground geom in the ideal image (empty: none in
   /// view); false when a geom reaches behind the near plane (then render everything).
   bool ContentWindow(cv::Rect* window) const;
   static uchar GroundLevel(const cv::Mat& gray, const cv::Rect& window);
-  static void FillOutside(cv::Mat& gray, const cv::Rect& window, uchar level);
+  /// Sets the pixels of `region` that lie outside `window` to `level`.
+  static void FillOutside(cv::Mat& gray, const cv::Rect& region, const cv::Rect& window,
+                          uchar level);
 };
 
 }  // namespace ibvs
