@@ -235,6 +235,7 @@ TargetPointsPx BlobExtractor::ExtractInRegion(const cv::Mat& image, const cv::Re
     for (int x = 0; x < coarse.cols; x += 2) ++hist[row[x]];
     for (int x = 1; x < coarse.cols; ++x) {
       const int a = row[x - 1], b = row[x];
+      if (a == b) continue;  // +1 and −1 on the same bin (most pairs: uniform areas)
       ++straddle[std::min(a, b)];
       --straddle[std::max(a, b)];
     }

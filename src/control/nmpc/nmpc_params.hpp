@@ -68,7 +68,10 @@ struct NmpcParams {
   /// Wall-clock budget of one solve, s (checked after each Ipopt iteration; Ipopt's own
   /// max_cpu_time is not used: in 3.11 it accumulates over ReOptimizeTNLP calls).
   double max_solve_time_s = 0.05;
-  double tol = 1e-6;              ///< Ipopt tol
+  /// Ipopt tol (scaled KKT error). 1e-5: with 1e-6 almost every warm-started solve of the
+  /// rendered thesis loop took a second iteration (636 of 666) that moved u by ≤ 6e-5 N; with
+  /// 1e-5, 628 of 666 solves take one (median solve 0.67 → 0.52 ms in the 700×700 loop).
+  double tol = 1e-5;
   double acceptable_tol = 1e-4;   ///< Ipopt acceptable_tol
   double constr_viol_tol = 1e-8;  ///< Ipopt constr_viol_tol (and acceptable_constr_viol_tol)
   int print_level = 0;            ///< Ipopt print_level
