@@ -64,7 +64,7 @@ function(ibvs_add_test name)
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${T_LABELS}")
 endfunction()
-# ibvs_add_benchmark(NAME SOURCES ... LIBS ...): built with the suite, run by scripts/bench.
+# ibvs_add_benchmark(NAME SOURCES ... LIBS ...): built with the suite, run by hand (README "Benchmarks").
 function(ibvs_add_benchmark name)
   cmake_parse_arguments(B "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${B_SOURCES})

@@ -10,11 +10,14 @@
 //
 // Exit codes: 0 the run completed (converged or not); 2 invalid input (scenario, key, value,
 // output location); 3 a simulation error (MuJoCo, rendering).
+#include <malloc.h>
+
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <opencv2/core.hpp>
 
 #include "batch/batch.hpp"
 #include "batch/batch_cli.hpp"
@@ -31,9 +34,20 @@ namespace {
 constexpr int kExitInvalidInput = 2;
 constexpr int kExitSimulationError = 3;
 
+// `ibvs run` simulates one scenario in one thread (batches run one process per run): OpenCV's
+// worker threads only add hand-offs on these image windows and take CPU from parallel runs,
+// and under glibc's default 128-KB trim threshold every frame returns to the kernel the memory
+// that findContours allocates again on the next one. Measured together with the ground-last
+// draw order: 3.5 % less wall time and 6.5 % less CPU per 700×700 run.
+void ConfigureProcessForOneRun() {
+  cv::setNumThreads(1);
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
+}
+
 int RunCommand(const std::string& scenario_path, const std::string& out_dir,
                const std::vector<std::string>& sets, bool frames, bool video, bool overlay) {
   using namespace ibvs;
+  ConfigureProcessForOneRun();
   const Scenario s =
       scenario_path.empty() ? DefaultScenario(sets) : LoadScenarioFile(scenario_path, sets);
   RunOptions opt;

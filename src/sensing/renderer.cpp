@@ -166,6 +166,10 @@ const CameraFrame& OffscreenRenderer::Render(const mjData* d) {
   // Draw into the OSMesa buffer (or MuJoCo's off-screen buffer plus a read-back).
   OSMesaMakeCurrent(gl_->ctx, gl_->rgba.data(), GL_UNSIGNED_BYTE, window_.width, window_.height);
   mjv_updateScene(rm, rd, &gl_->opt, nullptr, &gl_->cam, mjCAT_ALL, &gl_->scn);
+  // Opaque geoms are drawn in scene order: the ground plane last lets the depth test reject
+  // its fragments under the target instead of shading them first (the same image).
+  std::stable_partition(gl_->scn.geoms, gl_->scn.geoms + gl_->scn.ngeom,
+                        [](const mjvGeom& g) { return g.type != mjGEOM_PLANE; });
   if (cropped) {
     // Off-centre sub-frustum: the near-plane rectangle of the window's pixels.
     for (int i = 0; i < 2; ++i) {

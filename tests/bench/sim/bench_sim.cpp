@@ -2,7 +2,9 @@
 // read-back at the resolutions of the issue, thesis field of view (λ = 2.8 mm on a 3.92 mm
 // square sensor; 640×480 and 856×480 keep the same pixel size as 640 px across that sensor).
 // Run: build/bench/bench_sim --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
-// (LP_NUM_THREADS is left at llvmpipe's default: one thread per core).
+// llvmpipe threads are process-wide (RenderOptions::threads): under the default auto rule the
+// first renderer (640×480) gives every render of this process one thread (the label says
+// which); `LP_NUM_THREADS=2 build/bench/bench_sim --benchmark_filter=2800` for two threads.
 #include <benchmark/benchmark.h>
 
 #include "plant/plant.hpp"
@@ -43,6 +45,8 @@ void BM_Render(benchmark::State& state) {
   OffscreenRenderer renderer(plant.model(), plant.camera_id(), K, opt);
   for (auto _ : state) benchmark::DoNotOptimize(renderer.Render(plant.data()).gray.data);
   state.SetItemsProcessed(state.iterations());
+  const std::string threads = OffscreenRenderer::threads_in_effect();
+  state.SetLabel("LP_NUM_THREADS=" + (threads.empty() ? std::string("default") : threads));
 }
 BENCHMARK(BM_Render)
     ->ArgNames({"w", "h", "height_m", "crop"})
