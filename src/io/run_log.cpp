@@ -309,9 +309,9 @@ class MetricsAccumulator final : public StepObserver {
     j["wall_time_s"] = sum.wall_time_s;
     j["realtime_factor"] = sum.wall_time_s > 0 ? sum.sim_time_s / sum.wall_time_s : 0.0;
     const StageWallTimes& st = sum.stages;
-    j["wall_time_breakdown_s"] = {{"render", st.render_s},         {"perception", st.perception_s},
-                                  {"observer", st.observer_s},     {"controller", st.controller_s},
-                                  {"inner_loop", st.inner_s},      {"logging", st.logging_s}};
+    j["wall_time_breakdown_s"] = {{"render", st.render_s},     {"perception", st.perception_s},
+                                  {"observer", st.observer_s}, {"controller", st.controller_s},
+                                  {"inner_loop", st.inner_s},  {"logging", st.logging_s}};
     return j;
   }
 
@@ -350,7 +350,8 @@ struct Tee final : StepObserver {
 }  // namespace
 
 std::string LogCsvHeader() {
-  return "t,x,y,z,roll,pitch,yaw,vn_x,vn_y,vn_z,v1,v2,v3,p,q,r,status,controller,solver_failed,solver_iterations,"
+  return "t,x,y,z,roll,pitch,yaw,vn_x,vn_y,vn_z,v1,v2,v3,p,q,r,status,controller,solver_failed,"
+         "solver_iterations,"
          "roll_max,pitch_max,scaling_factor,s1,s2,s3,s4,"
          "v1_hat,v2_hat,v3_hat,psi_rate_d,f1_d,f2_d,f3_d,phi_d,theta_d,psi_d,thrust_d,"
          "rotor1,rotor2,rotor3,rotor4,wind_n,wind_e,wind_d,"

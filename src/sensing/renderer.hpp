@@ -22,8 +22,8 @@
 #pragma once
 
 #include <memory>
-#include <string>
 #include <opencv2/core.hpp>
+#include <string>
 
 #include "common/camera_model.hpp"
 #include "plant/mujoco_support.hpp"

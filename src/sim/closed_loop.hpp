@@ -73,7 +73,7 @@ class StepObserver {
 struct StageWallTimes {
   double render_s = 0.0;      ///< rendering and the sensor effects (camera instants)
   double perception_s = 0.0;  ///< blob extraction and features (or the ideal features)
-  double observer_s = 0.0;    ///< high-gain observer updates
+  double observer_s = 0.0;    ///< observer updates at camera instants (ideal mode: in inner_s)
   double controller_s = 0.0;  ///< outer loop (MPC solve, landing law)
   double inner_s = 0.0;       ///< inner loop, mixer, physics, wind
   double logging_s = 0.0;     ///< the step observer (log.csv rows, frames, metrics)

@@ -159,6 +159,8 @@ TEST(Camera, RenderingIsDeterministic) {
 
 // Content cropping (the default) against a full render: the same image up to pixels lying
 // exactly on an edge, and the same disc centroids, for poses near and far, tilted and level.
+// One renderer renders the sequence, so each frame also checks that the pixels the previous
+// (larger or smaller) window wrote were refilled with the ground.
 TEST(Camera, CroppedRenderMatchesFullRender) {
   QuadrotorPlant plant(Params());
   const CameraIntrinsics K = ThesisFovCamera(1400);

@@ -79,6 +79,9 @@ TEST(Scenario, ImpossibleValuesAreRejected) {
   ExpectMentions(ErrorOf("camera: {focal_length_m: 0}\n"), {"camera.focal_length_m", "> 0"});
   ExpectMentions(ErrorOf("camera: {width: 0}\n"), {"camera.width", ">= 1"});
   ExpectMentions(ErrorOf("camera: {height: -5}\n"), {"camera.height", ">= 1"});
+  ExpectMentions(ErrorOf("camera: {render_threads: -2}\n"),
+                 {"camera.render_threads", "-1 for auto", "-2"});
+  ExpectMentions(ErrorOf("camera: {render_threads: 1.5}\n"), {"camera.render_threads", "integer"});
   ExpectMentions(ErrorOf("rates: {inner_period_s: 0.0025}\n"),
                  {"rates.inner_period_s", "multiple of rates.physics_dt_s"});
   ExpectMentions(ErrorOf("rates: {outer_period_s: 0.031}\n"),
