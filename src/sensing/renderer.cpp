@@ -44,7 +44,7 @@ struct OffscreenRenderer::Gl {
   mjrContext con;
   mjrRect viewport{0, 0, 0, 0};
   int ground_geom = -1;  // the plane treated as uniform background when cropping
-  cv::Size bound_size;   // size the OSMesa buffer is bound with
+  cv::Size bound_size;   // size the OSMesa buffer is bound with (the largest window so far)
 };
 
 OffscreenRenderer::OffscreenRenderer(const mjModel* m, int camera_id, const CameraIntrinsics& K,
@@ -163,8 +163,13 @@ const CameraFrame& OffscreenRenderer::Render(const mjData* d) {
   }
   const bool cropped = window_.area() < static_cast<long>(W) * H;
 
-  // Draw into the OSMesa buffer (or MuJoCo's off-screen buffer plus a read-back).
-  OSMesaMakeCurrent(gl_->ctx, gl_->rgba.data(), GL_UNSIGNED_BYTE, window_.width, window_.height);
+  // Draw into the OSMesa buffer (or MuJoCo's off-screen buffer plus a read-back). The buffer is
+  // bound at the largest window so far and the window drawn in its top-left corner: binding
+  // another size makes Mesa reallocate its colour and depth buffers (≈ 50 ms at 2800×2800, when
+  // a hovering vehicle's window flickers by a pixel), and the pixels are the same.
+  cv::Size& bs = gl_->bound_size;
+  bs = cv::Size(std::max(bs.width, window_.width), std::max(bs.height, window_.height));
+  OSMesaMakeCurrent(gl_->ctx, gl_->rgba.data(), GL_UNSIGNED_BYTE, bs.width, bs.height);
   mjv_updateScene(rm, rd, &gl_->opt, nullptr, &gl_->cam, mjCAT_ALL, &gl_->scn);
   // Opaque geoms are drawn in scene order: the ground plane last lets the depth test reject
   // its fragments under the target instead of shading them first (the same image).
@@ -181,11 +186,12 @@ const CameraFrame& OffscreenRenderer::Render(const mjData* d) {
       c.frustum_center = static_cast<float>(left + (window_.x + 0.5 * window_.width) * pix);
     }
   }
-  const mjrRect viewport{0, 0, window_.width, window_.height};
+  const mjrRect viewport{0, bs.height - window_.height, window_.width, window_.height};
   mjr_render(viewport, &gl_->scn, &gl_->con);
   if (gl_->con.currentBuffer == mjFB_WINDOW) {
     glFinish();
-    const cv::Mat rgba(window_.height, window_.width, CV_8UC4, gl_->rgba.data());
+    const cv::Mat rgba(window_.height, window_.width, CV_8UC4, gl_->rgba.data(),
+                       static_cast<size_t>(bs.width) * 4);
     cv::Mat dst = gray_ideal_(window_);
     cv::cvtColor(rgba, dst, cv::COLOR_RGBA2GRAY);
     if (cropped) {
