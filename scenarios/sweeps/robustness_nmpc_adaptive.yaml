@@ -1,4 +1,4 @@
-# Monte Carlo robustness study (issue 7 §5): the NMPC with the adjustment law (3.27)-(3.29), initial bounds 0.3 rad (thesis §3.8.3)
+# Monte Carlo robustness study: the NMPC with the adjustment law (3.27)-(3.29), initial bounds 0.3 rad (thesis §3.8.3)
 # from 200 random initial poses in Dryden turbulence. robustness_nmpc.yaml,
 # robustness_nmpc_adaptive.yaml and robustness_empc.yaml differ only in base: and duration_s:
 # (one sweep file cannot select three controller configurations without an invalid

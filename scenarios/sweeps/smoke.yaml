@@ -1,4 +1,4 @@
-# Smoke sweep (issue 7): 8 short runs of the thesis NMPC set-up at reduced resolution —
+# Smoke sweep: 8 short runs of the thesis NMPC set-up at reduced resolution —
 # 2 controllers (grid) x 4 random initial positions (the same 4 for both controllers).
 # 240x240 px with 1.633e-5 m pixels keeps the thesis field of view (fovy = 69.98°); at
 # 160x160 (2.45e-5 m) the 0.05-m discs are ~2 px wide from 3 m and the target is not detected.

@@ -23,10 +23,10 @@
 #include "batch/batch_cli.hpp"
 #include "calibration/calibration.hpp"
 #include "io/output_dir.hpp"
-#include "io/regression.hpp"
-#include "io/run_log.hpp"
 #include "plant/mujoco_support.hpp"
-#include "sim/empc_controller.hpp"
+#include "regress/regression.hpp"
+#include "sim/outer_loop_factory.hpp"
+#include "sim/run.hpp"
 #include "sim/scenario.hpp"
 
 namespace {
@@ -44,6 +44,16 @@ void ConfigureProcessForOneRun() {
   mallopt(M_TRIM_THRESHOLD, 256 << 20);
 }
 
+/// The repeatable `--set key=value` option of every subcommand that loads a scenario.
+void AddSetOption(CLI::App* sub, std::vector<std::string>& sets) {
+  sub->add_option("--set", sets,
+                  "Override a scenario key with a YAML value, e.g. --set camera.width=640 "
+                  "--set initial.position_ned=[1,-0.6,-3]; repeatable")
+      ->expected(1)
+      ->allow_extra_args(false)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+}
+
 int RunCommand(const std::string& scenario_path, const std::string& out_dir,
                const std::vector<std::string>& sets, bool frames, bool video, bool overlay) {
   using namespace ibvs;
@@ -57,7 +67,7 @@ int RunCommand(const std::string& scenario_path, const std::string& out_dir,
   opt.overlay = overlay;
   std::printf("ibvs run: scenario '%s' (%s), %.3g s simulated, camera %dx%d, controller %s\n",
               s.name.c_str(), scenario_path.empty() ? "embedded default" : scenario_path.c_str(),
-              s.duration_s, s.camera.width_px, s.camera.height_px, s.controller_type.c_str());
+              s.duration_s, s.camera.width_px, s.camera.height_px, NameOf(s.controller_type));
   const RunResult r = RunScenario(s, opt);
   std::printf("ibvs run: %ld outer steps in %.2f s wall (%.2fx real time)\n", r.summary.outer_steps,
               r.summary.wall_time_s, r.summary.sim_time_s / std::max(r.summary.wall_time_s, 1e-9));
@@ -82,12 +92,7 @@ int main(int argc, char** argv) {
   run->add_option("scenario", scenario,
                   "Scenario YAML file (default: the embedded thesis §3.8.2 set-up)");
   run->add_option("--out", out, "Output folder (default: out/<scenario name>)");
-  run->add_option("--set", sets,
-                  "Override a scenario key with a YAML value, e.g. --set camera.width=640 "
-                  "--set initial.position_ned=[1,-0.6,-3]; repeatable")
-      ->expected(1)
-      ->allow_extra_args(false)
-      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  AddSetOption(run, sets);
   run->add_flag("--frames", frames,
                 "Write the camera frames to DIR/frames/NNNNNN.png (every output.frames_every-th)");
   bool video = false, overlay = false;
@@ -101,10 +106,7 @@ int main(int argc, char** argv) {
   CLI::App* resolve = app.add_subcommand(
       "resolve", "Validate a scenario and print it fully resolved (every key, defaults applied)");
   resolve->add_option("scenario", resolve_path, "Scenario YAML file (default: the embedded one)");
-  resolve->add_option("--set", resolve_sets, "Override a key (as for run); repeatable")
-      ->expected(1)
-      ->allow_extra_args(false)
-      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  AddSetOption(resolve, resolve_sets);
 
   std::string calib_path, calib_json, calib_views_dir;
   std::vector<std::string> calib_sets;
@@ -116,10 +118,7 @@ int main(int argc, char** argv) {
       "the reprojection error and the recovered intrinsics against the ground truth (§4.3.1)");
   calibrate->add_option("scenario", calib_path,
                         "Scenario whose camera is calibrated (default: embedded)");
-  calibrate->add_option("--set", calib_sets, "Override a scenario key; repeatable")
-      ->expected(1)
-      ->allow_extra_args(false)
-      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  AddSetOption(calibrate, calib_sets);
   calibrate->add_option("--views", calib_views, "Number of rendered views (default 20)")
       ->check(CLI::Range(5, 500));
   calibrate->add_option("--seed", calib_seed, "Pose sampler seed (default 1)");
@@ -147,10 +146,7 @@ int main(int argc, char** argv) {
   empc_build->add_option("config", empc_config, "Scenario YAML with controller.empc settings")
       ->required();
   empc_build->add_option("-o,--output", empc_out, "Controller file to write")->required();
-  empc_build->add_option("--set", empc_sets, "Override a scenario key; repeatable")
-      ->expected(1)
-      ->allow_extra_args(false)
-      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  AddSetOption(empc_build, empc_sets);
 
   ibvs::batch::BatchOptions batch_opts;
   ibvs::batch::MergeOptions merge_opts;
@@ -168,7 +164,7 @@ int main(int argc, char** argv) {
       s.empc_file.clear();  // always build
       const ibvs::EmpcProvision e = ibvs::ProvideEmpcController(s);
       ibvs::empc::SaveExplicitController(*e.controller, empc_out);
-      std::printf("ibvs empc build: %s form, %lld regions", s.empc_form.c_str(),
+      std::printf("ibvs empc build: %s form, %lld regions", ibvs::NameOf(s.empc_form),
                   e.controller->region_count());
       if (e.report.region_counts.size() == 3) {
         std::printf(" (s1: %d, s2: %d, s3: %d)", e.report.region_counts[0],
@@ -210,7 +206,11 @@ int main(int argc, char** argv) {
       const ibvs::Scenario s = resolve_path.empty()
                                    ? ibvs::DefaultScenario(resolve_sets)
                                    : ibvs::LoadScenarioFile(resolve_path, resolve_sets);
-      std::fputs(ibvs::ScenarioToYaml(s).c_str(), stdout);
+      // Paths relative to the scenario file (the embedded default: the working folder).
+      const std::string dir = resolve_path.empty()
+                                  ? std::string(".")
+                                  : std::filesystem::absolute(resolve_path).parent_path().string();
+      std::fputs(ibvs::ScenarioToYaml(s, dir).c_str(), stdout);
       return 0;
     }
   } catch (const ibvs::ScenarioError& e) {

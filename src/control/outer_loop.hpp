@@ -12,6 +12,9 @@ struct OuterLoopInput {
   VelocityEstimate velocity;    ///< observer output, V frame
   ImuReading imu;
   TargetPointsPx points;  ///< real-image points (used by the FOV adjustment law)
+  /// COG height above the ground, m (touchdown sensing of the landing phase; the truth in the
+  /// simulation); NaN when unknown.
+  double height_above_ground_m = kNaN;
 };
 
 /// What the last Compute did (logged per step; counted in metrics.json).
@@ -60,8 +63,8 @@ class LostTargetPolicy {
   OuterCommand last_;
 };
 
-/// Placeholder outer loop until perception and MPC land: f = 0, ψ̇ = 0, i.e. by (3.23)
-/// T_d = m g and level attitude — a hover/attitude hold that lets the loop run end to end.
+/// Hover hold (controller.type: hover): f = 0, ψ̇ = 0, i.e. by (3.23) T_d = m g and level
+/// attitude, whatever the measurement.
 class HoverHold final : public OuterLoopController {
  public:
   const char* name() const override { return "hover"; }

@@ -1,5 +1,7 @@
 #include "sensing/imu.hpp"
 
+#include <cmath>
+
 namespace ibvs {
 
 Imu::Imu(const ImuParams& params, std::uint64_t seed) : params_(params), rng_(seed) {}
@@ -22,6 +24,31 @@ ImuReading Imu::Measure(const PlantState& x) {
   r.euler = EulerRPY::from(eta);
   // Euler rates (2.8) from the measured attitude and rate.
   r.euler_rate = BodyRateToEulerRate(r.euler) * r.w_NB_B;
+  return r;
+}
+
+ImuSensor::ImuSensor(const ImuParams& params, const ImuFaultParams& fault, std::uint64_t seed)
+    : imu_(params, seed), fault_(fault) {}
+
+ImuReading ImuSensor::Measure(const PlantState& x) {
+  ImuReading r = imu_.Measure(x);
+  if (fault_.ActiveAt(x.t_s)) {
+    if (fault_.mode == ImuFaultMode::kNan) r.euler = EulerRPY{kNaN, kNaN, kNaN};
+    if (fault_.mode == ImuFaultMode::kStale && have_valid_) r = last_valid_;
+  }
+  const bool finite = std::isfinite(r.euler.roll_rad) && std::isfinite(r.euler.pitch_rad) &&
+                      std::isfinite(r.euler.yaw_rad) && r.euler_rate.allFinite() &&
+                      r.w_NB_B.allFinite();
+  const bool stale = have_valid_ && r.t_s <= last_valid_.t_s && x.t_s > last_valid_.t_s;
+  if (!finite || stale) {
+    ++fault_samples_;
+    if (have_valid_) return last_valid_;
+    ImuReading level;  // no valid sample yet: level, at rest
+    level.t_s = x.t_s;
+    return level;
+  }
+  last_valid_ = r;
+  have_valid_ = true;
   return r;
 }
 

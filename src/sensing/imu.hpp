@@ -1,5 +1,11 @@
 // IMU: attitude η = (φ, θ, ψ) of (2.1), gyro rate Ω^c and Euler rates η̇ = W(η) Ω^c (2.8).
 // Ideal by default; optional white noise and constant biases (seeded, deterministic).
+//
+// ImuSensor is the IMU as the loop sees it: the Imu, the configured faults (non-finite or
+// frozen samples over a time window), and the health fallback — a non-finite sample, or a
+// stale one (a time stamp that does not advance while the plant's does), is replaced by the
+// last valid sample (counted), so no NaN reaches the attitude controller; before the first
+// valid sample the fallback is level and at rest.
 #pragma once
 
 #include <cstdint>
@@ -16,6 +22,18 @@ struct ImuParams {
   Vec3 gyro_bias_radps = Vec3::Zero();
 };
 
+/// IMU faults (faults.imu.mode): none | nan (non-finite attitude) | stale (frozen readings).
+enum class ImuFaultMode { kNone, kNan, kStale };
+
+struct ImuFaultParams {
+  ImuFaultMode mode = ImuFaultMode::kNone;
+  double start_s = 0.0;     ///< first sample time affected, s
+  double duration_s = 0.0;  ///< length of the window, s
+  bool ActiveAt(double t_s) const {
+    return mode != ImuFaultMode::kNone && t_s >= start_s && t_s < start_s + duration_s;
+  }
+};
+
 class Imu {
  public:
   Imu(const ImuParams& params, std::uint64_t seed);
@@ -25,6 +43,23 @@ class Imu {
   ImuParams params_;
   std::mt19937_64 rng_;
   std::normal_distribution<double> normal_{0.0, 1.0};
+};
+
+class ImuSensor {
+ public:
+  ImuSensor(const ImuParams& params, const ImuFaultParams& fault, std::uint64_t seed);
+  /// The sample of the state x (at x.t_s): finite and with an advancing time stamp, or the
+  /// last valid sample.
+  ImuReading Measure(const PlantState& x);
+  /// Samples replaced by the fallback (non-finite or stale).
+  long fault_samples() const { return fault_samples_; }
+
+ private:
+  Imu imu_;
+  ImuFaultParams fault_;
+  ImuReading last_valid_;
+  bool have_valid_ = false;
+  long fault_samples_ = 0;
 };
 
 }  // namespace ibvs

@@ -222,6 +222,7 @@ const CameraFrame& OffscreenRenderer::Render(const mjData* d) {
   // Timestamp and the true camera pose (MuJoCo camera axes → C) at this render.
   ++frame_.index;
   frame_.t_s = d->time;
+  frame_.exposure_start_s = frame_.exposure_end_s = d->time;
   const Eigen::Map<const Eigen::Matrix<mjtNum, 3, 3, Eigen::RowMajor>> R_WCam(rd->cam_xmat +
                                                                               9 * camera_id_);
   frame_.R_NC = RotationNBFromWF(R_WCam);

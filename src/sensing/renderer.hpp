@@ -30,6 +30,11 @@
 
 namespace ibvs {
 
+/// Largest image side OSMesa's llvmpipe renders: its GL_MAX_RENDERBUFFER_SIZE (Mesa 22.3;
+/// measured: 16385 px fails in mjr_makeContext with "Offscreen framebuffer is not complete").
+/// The scenario loader rejects larger cameras before anything runs.
+constexpr int kMaxRenderSidePx = 16384;
+
 struct RenderOptions {
   int multisamples = 0;  ///< MSAA samples (0 = off; 4 = MuJoCo's default, ~2x slower)
   bool shadows = false;  ///< shadow mapping (~3x slower with reflections)
@@ -45,10 +50,12 @@ struct RenderOptions {
   static constexpr long kAutoThreadsMaxPixels = 1000000;
 };
 
-/// One camera image with the instant and the true camera pose it was rendered at.
+/// One camera image with the instant and the true camera pose it was captured at.
 struct CameraFrame {
-  long index = 0;  ///< frame counter from 0
-  double t_s = 0.0;
+  long index = 0;    ///< frame counter from 0
+  double t_s = 0.0;  ///< capture time (end of the exposure), s
+  /// Exposure window, s (start = end without motion blur); set by the CameraSensor.
+  double exposure_start_s = 0.0, exposure_end_s = 0.0;
   cv::Mat gray;  ///< CV_8UC1, height × width; owned by the renderer until the next frame
   Vec3 p_NC_N = Vec3::Zero();    ///< camera origin in N, m
   Mat3 R_NC = Mat3::Identity();  ///< camera orientation in N

@@ -47,19 +47,25 @@ std::string FormatDouble(double v) {
 
 // ---- The key table: every scenario key, once --------------------------------------------
 // V provides: Num(path, double&, check), Int(path, int&, check), U64(path, uint64&),
-// Bool(path, bool&), Str(path, std::string&, allowed-or-empty), Vec<N>(path, vector&, check),
-// Points(path, array<Vec2,4>&).
+// Bool(path, bool&), Str(path, std::string&, allowed-or-empty), Enum(path, E&) (names from
+// Names(E)), Vec<N>(path, vector&, check), Points(path, array<Vec2,4>&), ...
 template <class V>
-void VisitScenario(Scenario& s, V& v) {
+void VisitRun(Scenario& s, V& v) {
   v.Str("name", s.name, kAnyString);
   v.Num("duration_s", s.duration_s, Positive);
   v.U64("seed", s.seed);
   v.Str("model", s.model, kAnyString);
+}
 
+template <class V>
+void VisitRates(Scenario& s, V& v) {
   v.Num("rates.physics_dt_s", s.physics_dt_s, Positive);
   v.Num("rates.inner_period_s", s.inner_period_s, Positive);
   v.Num("rates.outer_period_s", s.outer_period_s, Positive);
+}
 
+template <class V>
+void VisitVehicle(Scenario& s, V& v) {
   v.Num("vehicle.mass_kg", s.mass_kg, Positive);
   v.Vec("vehicle.inertia_diag_kgm2", s.inertia_diag_kgm2, Positive);
   v.Num("vehicle.gravity_mps2", s.gravity_mps2, Positive);
@@ -68,16 +74,25 @@ void VisitScenario(Scenario& s, V& v) {
   v.Num("vehicle.rotor_thrust_min_N", s.rotor_thrust_min_N, AnyFinite);  // < 0: reversible
   v.Num("vehicle.rotor_thrust_max_N", s.rotor_thrust_max_N, Positive);
   v.Num("vehicle.motor_time_constant_s", s.motor_time_constant_s, NonNegative);
+}
 
+template <class V>
+void VisitInitialState(Scenario& s, V& v) {
   v.Vec("initial.position_ned", s.initial_position_ned, AnyFinite);
   v.Vec("initial.euler_rpy", s.initial_euler_rpy, AnyFinite);
   v.Vec("initial.velocity_ned", s.initial_velocity_ned, AnyFinite);
   v.Vec("initial.body_rates", s.initial_body_rates, AnyFinite);
+}
 
+template <class V>
+void VisitTarget(Scenario& s, V& v) {
   v.Vec("target.board_size_m", s.board_size_m, Positive);
   v.Num("target.disc_radius_m", s.disc_radius_m, Positive);
   v.Points("target.disc_centres_ned", s.disc_centres_ned);
+}
 
+template <class V>
+void VisitCamera(Scenario& s, V& v) {
   CameraIntrinsics& K = s.camera;
   v.Bool("camera.enabled", s.camera_enabled);
   v.Int("camera.width", K.width_px, PositiveInt);
@@ -93,11 +108,11 @@ void VisitScenario(Scenario& s, V& v) {
   v.Num("camera.distortion.p2", K.p2, AnyFinite);
   v.Num("camera.distortion.k3", K.k3, AnyFinite);
   v.Vec("camera.offset_body_m", s.camera_offset_body_m, AnyFinite);
-  v.Int("camera.multisamples", s.camera_multisamples, NonNegativeInt);
-  v.Bool("camera.shadows", s.camera_shadows);
-  v.Int("camera.render_threads", s.camera_render_threads, AutoOrNonNegativeInt);
-  v.Bool("camera.reflections", s.camera_reflections);
-  v.Num("camera.light_scale", s.camera_light_scale, NonNegative);
+  v.Int("camera.multisamples", s.render.multisamples, NonNegativeInt);
+  v.Bool("camera.shadows", s.render.shadows);
+  v.Int("camera.render_threads", s.render.threads, AutoOrNonNegativeInt);
+  v.Bool("camera.reflections", s.render.reflections);
+  v.Num("camera.light_scale", s.render.light_scale, NonNegative);
   CameraEffectsParams& fx = s.camera_effects;
   v.Num("camera.noise.read_std", fx.read_noise_std, NonNegative);
   v.Num("camera.noise.shot_gain", fx.shot_noise_gain, NonNegative);
@@ -111,18 +126,26 @@ void VisitScenario(Scenario& s, V& v) {
   v.Int("camera.latency_frames", fx.latency_frames, NonNegativeInt);
   v.Num("camera.drop_probability", fx.drop_probability, NonNegative);
   v.Bursts("camera.drop_bursts", fx.bursts);
+}
 
-  v.Str("perception.mode", s.perception_mode, Choices{"rendered", "ideal"});
-  v.Str("perception.offset_compensation", s.offset_compensation,
-        Choices{"none", "exact", "approx"});
+template <class V>
+void VisitPerception(Scenario& s, V& v) {
+  v.Enum("perception.mode", s.perception_mode);
+  v.Enum("perception.offset_compensation", s.offset_compensation);
   v.Num("perception.a_star_m2", s.a_star_m2, NonNegative);
+}
 
-  v.Num("observer.epsilon", s.observer_epsilon, Positive);
-  v.Vec("observer.alpha1", s.observer_alpha1, Positive);
-  v.Vec("observer.alpha2", s.observer_alpha2, Positive);
-  v.Str("observer.init", s.observer_init, Choices{"zero", "first_measurement"});
-  v.Str("observer.velocity_source", s.velocity_source, Choices{"high_gain", "true"});
+template <class V>
+void VisitObserver(Scenario& s, V& v) {
+  v.Num("observer.epsilon", s.observer.epsilon, Positive);
+  v.Vec("observer.alpha1", s.observer.alpha1, Positive);
+  v.Vec("observer.alpha2", s.observer.alpha2, Positive);
+  v.Enum("observer.init", s.observer.init);
+  v.Enum("observer.velocity_source", s.velocity_source);
+}
 
+template <class V>
+void VisitAir(Scenario& s, V& v) {
   v.Bool("drag.enabled", s.drag_enabled);
   v.Num("drag.air_density_kgpm3", s.drag.air_density_kgpm3, Positive);
   v.Vec("drag.cd_area_body_m2", s.drag.cd_area_B_m2, NonNegative);
@@ -134,14 +157,19 @@ void VisitScenario(Scenario& s, V& v) {
   v.Num("wind.dryden.altitude_m", s.dryden.altitude_m, Positive);
   v.Num("wind.dryden.wind_speed_20ft_mps", s.dryden.wind_speed_20ft_mps, NonNegative);
   v.Num("wind.dryden.airspeed_mps", s.dryden.airspeed_mps, NonNegative);
+}
 
-  v.Num("imu.attitude_noise_std_rad", s.imu_attitude_noise_std_rad, NonNegative);
-  v.Num("imu.rate_noise_std_radps", s.imu_rate_noise_std_radps, NonNegative);
-  v.Vec("imu.attitude_bias_rad", s.imu_attitude_bias_rad, AnyFinite);
-  v.Vec("imu.gyro_bias_radps", s.imu_gyro_bias_radps, AnyFinite);
+template <class V>
+void VisitImu(Scenario& s, V& v) {
+  v.Num("imu.attitude_noise_std_rad", s.imu.attitude_noise_std_rad, NonNegative);
+  v.Num("imu.rate_noise_std_radps", s.imu.rate_noise_std_radps, NonNegative);
+  v.Vec("imu.attitude_bias_rad", s.imu.attitude_bias_rad, AnyFinite);
+  v.Vec("imu.gyro_bias_radps", s.imu.gyro_bias_radps, AnyFinite);
+}
 
-  v.Str("controller.type", s.controller_type,
-        Choices{"nmpc", "empc", "hover", "attitude_square_wave"});
+template <class V>
+void VisitController(Scenario& s, V& v) {
+  v.Enum("controller.type", s.controller_type);
   v.Num("controller.square_wave.amplitude_rad", s.square_wave.amplitude_rad, NonNegative);
   v.Num("controller.square_wave.period_s", s.square_wave.period_s, Positive);
   v.Num("controller.termination_weighted_error", s.termination_weighted_error, NonNegative);
@@ -150,9 +178,12 @@ void VisitScenario(Scenario& s, V& v) {
   v.Num("controller.landing.touchdown_height_m", s.landing.touchdown_height_m, Positive);
   v.Num("controller.z_star_m", s.z_star_m, Positive);
   v.Num("controller.lost_hold_s", s.lost_hold_s, NonNegative);
-  v.Str("controller.delay.mode", s.delay_mode, Choices{"none", "measured", "fixed", "rate"});
+  v.Enum("controller.delay.mode", s.delay_mode);
   v.Num("controller.delay.fixed_s", s.fixed_delay_s, NonNegative);
   v.Num("controller.delay.loop_rate_hz", s.loop_rate_hz, Positive);
+}
+template <class V>
+void VisitNmpc(Scenario& s, V& v) {
   NmpcParams& n = s.nmpc;
   v.Int("controller.nmpc.Np", n.Np, PositiveInt);
   v.Int("controller.nmpc.Nc", n.Nc, PositiveInt);
@@ -173,8 +204,11 @@ void VisitScenario(Scenario& s, V& v) {
   v.Bounds("controller.nmpc.input_max", n.u_max);
   v.Int("controller.nmpc.warm_start_shift", n.warm_start_shift, NonNegativeInt);
   v.Int("controller.nmpc.max_iter", n.max_iter, PositiveInt);
-  v.Num("controller.nmpc.max_solve_time_s", n.max_solve_time_s, Positive);
+  v.Num("controller.nmpc.max_solve_time_s", n.max_solve_time_s, NonNegative);
   v.Num("controller.nmpc.tol", n.tol, Positive);
+}
+template <class V>
+void VisitEmpc(Scenario& s, V& v) {
   empc::EmpcSettings& e = s.empc;
   v.Num("controller.empc.prediction_step_s", e.T_s, Positive);
   v.Int("controller.empc.horizon_steps", e.N, PositiveInt);
@@ -185,7 +219,7 @@ void VisitScenario(Scenario& s, V& v) {
   v.Vec("controller.empc.input_min", e.u_min, AnyFinite);
   v.Vec("controller.empc.input_max", e.u_max, AnyFinite);
   v.Bool("controller.empc.penalize_terminal_state", e.penalize_terminal_state);
-  v.Str("controller.empc.form", s.empc_form, Choices{"separated", "joint"});
+  v.Enum("controller.empc.form", s.empc_form);
   v.Str("controller.empc.file", s.empc_file, kAnyString);
   v.Bool("controller.empc.build_if_missing", s.empc_build_if_missing);
   v.Num("controller.empc.yaw_gain", s.empc_loop.yaw_gain, Positive);
@@ -193,6 +227,9 @@ void VisitScenario(Scenario& s, V& v) {
   v.Num("controller.empc.switch_back_above", s.empc_loop.switch_back_above, Positive);
   v.Num("controller.empc.yaw_tolerance_rad", s.empc_loop.yaw_tolerance_rad, Positive);
   v.Num("controller.empc.yaw_retrigger_rad", s.empc_loop.yaw_retrigger_rad, Positive);
+}
+template <class V>
+void VisitFovAdjustment(Scenario& s, V& v) {
   v.Bool("controller.fov_adjustment.enabled", s.fov_adjustment);
   v.Num("controller.fov_adjustment.p", s.fov.p, Positive);
   v.Num("controller.fov_adjustment.q", s.fov.q, Positive);
@@ -201,22 +238,52 @@ void VisitScenario(Scenario& s, V& v) {
   v.Num("controller.fov_adjustment.pitch_max_initial_rad", s.fov.pitch_max_initial_rad, Positive);
   v.Num("controller.fov_adjustment.max_scaling_factor", s.fov.max_scaling_factor, Positive);
   v.Bool("controller.fov_adjustment.average_with_previous", s.fov.average_with_previous);
-  v.Vec("inner_loop.kp", s.inner_kp, Positive);
-  v.Vec("inner_loop.kd", s.inner_kd, Positive);
-  v.Bool("inner_loop.feedforward", s.inner_feedforward);
+}
+template <class V>
+void VisitInnerLoop(Scenario& s, V& v) {
+  v.Vec("inner_loop.kp", s.inner_loop.kp, Positive);
+  v.Vec("inner_loop.kd", s.inner_loop.kd, Positive);
+  v.Bool("inner_loop.feedforward", s.inner_loop.use_feedforward);
+}
 
-  v.Str("faults.camera.mode", s.fault_camera, Choices{"none", "black", "saturated", "garbage"});
-  v.Num("faults.camera.start_s", s.fault_camera_start_s, NonNegative);
-  v.Num("faults.camera.duration_s", s.fault_camera_duration_s, NonNegative);
-  v.Str("faults.imu.mode", s.fault_imu, Choices{"none", "nan", "stale"});
-  v.Num("faults.imu.start_s", s.fault_imu_start_s, NonNegative);
-  v.Num("faults.imu.duration_s", s.fault_imu_duration_s, NonNegative);
-  v.Str("faults.inject_nan.stage", s.inject_nan_stage,
-        Choices{"none", "state", "features", "estimate", "command", "setpoint", "rotors"});
-  v.Num("faults.inject_nan.at_s", s.inject_nan_at_s, NonNegative);
+template <class V>
+void VisitFaults(Scenario& s, V& v) {
+  v.Enum("faults.camera.mode", s.camera_fault.mode);
+  v.Num("faults.camera.start_s", s.camera_fault.start_s, NonNegative);
+  v.Num("faults.camera.duration_s", s.camera_fault.duration_s, NonNegative);
+  v.Enum("faults.imu.mode", s.imu_fault.mode);
+  v.Num("faults.imu.start_s", s.imu_fault.start_s, NonNegative);
+  v.Num("faults.imu.duration_s", s.imu_fault.duration_s, NonNegative);
+  v.Enum("faults.inject_nan.stage", s.inject_nan.stage);
+  v.Num("faults.inject_nan.at_s", s.inject_nan.at_s, NonNegative);
+}
 
+template <class V>
+void VisitOutputs(Scenario& s, V& v) {
   v.Int("output.frames_every", s.frames_every, PositiveInt);
   v.Num("metrics.convergence_tolerance", s.convergence_tolerance, Positive);
+}
+
+/// Every key, in the order of the resolved YAML.
+template <class V>
+void VisitScenario(Scenario& s, V& v) {
+  VisitRun(s, v);
+  VisitRates(s, v);
+  VisitVehicle(s, v);
+  VisitInitialState(s, v);
+  VisitTarget(s, v);
+  VisitCamera(s, v);
+  VisitPerception(s, v);
+  VisitObserver(s, v);
+  VisitAir(s, v);
+  VisitImu(s, v);
+  VisitController(s, v);
+  VisitNmpc(s, v);
+  VisitEmpc(s, v);
+  VisitFovAdjustment(s, v);
+  VisitInnerLoop(s, v);
+  VisitFaults(s, v);
+  VisitOutputs(s, v);
 }
 
 // ---- Loading ------------------------------------------------------------------------------
@@ -289,6 +356,21 @@ class Loader {
         if (!ok) Fail(path, "one of: " + list, n);
       }
       out = n.Scalar();
+    }
+  }
+  template <class E>
+  void Enum(const std::string& path, E& out) {
+    if (YAML::Node n = Find(path)) {
+      if (!n.IsScalar()) Fail(path, "a string", n);
+      std::string list;
+      for (const EnumName<E>& e : Names(out)) {
+        if (n.Scalar() == e.name) {
+          out = e.value;
+          return;
+        }
+        list += (list.empty() ? "" : ", ") + std::string(e.name);
+      }
+      Fail(path, "one of: " + list, n);
     }
   }
   template <int N>
@@ -466,6 +548,10 @@ struct KeyCollector {
     keys.insert(p);
   }
   template <class... A>
+  void Enum(const std::string& p, A&&...) {
+    keys.insert(p);
+  }
+  template <class... A>
   void Points(const std::string& p, A&&...) {
     keys.insert(p);
   }
@@ -509,6 +595,11 @@ struct YamlWriter {
     YAML::Emitter e;
     e << v;
     Key(p, e.c_str()[0] ? e.c_str() : "\"\"");
+  }
+  template <class E>
+  void Enum(const std::string& p, E& v) {
+    std::string name = NameOf(v);
+    Str(p, name, {});
   }
   template <int N>
   void Vec(const std::string& p, Eigen::Matrix<double, N, 1>& v, const CheckD&) {
@@ -558,11 +649,15 @@ bool IsMultiple(double period, double base) {
   return std::fabs(r - std::round(r)) < 1e-9 * std::max(1.0, r) && std::round(r) >= 1;
 }
 
-/// Checks that involve several keys or the file system.
-void ValidateScenario(const Scenario& s, const std::string& source) {
-  auto fail = [&](const std::string& key, const std::string& msg) {
-    throw ScenarioError(source + ": key '" + key + "': " + msg);
-  };
+/// Throws the ScenarioError of a check that involves several keys.
+[[noreturn]] void FailKey(const std::string& source, const std::string& key,
+                          const std::string& msg) {
+  throw ScenarioError(source + ": key '" + key + "': " + msg);
+}
+
+/// Cross-key checks: rates, vehicle, target, initial state, camera geometry.
+void ValidateRatesVehicleAndStart(const Scenario& s, const std::string& source) {
+  auto fail = [&](const std::string& key, const std::string& msg) { FailKey(source, key, msg); };
   if (!IsMultiple(s.inner_period_s, s.physics_dt_s)) {
     fail("rates.inner_period_s", "expected a multiple of rates.physics_dt_s (" +
                                      FormatDouble(s.physics_dt_s) + " s), got " +
@@ -601,8 +696,13 @@ void ValidateScenario(const Scenario& s, const std::string& source) {
   if (s.camera.fovy_rad() >= M_PI - 1e-6) {
     fail("camera.focal_length_m", "expected a field of view below 180 degrees");
   }
+}
+
+/// Cross-key checks: NMPC, EMPC, delay.
+void ValidateControllers(const Scenario& s, const std::string& source) {
+  auto fail = [&](const std::string& key, const std::string& msg) { FailKey(source, key, msg); };
   if (s.nmpc.Nc > s.nmpc.Np) fail("controller.nmpc.Nc", "expected <= controller.nmpc.Np");
-  if (s.delay_mode == "rate" && s.loop_rate_hz * s.outer_period_s > 1.0 + 1e-9) {
+  if (s.delay_mode == DelayMode::kRate && s.loop_rate_hz * s.outer_period_s > 1.0 + 1e-9) {
     fail("controller.delay.loop_rate_hz",
          "expected at most the camera rate 1 / rates.outer_period_s");
   }
@@ -624,8 +724,8 @@ void ValidateScenario(const Scenario& s, const std::string& source) {
   if (s.empc_loop.switch_back_above <= s.empc_loop.switch_to_yaw_below) {
     fail("controller.empc.switch_back_above", "expected > controller.empc.switch_to_yaw_below");
   }
-  if (s.controller_type == "empc" && !s.empc_file.empty() && !s.empc_build_if_missing &&
-      !std::filesystem::is_regular_file(s.empc_file)) {
+  if (s.controller_type == ControllerType::kEmpc && !s.empc_file.empty() &&
+      !s.empc_build_if_missing && !std::filesystem::is_regular_file(s.empc_file)) {
     fail("controller.empc.file",
          "expected an existing controller file (or build_if_missing: true), got '" + s.empc_file +
              "'");
@@ -642,6 +742,11 @@ void ValidateScenario(const Scenario& s, const std::string& source) {
   if ((s.nmpc.u_min.array() > s.nmpc.u_max.array()).any()) {
     fail("controller.nmpc.input_min", "expected input_min <= input_max");
   }
+}
+
+/// Cross-key checks: wind, camera effects, perception, files.
+void ValidateSensorsAndFiles(const Scenario& s, const std::string& source) {
+  auto fail = [&](const std::string& key, const std::string& msg) { FailKey(source, key, msg); };
   if (s.wind_configured() && !s.drag_enabled) {
     fail("drag.enabled", "expected true when a wind is configured (wind acts through drag)");
   }
@@ -651,12 +756,26 @@ void ValidateScenario(const Scenario& s, const std::string& source) {
   if (s.camera_effects.exposure_time_s > s.outer_period_s) {
     fail("camera.blur.exposure_time_s", "expected at most the camera period rates.outer_period_s");
   }
-  if (s.perception_mode == "rendered" && !s.camera_enabled) {
+  for (const auto& [key, px] : {std::pair<const char*, int>{"camera.width", s.camera.width_px},
+                                {"camera.height", s.camera.height_px}}) {
+    if (s.camera_enabled && px > kMaxRenderSidePx) {
+      fail(key, "expected at most " + std::to_string(kMaxRenderSidePx) +
+                    " px (the largest image OSMesa renders), got " + std::to_string(px));
+    }
+  }
+  if (s.perception_mode == PerceptionMode::kRendered && !s.camera_enabled) {
     fail("perception.mode", "expected 'ideal' when camera.enabled is false");
   }
   if (!std::filesystem::is_regular_file(s.model)) {
     fail("model", "expected an existing MJCF file, got '" + s.model + "'");
   }
+}
+
+/// Checks that involve several keys or the file system.
+void ValidateScenario(const Scenario& s, const std::string& source) {
+  ValidateRatesVehicleAndStart(s, source);
+  ValidateControllers(s, source);
+  ValidateSensorsAndFiles(s, source);
 }
 
 YAML::Node ParseYaml(const std::string& text, const std::string& what) {
@@ -694,6 +813,69 @@ void ApplyOverride(YAML::Node& root, const std::string& assignment,
 
 }  // namespace
 
+// ---- Enum names (the scenario spelling) -----------------------------------------------------
+const EnumNames<ControllerType>& Names(ControllerType) {
+  static const EnumNames<ControllerType> n{
+      {"nmpc", ControllerType::kNmpc},
+      {"empc", ControllerType::kEmpc},
+      {"hover", ControllerType::kHover},
+      {"attitude_square_wave", ControllerType::kAttitudeSquareWave}};
+  return n;
+}
+const EnumNames<PerceptionMode>& Names(PerceptionMode) {
+  static const EnumNames<PerceptionMode> n{{"rendered", PerceptionMode::kRendered},
+                                           {"ideal", PerceptionMode::kIdeal}};
+  return n;
+}
+const EnumNames<VelocitySource>& Names(VelocitySource) {
+  static const EnumNames<VelocitySource> n{{"high_gain", VelocitySource::kHighGain},
+                                           {"true", VelocitySource::kTrue}};
+  return n;
+}
+const EnumNames<OffsetCompensation>& Names(OffsetCompensation) {
+  static const EnumNames<OffsetCompensation> n{{"none", OffsetCompensation::kNone},
+                                               {"exact", OffsetCompensation::kExact},
+                                               {"approx", OffsetCompensation::kApprox}};
+  return n;
+}
+const EnumNames<HighGainObserverParams::Init>& Names(HighGainObserverParams::Init) {
+  using I = HighGainObserverParams::Init;
+  static const EnumNames<I> n{{"zero", I::kZero}, {"first_measurement", I::kFirstMeasurement}};
+  return n;
+}
+const EnumNames<DelayMode>& Names(DelayMode) {
+  static const EnumNames<DelayMode> n{{"none", DelayMode::kNone},
+                                      {"measured", DelayMode::kMeasured},
+                                      {"fixed", DelayMode::kFixed},
+                                      {"rate", DelayMode::kRate}};
+  return n;
+}
+const EnumNames<empc::EmpcForm>& Names(empc::EmpcForm) {
+  static const EnumNames<empc::EmpcForm> n{{"separated", empc::EmpcForm::kSeparated},
+                                           {"joint", empc::EmpcForm::kJoint}};
+  return n;
+}
+const EnumNames<CameraFaultMode>& Names(CameraFaultMode) {
+  static const EnumNames<CameraFaultMode> n{{"none", CameraFaultMode::kNone},
+                                            {"black", CameraFaultMode::kBlack},
+                                            {"saturated", CameraFaultMode::kSaturated},
+                                            {"garbage", CameraFaultMode::kGarbage}};
+  return n;
+}
+const EnumNames<ImuFaultMode>& Names(ImuFaultMode) {
+  static const EnumNames<ImuFaultMode> n{
+      {"none", ImuFaultMode::kNone}, {"nan", ImuFaultMode::kNan}, {"stale", ImuFaultMode::kStale}};
+  return n;
+}
+const EnumNames<NanInjectionStage>& Names(NanInjectionStage) {
+  using S = NanInjectionStage;
+  static const EnumNames<S> n{{"none", S::kNone},         {"state", S::kState},
+                              {"features", S::kFeatures}, {"estimate", S::kEstimate},
+                              {"command", S::kCommand},   {"setpoint", S::kSetpoint},
+                              {"rotors", S::kRotors}};
+  return n;
+}
+
 std::string DefaultModelPath() { return PlantParams{}.model_path; }
 
 Scenario ParseScenario(const std::string& yaml_text, const std::string& source,
@@ -723,8 +905,11 @@ Scenario ParseScenario(const std::string& yaml_text, const std::string& source,
     s.empc_file =
         (std::filesystem::path(base_dir.empty() ? "." : base_dir) / s.empc_file).lexically_normal();
   }
+  // Values that several modules' params share are declared once and copied in here.
   s.empc.z_star_m = s.z_star_m;
   s.empc_loop.lost_hold_s = s.lost_hold_s;
+  s.observer.z_star_m = s.z_star_m;
+  s.inner_loop.inertia_B = s.inertia_diag_kgm2.asDiagonal();
   ValidateScenario(s, source);
   return s;
 }
@@ -742,8 +927,27 @@ Scenario DefaultScenario(const std::vector<std::string>& overrides) {
   return ParseScenario("", "<default scenario>", overrides, "");
 }
 
-std::string ScenarioToYaml(const Scenario& s) {
+namespace {
+/// A path as the resolved YAML spells it: relative to the folder the YAML is written for (as
+/// the loader reads it back), absolute when no folder is given.
+std::string PortablePath(const std::string& path, const std::string& yaml_dir) {
+  if (path.empty() || yaml_dir.empty()) return path;
+  const std::filesystem::path base = std::filesystem::absolute(yaml_dir).lexically_normal();
+  const std::filesystem::path rel =
+      std::filesystem::absolute(path).lexically_normal().lexically_relative(base);
+  return rel.empty() ? path : rel.string();
+}
+}  // namespace
+
+std::string ScenarioToYaml(const Scenario& s, const std::string& yaml_dir) {
   Scenario copy = s;
+  // The default model is written as "" (whatever machine reads the file back finds its own);
+  // other files relative to yaml_dir, so a resolved scenario is not tied to one machine.
+  copy.model = std::filesystem::path(s.model).lexically_normal() ==
+                       std::filesystem::path(DefaultModelPath()).lexically_normal()
+                   ? std::string()
+                   : PortablePath(s.model, yaml_dir);
+  copy.empc_file = PortablePath(s.empc_file, yaml_dir);
   YamlWriter w;
   w.out << "# Fully resolved scenario (defaults and overrides applied); re-run with\n"
            "#   build/ibvs run scenario.yaml\n";

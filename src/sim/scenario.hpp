@@ -15,18 +15,62 @@
 #include "camera_effects/camera_effects.hpp"
 #include "common/camera_model.hpp"
 #include "common/signals.hpp"
+#include "control/attitude_pd.hpp"
 #include "control/attitude_reference.hpp"
-#include "control/empc_outer_loop.hpp"
+#include "control/empc/empc_outer_loop.hpp"
 #include "control/landing.hpp"
-#include "control/nmpc_outer_loop.hpp"
+#include "control/nmpc/nmpc_outer_loop.hpp"
 #include "disturbance/drag.hpp"
 #include "disturbance/wind.hpp"
+#include "estimation/high_gain_observer.hpp"
+#include "features/feature_params.hpp"
+#include "sensing/camera_sensor.hpp"
+#include "sensing/imu.hpp"
+#include "sim/command_queue.hpp"
+#include "sim/fault_injection.hpp"
 
 namespace ibvs {
 
 struct ScenarioError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
+
+/// Outer loop: the NMPC, the EMPC + yaw law, hover (u = 0), or the §3.8.5 inner-loop study
+/// (square-wave η_d, no servoing).
+enum class ControllerType { kNmpc, kEmpc, kHover, kAttitudeSquareWave };
+/// rendered: features from the extracted points of each rendered frame; ideal: features from
+/// the true camera pose (the thesis's simulation assumption), no image processing.
+enum class PerceptionMode { kRendered, kIdeal };
+/// Velocity the controller uses: the high-gain observer's, or the true v in V (the Bebop
+/// experiment of §4.4, where the observer was not deployed, used the drone's own).
+enum class VelocitySource { kHighGain, kTrue };
+
+/// The scenario spelling of every enum value (the YAML names; one table per enum).
+template <class E>
+struct EnumName {
+  const char* name;
+  E value;
+};
+template <class E>
+using EnumNames = std::vector<EnumName<E>>;
+const EnumNames<ControllerType>& Names(ControllerType);
+const EnumNames<PerceptionMode>& Names(PerceptionMode);
+const EnumNames<VelocitySource>& Names(VelocitySource);
+const EnumNames<OffsetCompensation>& Names(OffsetCompensation);
+const EnumNames<HighGainObserverParams::Init>& Names(HighGainObserverParams::Init);
+const EnumNames<DelayMode>& Names(DelayMode);
+const EnumNames<empc::EmpcForm>& Names(empc::EmpcForm);
+const EnumNames<CameraFaultMode>& Names(CameraFaultMode);
+const EnumNames<ImuFaultMode>& Names(ImuFaultMode);
+const EnumNames<NanInjectionStage>& Names(NanInjectionStage);
+/// The scenario name of an enum value (e.g. "nmpc").
+template <class E>
+const char* NameOf(E value) {
+  for (const EnumName<E>& n : Names(value)) {
+    if (n.value == value) return n.name;
+  }
+  return "?";
+}
 
 struct Scenario {
   // ---- Run ----
@@ -66,31 +110,22 @@ struct Scenario {
   bool camera_enabled = true;                ///< false: no rendering at all
   CameraIntrinsics camera;                   ///< width, height, focal_length_m, pixel_size_m, ...
   Vec3 camera_offset_body_m = Vec3::Zero();  ///< d of §4.3.3, in B
-  int camera_multisamples = 0;
-  bool camera_shadows = false;
-  int camera_render_threads = -1;  ///< llvmpipe threads; −1: auto (RenderOptions::threads)
-  bool camera_reflections = false;
-  double camera_light_scale = 1.0;
+  RenderOptions render;  ///< multisamples, shadows, reflections, light scale, llvmpipe threads
   /// Sensor realism, each off by default: read/shot noise, exposure gain and offset over time,
   /// motion blur (exposure time, sub-frames), latency in frames, random and burst drops.
   CameraEffectsParams camera_effects;
 
   // ---- Perception (§2.4, §4.3) ----
-  /// rendered: features from the extracted points of each rendered frame; ideal: features
-  /// from the true camera pose (the thesis's simulation assumption), no image processing.
-  std::string perception_mode = "rendered";
+  PerceptionMode perception_mode = PerceptionMode::kRendered;
   /// §4.3.3 camera-offset compensation: none | exact (4.4) | approx (4.9).
-  std::string offset_compensation = "none";
+  OffsetCompensation offset_compensation = OffsetCompensation::kNone;
   double a_star_m2 = 0.0;  ///< a* of (2.27c); 0 = computed from the target geometry and Z*
 
   // ---- High-gain observer (3.8)–(3.11), §3.8.2 ----
-  double observer_epsilon = 0.01;
-  Vec3 observer_alpha1{10, 10, 10};
-  Vec3 observer_alpha2{9, 9, 9};
-  std::string observer_init = "first_measurement";  ///< zero (Fig. 3.6) | first_measurement (3.7)
-  /// Velocity used by the controller: high_gain (the observer) | true (the true v in V, as the
-  /// Bebop experiment of §4.4, where the observer was not deployed, used the drone's own).
-  std::string velocity_source = "high_gain";
+  /// ε, α1, α2 and the initialisation (zero, Fig. 3.6 | first_measurement, (3.7)); Z* is
+  /// controller.z_star_m (copied in by the loader).
+  HighGainObserverParams observer;
+  VelocitySource velocity_source = VelocitySource::kHighGain;
 
   // ---- Wind and aerodynamic drag (§3.6, §4.4: wind gusts) ----
   /// Drag acts on the velocity relative to the air; off by default (the thesis model has none),
@@ -106,15 +141,10 @@ struct Scenario {
   }
 
   // ---- IMU ----
-  double imu_attitude_noise_std_rad = 0.0;
-  double imu_rate_noise_std_radps = 0.0;
-  Vec3 imu_attitude_bias_rad = Vec3::Zero();
-  Vec3 imu_gyro_bias_radps = Vec3::Zero();
+  ImuParams imu;  ///< white noise and constant biases
 
   // ---- Control ----
-  /// Outer loop: nmpc | empc | hover | attitude_square_wave (§3.8.5: square-wave η_d, no
-  /// servoing).
-  std::string controller_type = "nmpc";
+  ControllerType controller_type = ControllerType::kNmpc;
   SquareWaveReferenceParams square_wave;
   /// §4.4.1: stop servoing when (x − x_ref)ᵀQ(x − x_ref) of (3.19) falls below this (0 = never),
   /// then land with `landing`.
@@ -126,7 +156,7 @@ struct Scenario {
   /// byte-identical reruns) | fixed (fixed_delay_s) | rate (the controller runs at
   /// loop_rate_hz and its command takes effect one loop period later, e.g. the thesis's
   /// 1.8 Hz NMPC and 5.4 Hz EMPC experiments). The command is held in between.
-  std::string delay_mode = "none";
+  DelayMode delay_mode = DelayMode::kNone;
   double fixed_delay_s = 0.0;
   double loop_rate_hz = 1.8;
   /// NMPC (3.18)–(3.26); mass, g and Z* come from the vehicle and controller keys.
@@ -136,7 +166,8 @@ struct Scenario {
   double nmpc_thrust_max_mg = 1.5;      ///< Tmax / (m g)
   /// Explicit MPC (3.30) + yaw law (3.31) + switching (§3.6); Z* comes from controller.z_star_m.
   empc::EmpcSettings empc = empc::EmpcSettings{};
-  std::string empc_form = "separated";  ///< separated (three 2-D partitions) | joint (6-D)
+  /// separated (three 2-D partitions) | joint (6-D)
+  empc::EmpcForm empc_form = empc::EmpcForm::kSeparated;
   /// Controller file: empty = build at start; else load it (settings must match) — or, with
   /// empc_build_if_missing, build and write it when it does not exist (a cache).
   std::string empc_file;
@@ -145,20 +176,16 @@ struct Scenario {
   /// Roll/pitch limit adjustment law (3.27)–(3.29); boundary 0 = half the smaller image side.
   bool fov_adjustment = false;
   FovAdjustmentParams fov;
-  Vec3 inner_kp{3600, 3600, 3600};  ///< (3.41)
-  Vec3 inner_kd{100, 100, 100};
-  bool inner_feedforward = false;
+  /// Attitude PD (3.41): kp, kd, feed-forward; the inertia is vehicle.inertia_diag_kgm2 (copied
+  /// in by the loader).
+  AttitudePdParams inner_loop;
 
   // ---- Fault injection (each off by default) ----
-  std::string fault_camera = "none";  ///< none | black | saturated | garbage frames …
-  double fault_camera_start_s = 0.0, fault_camera_duration_s = 0.0;  ///< … over this window
-  std::string fault_imu = "none";  ///< none | nan | stale (frozen) readings …
-  double fault_imu_start_s = 0.0, fault_imu_duration_s = 0.0;  ///< … over this window
-  /// Inject one NaN into a signal (none | state | features | estimate | command | setpoint |
-  /// rotors) at the first step at or after inject_nan_at_s: the numerical health check must
-  /// stop the run there with a located error.
-  std::string inject_nan_stage = "none";
-  double inject_nan_at_s = 0.0;
+  CameraFaultParams camera_fault;  ///< black | saturated | garbage frames over a window
+  ImuFaultParams imu_fault;        ///< nan | stale (frozen) readings over a window
+  /// One NaN injected into a signal at the first step at or after its time: the numerical
+  /// health check must stop the run there with a located error.
+  NanInjectionParams inject_nan;
 
   // ---- Outputs ----
   int frames_every = 1;                 ///< with --frames: write every n-th camera frame
@@ -173,8 +200,10 @@ Scenario DefaultScenario(const std::vector<std::string>& overrides = {});
 Scenario ParseScenario(const std::string& yaml_text, const std::string& source,
                        const std::vector<std::string>& overrides = {},
                        const std::string& base_dir = "");
-/// The fully resolved scenario as YAML (every key, defaults applied); re-loadable.
-std::string ScenarioToYaml(const Scenario& s);
+/// The fully resolved scenario as YAML (every key, defaults applied); re-loadable from a file
+/// in `yaml_dir`: the default model is written as "" and other paths relative to `yaml_dir`
+/// (absolute when it is empty).
+std::string ScenarioToYaml(const Scenario& s, const std::string& yaml_dir = "");
 
 /// Resolved model path (absolute).
 std::string DefaultModelPath();

@@ -1,4 +1,4 @@
-# Fuzzing (issue 8), see README.md here.
+# Fuzzing, see README.md here.
 # Always: the harness entry points (fuzz_<harness>.cpp, one small library each, linking only the
 # library under test) and their GoogleTest replay of the seed corpora and the kept crash inputs
 # (test_fuzz_replay, label unit). With IBVS_FUZZ=ON (clang; scripts/test configures build-fuzz/

@@ -1,4 +1,4 @@
-// Fuzz entry points (issue 8): one function per harness, shared by the libFuzzer drivers
+// Fuzz entry points: one function per harness, shared by the libFuzzer drivers
 // (fuzz_main.cpp, built with clang -fsanitize=fuzzer,address,undefined when IBVS_FUZZ=ON) and by
 // the GoogleTest replay of the seed corpora and the kept crash inputs (test_fuzz_replay.cpp,
 // built with the normal suite).

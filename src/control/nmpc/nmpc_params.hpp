@@ -64,10 +64,14 @@ struct NmpcParams {
   /// MA27 interface (dense_kkt_solver.hpp; fast for these small systems), kMumps = MUMPS.
   enum class LinearSolver { kDense, kMumps };
   LinearSolver linear_solver = LinearSolver::kDense;
-  int max_iter = 100;  ///< Ipopt max_iter
-  /// Wall-clock budget of one solve, s (checked after each Ipopt iteration; Ipopt's own
-  /// max_cpu_time is not used: in 3.11 it accumulates over ReOptimizeTNLP calls).
-  double max_solve_time_s = 0.05;
+  /// Ipopt max_iter: the default bound on a solve's work. It is what makes results independent
+  /// of the machine's speed and load (a warm-started solve takes 1–2 iterations).
+  int max_iter = 100;
+  /// Optional wall-clock budget of one solve, s; 0 (default) = none. A positive budget is
+  /// checked after each Ipopt iteration (Ipopt's own max_cpu_time is not used: in 3.11 it
+  /// accumulates over ReOptimizeTNLP calls); it makes the result depend on the machine's speed,
+  /// so only scenarios that ask for real-time behaviour set it.
+  double max_solve_time_s = 0.0;
   /// Ipopt tol (scaled KKT error). 1e-5: with 1e-6 almost every warm-started solve of the
   /// rendered thesis loop took a second iteration (636 of 666) that moved u by ≤ 6e-5 N; with
   /// 1e-5, 628 of 666 solves take one (median solve 0.67 → 0.52 ms in the 700×700 loop).

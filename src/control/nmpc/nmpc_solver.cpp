@@ -25,6 +25,7 @@ struct Iterates {
   Eigen::VectorXd w_sol, zL_sol, zU_sol, lambda_sol;  // finalize_solution
   bool solution = false;
   int iterations = 0;
+  bool has_deadline = false;                       // a wall-clock budget is set
   std::chrono::steady_clock::time_point deadline;  // wall-clock budget of this solve
   bool timed_out = false;
 };
@@ -97,7 +98,7 @@ class NmpcTnlp final : public Ipopt::TNLP {
                              Ipopt::IpoptCalculatedQuantities*) override {
     it_->iterations = iter;
     // Wall-clock budget (Ipopt 3.11's max_cpu_time accumulates across ReOptimizeTNLP calls)
-    if (std::chrono::steady_clock::now() > it_->deadline) {
+    if (it_->has_deadline && std::chrono::steady_clock::now() > it_->deadline) {
       it_->timed_out = true;
       return false;
     }
@@ -278,6 +279,7 @@ struct NmpcSolver::Impl {
       it.solution = false;
       it.iterations = 0;
       it.timed_out = false;
+      it.has_deadline = params.max_solve_time_s > 0;
       it.deadline = t0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
                              std::chrono::duration<double>(params.max_solve_time_s));
       try {

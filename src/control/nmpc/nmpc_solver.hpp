@@ -32,7 +32,7 @@ enum class NmpcStatus {
   kSolved = 0,            ///< Ipopt Solve_Succeeded
   kSolvedAcceptable = 1,  ///< Ipopt Solved_To_Acceptable_Level
   kMaxIterations = 2,     ///< Ipopt Maximum_Iterations_Exceeded → fallback
-  kTimeLimit = 3,         ///< params.max_solve_time_s exceeded → fallback
+  kTimeLimit = 3,         ///< a set params.max_solve_time_s exceeded → fallback
   kInfeasible = 4,        ///< Ipopt Infeasible_Problem_Detected → fallback
   kOtherFailure = 5,      ///< any other Ipopt status or an exception → fallback
   kInvalidInput = 6,      ///< non-finite x_k (Ipopt not called) → fallback

@@ -1,1 +1,1 @@
-ibvs_add_benchmark(bench_vision SOURCES bench_vision.cpp LIBS ibvs_vision)
+ibvs_add_benchmark(bench_vision SOURCES bench_vision.cpp LIBS ibvs_vision ibvs_test_support)

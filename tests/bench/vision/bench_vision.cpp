@@ -9,11 +9,18 @@
 #include <opencv2/imgproc.hpp>
 #include <string>
 
+#include "support/synthetic_target.hpp"
 #include "vision/blob_extractor.hpp"
-#include "vision/synthetic_target.hpp"
 
 namespace ibvs::vision {
 namespace {
+
+using test::CameraPose;
+using test::GroundDisc;
+using test::ProjectedDiscCentroidPx;
+using test::ProjectGroundPoint;
+using test::RenderSyntheticTarget;
+using test::SyntheticScene;
 
 struct Frame {
   cv::Mat gray, bgra;

@@ -1,4 +1,4 @@
-// Fault injection and numerical health checks (issue 8 §3–§5): each fault leaves the loop
+// Fault injection and numerical health checks: each fault leaves the loop
 // running with its documented safe behaviour and no NaN in the state columns or the actuators,
 // and is counted in metrics.json; a NaN injected at any stage stops the run with a located
 // error; unwritable outputs fail before simulating.
@@ -11,7 +11,7 @@
 #include <sstream>
 
 #include "io/output_dir.hpp"
-#include "io/run_log.hpp"
+#include "sim/run.hpp"
 
 namespace ibvs {
 namespace {

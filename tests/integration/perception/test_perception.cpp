@@ -68,7 +68,7 @@ struct Scene {
   Mat3 pose_R = Mat3::Identity();
 };
 
-// Issue 3: at the §3.8.1 initial pose the full 2800×2800 image gives the thesis's
+// At the §3.8.1 initial pose the full 2800×2800 image gives the thesis's
 // s_initial = (0.881, 0.764, 3, 0.174) within 0.5 % (s4 within 0.002 rad).
 TEST(Perception, ThesisInitialPoseFeatures) {
   Scene scene(2800);

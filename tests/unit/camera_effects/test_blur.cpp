@@ -7,13 +7,13 @@
 #include <stdexcept>
 
 #include "camera_effects/camera_effects.hpp"
-#include "synthetic_dot.hpp"
+#include "support/synthetic_dot.hpp"
 
 namespace ibvs {
 namespace {
 
-using testing::Centroid;
-using testing::RenderDisc;
+using test::Centroid;
+using test::RenderDisc;
 
 TEST(SubframeTimes, MidpointsOfTheWindowEndingAtCapture) {
   const std::vector<double> t = SubframeTimes(1.0, 0.02, 4);

@@ -9,14 +9,14 @@
 #include <opencv2/imgproc.hpp>
 
 #include "common/camera_model.hpp"
-#include "synthetic_dot.hpp"
+#include "support/synthetic_dot.hpp"
 
 namespace ibvs {
 namespace {
 
-using testing::Centroid;
-using testing::RenderDisc;
-using testing::Supersampled;
+using test::Centroid;
+using test::RenderDisc;
+using test::Supersampled;
 
 /// 640×480, fx = 500 px, fy ≈ 476 px, principal point off-centre, barrel distortion.
 CameraIntrinsics DistortedCamera() {

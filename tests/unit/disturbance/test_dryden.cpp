@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "disturbance/dryden.hpp"
-#include "welch.hpp"
+#include "support/welch.hpp"
 
 namespace ibvs {
 namespace {

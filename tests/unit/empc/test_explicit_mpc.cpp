@@ -13,7 +13,7 @@
 namespace ibvs::empc {
 namespace {
 
-constexpr double kLawTol = 1e-6;  // |u0_explicit − u0_QP|, the brief's verification tolerance
+constexpr double kLawTol = 1e-6;  // |u0_explicit − u0_QP|: the verification tolerance
 
 // Built once: the separated form takes milliseconds, the joint 6-D one a few seconds.
 const ExplicitController& Separated() {

@@ -8,7 +8,7 @@
 #include <cstdio>
 
 #include "features/feature_pipeline.hpp"
-#include "test_helpers.hpp"
+#include "support/feature_poses.hpp"
 
 namespace ibvs {
 namespace {

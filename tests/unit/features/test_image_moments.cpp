@@ -6,7 +6,7 @@
 
 #include "features/feature_pipeline.hpp"
 #include "features/image_moments.hpp"
-#include "test_helpers.hpp"
+#include "support/feature_poses.hpp"
 
 namespace ibvs {
 namespace {

@@ -6,7 +6,7 @@
 #include <cstdio>
 
 #include "features/virtual_plane.hpp"
-#include "test_helpers.hpp"
+#include "support/feature_poses.hpp"
 
 namespace ibvs {
 namespace {

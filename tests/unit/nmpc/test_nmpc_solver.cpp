@@ -57,7 +57,6 @@ TEST(NmpcSolver, IpoptDerivativeCheckerFindsNoErrors) {
                                          {"derivative_test_perturbation", 1e-7},
                                          {"point_perturbation_radius", 1.0}};
     p.ipopt_overrides.integer_options = {{"file_print_level", 5}};
-    p.max_solve_time_s = 10.0;
     NmpcSolver solver(p);
     solver.Solve(ThesisX0());
     std::ifstream in(file);
@@ -244,10 +243,11 @@ TEST(NmpcSolver, FailureAfterSuccessFallsBackToShiftedPlan) {
   EXPECT_NEAR(r3.cost, r0.cost, 1e-6 * r0.cost);
 }
 
-// A zero wall-clock budget stops Ipopt after its first iteration: kTimeLimit, hover fallback.
+// A wall-clock budget shorter than any iteration (1 ns) stops Ipopt after its first
+// iteration: kTimeLimit, hover fallback.
 TEST(NmpcSolver, TimeLimitReportsFailure) {
   NmpcParams p = NmpcParams::ThesisSimulation();
-  p.max_solve_time_s = 0.0;
+  p.max_solve_time_s = 1e-9;
   NmpcSolver solver(p);
   NmpcResult r;
   EXPECT_NO_THROW(r = solver.Solve(ThesisX0()));

@@ -94,6 +94,67 @@ TEST(Scenario, ImpossibleValuesAreRejected) {
                  {"initial.position_ned", "above the ground"});
   ExpectMentions(ErrorOf("model: /no/such/model.xml\n"),
                  {"model", "existing MJCF file", "/no/such/model.xml"});
+  // Renderer limits, before anything runs (a 100000-px side used to end in std::bad_alloc,
+  // a 20000-px one in "Offscreen framebuffer is not complete", after the run had started).
+  ExpectMentions(ErrorOf("camera: {width: 100000}\n"), {"camera.width", "at most 16384", "100000"});
+  ExpectMentions(ErrorOf("camera: {height: 16385}\n"), {"camera.height", "at most 16384"});
+  EXPECT_EQ(ErrorOf("camera: {enabled: false, width: 100000}\nperception: {mode: ideal}\n"), "");
+  ExpectMentions(ErrorOf("controller: {type: lqr}\n"),
+                 {"controller.type", "one of: nmpc, empc, hover, attitude_square_wave", "lqr"});
+  ExpectMentions(ErrorOf("controller: {nmpc: {max_solve_time_s: -1}}\n"),
+                 {"controller.nmpc.max_solve_time_s", ">= 0"});
+}
+
+// Every string choice is parsed once into its enum, and written back with the same name.
+TEST(Scenario, EnumChoicesRoundTrip) {
+  const Scenario s = ParseScenario(
+      "controller: {type: empc, delay: {mode: rate}, empc: {form: joint}}\n"
+      "perception: {mode: ideal, offset_compensation: approx}\ncamera: {enabled: false}\n"
+      "observer: {init: zero, velocity_source: 'true'}\n"
+      "faults: {camera: {mode: garbage}, imu: {mode: stale}, inject_nan: {stage: rotors}}\n",
+      "t.yaml");
+  EXPECT_EQ(s.controller_type, ControllerType::kEmpc);
+  EXPECT_EQ(s.delay_mode, DelayMode::kRate);
+  EXPECT_EQ(s.empc_form, empc::EmpcForm::kJoint);
+  EXPECT_EQ(s.perception_mode, PerceptionMode::kIdeal);
+  EXPECT_EQ(s.offset_compensation, OffsetCompensation::kApprox);
+  EXPECT_EQ(s.observer.init, HighGainObserverParams::Init::kZero);
+  EXPECT_EQ(s.velocity_source, VelocitySource::kTrue);
+  EXPECT_EQ(s.camera_fault.mode, CameraFaultMode::kGarbage);
+  EXPECT_EQ(s.imu_fault.mode, ImuFaultMode::kStale);
+  EXPECT_EQ(s.inject_nan.stage, NanInjectionStage::kRotors);
+  const std::string yaml = ScenarioToYaml(s);
+  for (const char* line :
+       {"type: empc", "mode: rate", "form: joint", "mode: ideal", "offset_compensation: approx",
+        "init: zero", "mode: garbage", "mode: stale", "stage: rotors"}) {
+    EXPECT_NE(yaml.find(line), std::string::npos) << line;
+  }
+  const Scenario back = ParseScenario(yaml, "resolved.yaml");
+  EXPECT_EQ(back.velocity_source, VelocitySource::kTrue);  // "true" stays a name, not a bool
+  EXPECT_EQ(ScenarioToYaml(back), yaml);
+}
+
+// Shared values are declared once and copied into the modules' params.
+TEST(Scenario, SharedValuesReachTheModuleParams) {
+  const Scenario s = ParseScenario(
+      "controller: {z_star_m: 1.35}\nvehicle: {inertia_diag_kgm2: [0.01, 0.02, 0.03]}\n", "t.yaml");
+  EXPECT_DOUBLE_EQ(s.observer.z_star_m, 1.35);
+  EXPECT_DOUBLE_EQ(s.empc.z_star_m, 1.35);
+  EXPECT_DOUBLE_EQ(s.inner_loop.inertia_B(1, 1), 0.02);
+  EXPECT_DOUBLE_EQ(s.inner_loop.inertia_B(0, 1), 0.0);
+}
+
+// The resolved YAML is not tied to one machine: the default model is written as "" and
+// another model relative to the folder the YAML is written for.
+TEST(Scenario, ResolvedPathsArePortable) {
+  const Scenario s = DefaultScenario();
+  const std::string yaml = ScenarioToYaml(s, "/some/output/folder");
+  EXPECT_NE(yaml.find("model: \"\"\n"), std::string::npos) << yaml.substr(0, 300);
+  Scenario other = s;
+  other.model = "/data/models/scene.xml";
+  const std::string y2 = ScenarioToYaml(other, "/data/runs/r1");
+  EXPECT_NE(y2.find("model: ../../models/scene.xml\n"), std::string::npos);
+  EXPECT_NE(ScenarioToYaml(other).find("model: /data/models/scene.xml\n"), std::string::npos);
 }
 
 TEST(Scenario, BadOverridesAndYamlAreRejected) {

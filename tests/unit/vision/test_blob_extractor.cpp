@@ -11,11 +11,18 @@
 #include <random>
 
 #include "common/frames.hpp"
+#include "support/synthetic_target.hpp"
 #include "vision/blob_extractor.hpp"
-#include "vision/synthetic_target.hpp"
 
 namespace ibvs::vision {
 namespace {
+
+using test::CameraPose;
+using test::GroundDisc;
+using test::ProjectedDiscCentroidPx;
+using test::ProjectGroundPoint;
+using test::RenderSyntheticTarget;
+using test::SyntheticScene;
 
 constexpr double kMeasuredTolPx = 0.05;  // measured blob vs projected-disc area centroid
 constexpr double kNoisyTolPx = 0.15;     // same, with Gaussian noise σ = 8 grey levels

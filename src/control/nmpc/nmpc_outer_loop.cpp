@@ -1,4 +1,4 @@
-#include "control/nmpc_outer_loop.hpp"
+#include "control/nmpc/nmpc_outer_loop.hpp"
 
 namespace ibvs {
 

@@ -15,7 +15,9 @@
 #include "common/camera_model.hpp"
 #include "vision/blob_extractor.hpp"
 
-namespace ibvs::vision {
+namespace ibvs::test {
+
+using vision::BoardLayout;
 
 /// A disc lying on the ground plane (N frame, m), drawn at grey level `level` after the board
 /// (clutter on the ground) or over it (occluders when `on_top`).
@@ -52,4 +54,4 @@ Vec2 ProjectGroundPoint(const CameraIntrinsics& K, const CameraPose& pose, const
 Vec2 ProjectedDiscCentroidPx(const CameraIntrinsics& K, const CameraPose& pose, const Vec2& c_N,
                              double radius_m);
 
-}  // namespace ibvs::vision
+}  // namespace ibvs::test

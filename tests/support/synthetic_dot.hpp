@@ -8,7 +8,7 @@
 
 #include "common/frames.hpp"
 
-namespace ibvs::testing {
+namespace ibvs::test {
 
 /// Supersampled-coordinate of a pixel coordinate x at factor S: the S×S block of pixel j spans
 /// supersampled pixels jS … jS + S − 1, whose centres average to S(j + ½) − ½.
@@ -45,4 +45,4 @@ inline Vec2 Centroid(const cv::Mat& img, const cv::Rect& roi, double background 
   return {sc / s, sr / s};
 }
 
-}  // namespace ibvs::testing
+}  // namespace ibvs::test

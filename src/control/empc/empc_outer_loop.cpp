@@ -1,4 +1,4 @@
-#include "control/empc_outer_loop.hpp"
+#include "control/empc/empc_outer_loop.hpp"
 
 #include <cmath>
 

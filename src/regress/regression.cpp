@@ -1,4 +1,4 @@
-#include "io/regression.hpp"
+#include "regress/regression.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -11,7 +11,7 @@
 
 #include "batch/batch.hpp"
 #include "batch/summary.hpp"
-#include "io/run_log.hpp"
+#include "sim/run.hpp"
 
 namespace ibvs {
 namespace {

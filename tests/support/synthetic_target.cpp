@@ -1,8 +1,8 @@
-#include "vision/synthetic_target.hpp"
+#include "support/synthetic_target.hpp"
 
 #include <cmath>
 
-namespace ibvs::vision {
+namespace ibvs::test {
 
 namespace {
 constexpr double kPi = 3.14159265358979323846;
@@ -81,4 +81,4 @@ void RenderSyntheticTarget(const CameraIntrinsics& K, const CameraPose& pose,
   }
 }
 
-}  // namespace ibvs::vision
+}  // namespace ibvs::test

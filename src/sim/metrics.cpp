@@ -1,0 +1,151 @@
+#include "sim/metrics.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+namespace ibvs {
+
+MetricsAccumulator::MetricsAccumulator(const MetricsParams& params)
+    : p_(params), gust_recovery_s_(p_.gust_end_times_s.size(), -1.0) {}
+
+void MetricsAccumulator::OnStep(const StepRecord& r) {
+  // After the §4.4.1 termination (landing) the servoing metrics are frozen; the final pose
+  // metrics still use the last step.
+  const bool servoing =
+      std::strcmp(r.outer.mode, "landing") != 0 && std::strcmp(r.outer.mode, "landed") != 0;
+  // Sequence of active outer-loop laws (e.g. empc → yaw → empc, Fig. 3.12c).
+  if (sequence_.empty() || sequence_.back() != r.outer.mode) {
+    sequence_.push_back(r.outer.mode);
+    switch_times_.push_back(r.t_s);
+  }
+  last_ = r;
+  if (servoing) last_servo_ = r;
+  if (!servoing) {
+    if (!landing_started_) landing_t_ = r.t_s;
+    landing_started_ = true;
+    return;
+  }
+  // Inner-loop health: attitude error once the set-point has been constant for 0.3 s.
+  const Vec3 eta_d = r.setpoint.euler_d.vec();
+  if ((eta_d - last_eta_d_).cwiseAbs().maxCoeff() > 1e-3) last_change_t_ = r.t_s;
+  last_eta_d_ = eta_d;
+  if (r.t_s - last_change_t_ >= kSettleS && r.step > 0) {
+    Vec3 e = r.imu.euler.vec() - prev_eta_d_;
+    e.z() = WrapAngle(e.z());
+    att_settled_max_ = std::max(att_settled_max_, e.cwiseAbs().maxCoeff());
+  }
+  prev_eta_d_ = eta_d;
+  max_roll_ = std::max(max_roll_, std::fabs(r.setpoint.euler_d.roll_rad));
+  max_pitch_ = std::max(max_pitch_, std::fabs(r.setpoint.euler_d.pitch_rad));
+  solve_ms_.push_back(r.controller_solve_ms);
+  if (r.outer.solver_failed) ++solver_failures_;
+  if (r.outer.outside_feasible_set) ++empc_outside_;
+  // Observer error after its transient (velocity estimate vs the true velocity in V).
+  if (r.t_s >= kObserverTransientS) {
+    const double e = (r.velocity.v_V - r.v_V_true).norm();
+    obs_err_sq_ += e * e;
+    obs_err_max_ = std::max(obs_err_max_, e);
+    ++obs_n_;
+  }
+  if (r.frame && !r.features.valid) ++frames_lost_;
+  if (!r.frame && p_.count_dropped_frames) ++frames_dropped_;
+  // FOV margin: detected points; where the target was lost, the true projections (so a
+  // target that left the image gives a negative margin).
+  if (r.frame) {
+    const bool detected = r.points.valid();
+    const auto& pts = detected ? r.points.point_px : r.true_points_px;
+    const double W = p_.image_width_px - 1, H = p_.image_height_px - 1;
+    for (const Vec2& p : pts) {
+      const double m = std::isfinite(p.x()) ? std::min({p.x(), W - p.x(), p.y(), H - p.y()})
+                                            : -std::numeric_limits<double>::infinity();
+      min_margin_ = std::min(min_margin_, m);
+    }
+    any_point_ = any_point_ || detected;
+  }
+  if (r.features.valid) {
+    const ImageMoments& s = r.features.s;
+    last_error_ = {s.s1, s.s2, s.s3 - 1.0, s.s4};
+    have_error_ = true;
+    const double e =
+        std::max({std::fabs(s.s1), std::fabs(s.s2), std::fabs(s.s3 - 1.0), std::fabs(s.s4)});
+    const bool within = e < p_.convergence_tolerance;
+    if (within) {
+      if (converged_since_ < 0) converged_since_ = r.t_s;
+      ever_converged_ = true;
+      // Recovery after each gust: first step within tolerance after the gust has passed.
+      for (size_t g = 0; g < p_.gust_end_times_s.size(); ++g) {
+        if (gust_recovery_s_[g] < 0 && r.t_s >= p_.gust_end_times_s[g]) {
+          gust_recovery_s_[g] = r.t_s - p_.gust_end_times_s[g];
+        }
+      }
+    } else {
+      converged_since_ = -1;
+    }
+  }
+  last_valid_converged_ = r.features.valid && converged_since_ >= 0;
+  // Wind: largest position deviation from the desired point after the first convergence.
+  if (ever_converged_) {
+    const Vec3 p_des(p_.target_centre_N.x(), p_.target_centre_N.y(), -p_.z_star_m);
+    max_dev_after_conv_ = std::max(max_dev_after_conv_, (r.truth.p_NB_N - p_des).norm());
+  }
+}
+
+nlohmann::ordered_json MetricsAccumulator::Json(const RunSummary& sum) const {
+  using nlohmann::ordered_json;
+  ordered_json j;
+  // With a termination rule, reaching it is convergence (the run then lands).
+  const bool converged = last_valid_converged_ || landing_started_;
+  j["converged"] = converged;
+  const double t_conv = landing_started_ && converged_since_ < 0 ? landing_t_ : converged_since_;
+  j["convergence_time_s"] = converged ? ordered_json(t_conv) : ordered_json(nullptr);
+  ordered_json fe = ordered_json::array();
+  for (double e : last_error_) fe.push_back(have_error_ ? ordered_json(e) : ordered_json(nullptr));
+  j["final_feature_error"] = fe;
+  const Vec2& c = p_.target_centre_N;
+  const Vec3 p_des(c.x(), c.y(), -p_.z_star_m);
+  j["final_position_error_m"] = (last_servo_.truth.p_NB_N - p_des).norm();
+  const double yaw = EulerFromRotation(last_servo_.truth.R_NB).yaw_rad;
+  double yaw_err = WrapAngle(2.0 * yaw) / 2.0;  // (−π/2, π/2]
+  j["final_yaw_error_rad"] = yaw_err;
+  if (landing_started_) {
+    j["landing_position_error_m"] = (last_.truth.p_NB_N.head<2>() - c).norm();
+  }
+  j["max_abs_roll_cmd_rad"] = max_roll_;
+  j["max_abs_pitch_cmd_rad"] = max_pitch_;
+  j["min_fov_margin_px"] =
+      any_point_ && std::isfinite(min_margin_) ? ordered_json(min_margin_) : ordered_json(nullptr);
+  j["frames_target_lost"] = frames_lost_;
+  j["frames_dropped"] = frames_dropped_;
+  j["solver_failures"] = solver_failures_;
+  j["empc_outside_steps"] = empc_outside_;
+  std::vector<double> t = solve_ms_;
+  std::sort(t.begin(), t.end());
+  auto q = [&](double f) {
+    return t.empty() ? 0.0 : t[std::min(t.size() - 1, size_t(f * t.size()))];
+  };
+  j["controller_solve_ms"] = {
+      {"median", q(0.5)}, {"p99", q(0.99)}, {"max", t.empty() ? 0.0 : t.back()}};
+  j["attitude_error_settled_max_rad"] = att_settled_max_;
+  j["max_position_deviation_after_convergence_m"] =
+      ever_converged_ ? ordered_json(max_dev_after_conv_) : ordered_json(nullptr);
+  ordered_json rec = ordered_json::array();
+  for (double g : gust_recovery_s_) rec.push_back(g >= 0 ? ordered_json(g) : ordered_json(nullptr));
+  j["gust_recovery_s"] = rec;
+  j["observer_error_rms_mps"] = obs_n_ ? std::sqrt(obs_err_sq_ / obs_n_) : 0.0;
+  j["observer_error_max_mps"] = obs_err_max_;
+  j["controller_sequence"] = sequence_;
+  j["controller_switch_times_s"] = switch_times_;
+  j["outer_steps"] = sum.outer_steps;
+  j["sim_time_s"] = sum.sim_time_s;
+  j["wall_time_s"] = sum.wall_time_s;
+  j["realtime_factor"] = sum.wall_time_s > 0 ? sum.sim_time_s / sum.wall_time_s : 0.0;
+  const StageWallTimes& st = sum.stages;
+  j["wall_time_breakdown_s"] = {{"render", st.render_s},     {"perception", st.perception_s},
+                                {"observer", st.observer_s}, {"controller", st.controller_s},
+                                {"inner_loop", st.inner_s},  {"logging", st.logging_s}};
+  return j;
+}
+
+}  // namespace ibvs

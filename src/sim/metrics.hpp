@@ -1,0 +1,89 @@
+// The metrics of metrics.json, accumulated over the StepRecords of a run (DESIGN.md §4).
+//
+// Definitions (s_ref = (0, 0, 1, 0), e = s − s_ref, tol = convergence_tolerance):
+//   converged            the last outer step has a valid measurement with |e|∞ < tol, and
+//   convergence_time_s   is the time of the first step after which every step with a valid
+//                        measurement has |e|∞ < tol (null when not converged);
+//   final_feature_error  e at the last step with a valid measurement (nulls if none);
+//   final_position_error_m  ‖p_NB_N − p*‖ at the end, p* = (disc-centre centroid, −Z*);
+//   final_yaw_error_rad  ψ − β at the end wrapped to (−π/2, π/2] (the target is symmetric
+//                        under a half turn; β = 0: board long axis along n1);
+//   max_abs_roll_cmd_rad, max_abs_pitch_cmd_rad  largest |φ_d|, |θ_d| while servoing;
+//   min_fov_margin_px    smallest distance from a point to the image border over the camera
+//                        frames: the detected points, or — in frames where the target was
+//                        lost — the true projections of the disc centres (negative when the
+//                        target left the image); null when no point was ever detected or a
+//                        disc went behind the camera;
+//   frames_target_lost   camera frames without a valid measurement;
+//   frames_dropped       camera instants without a frame (camera.drop_*, latency warm-up);
+//   solver_failures      controller instants whose optimiser did not converge;
+//   empc_outside_steps   EMPC steps whose state was outside the explored partition;
+//   controller_solve_ms  median / p99 / max wall time of the outer-loop computation;
+//   attitude_error_settled_max_rad  largest |η − η_d| (IMU vs the set-point of the previous
+//                        step) once η_d has been constant (within 1e-3 rad) for 0.3 s;
+//   max_position_deviation_after_convergence_m  largest ‖p_NB_N − p*‖ after the first step
+//                        with |e|∞ < tol (wind rejection; null if never within tolerance);
+//   gust_recovery_s      per 1-cosine gust: time from the gust's end to the first step with
+//                        |e|∞ < tol (null: never recovered);
+//   observer_error_rms_mps, observer_error_max_mps  ‖v̂ − v‖ (V frame) over t ≥ 1 s (after the
+//                        observer's transient), while servoing;
+//   controller_sequence, controller_switch_times_s  the active outer-loop laws in order
+//                        (nmpc, empc, yaw, hold, hover, landing, …) and when each started;
+//   landing_position_error_m (horizontal, at the end; only after a termination)
+//   outer_steps, sim_time_s, wall_time_s, realtime_factor, wall_time_breakdown_s.
+// With a §4.4.1 termination rule the servoing metrics cover the servoing phase only, and
+// reaching the rule counts as converged (convergence_time_s is the tolerance time if it was
+// reached, else the termination time). The run driver (sim/run.hpp) adds status,
+// imu_fault_steps, terminated_at_s, landed and empc_regions.
+#pragma once
+
+#include <array>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "sim/step_record.hpp"
+
+namespace ibvs {
+
+struct MetricsParams {
+  double convergence_tolerance = 0.02;  ///< |e|∞ below which a step counts as converged
+  Vec2 target_centre_N = Vec2::Zero();  ///< centroid of the disc centres (x, y in N), m
+  double z_star_m = 1.0;                ///< desired height Z*, m
+  int image_width_px = 2800, image_height_px = 2800;
+  bool count_dropped_frames = true;      ///< rendered perception: an instant without a frame counts
+  std::vector<double> gust_end_times_s;  ///< for gust_recovery_s
+};
+
+class MetricsAccumulator final : public StepObserver {
+ public:
+  explicit MetricsAccumulator(const MetricsParams& params);
+  void OnStep(const StepRecord& r) override;
+  /// The metrics so far, in metrics.json order.
+  nlohmann::ordered_json Json(const RunSummary& summary) const;
+
+ private:
+  static constexpr double kObserverTransientS = 1.0;
+  static constexpr double kSettleS = 0.3;
+
+  MetricsParams p_;
+  std::vector<double> gust_recovery_s_;
+  bool ever_converged_ = false;
+  double max_dev_after_conv_ = 0.0;
+  StepRecord last_, last_servo_;
+  double max_roll_ = 0, max_pitch_ = 0, min_margin_ = 1e300, converged_since_ = -1;
+  bool any_point_ = false, have_error_ = false, last_valid_converged_ = false;
+  bool landing_started_ = false;
+  Vec3 last_eta_d_ = Vec3::Constant(1e9), prev_eta_d_ = Vec3::Zero();
+  double last_change_t_ = 0.0, att_settled_max_ = 0.0;
+  double obs_err_sq_ = 0.0, obs_err_max_ = 0.0;
+  long obs_n_ = 0;
+  double landing_t_ = 0.0;
+  std::array<double, 4> last_error_{};
+  long frames_lost_ = 0, frames_dropped_ = 0, solver_failures_ = 0, empc_outside_ = 0;
+  std::vector<double> solve_ms_;
+  std::vector<std::string> sequence_;
+  std::vector<double> switch_times_;
+};
+
+}  // namespace ibvs

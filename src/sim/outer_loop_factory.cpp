@@ -1,0 +1,96 @@
+#include "sim/outer_loop_factory.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+
+#include "control/empc/empc_outer_loop.hpp"
+#include "control/nmpc/nmpc_outer_loop.hpp"
+
+namespace ibvs {
+
+EmpcProvision ProvideEmpcController(const Scenario& s) {
+  EmpcProvision p;
+  if (!s.empc_file.empty() && std::filesystem::is_regular_file(s.empc_file)) {
+    try {
+      p.controller = std::make_shared<empc::ExplicitController>(
+          empc::LoadExplicitController(s.empc_file, s.empc));
+    } catch (const std::exception& e) {  // corrupt, truncated or built with other settings
+      throw ScenarioError("key 'controller.empc.file': " + std::string(e.what()));
+    }
+    if (p.controller->form() != s.empc_form) {
+      throw ScenarioError(
+          s.empc_file +
+          ": key 'controller.empc.file': the controller's form differs from controller.empc.form");
+    }
+    p.source = "loaded " + s.empc_file;
+    return p;
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  p.controller = std::make_shared<empc::ExplicitController>(
+      empc::BuildExplicitController(s.empc, s.empc_form, &p.report));
+  p.build_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  p.source = "built";
+  if (!s.empc_file.empty() && s.empc_build_if_missing) {
+    empc::SaveExplicitController(*p.controller, s.empc_file);
+    p.source = "built and cached to " + s.empc_file;
+  }
+  return p;
+}
+
+namespace {
+
+NmpcOuterLoopParams NmpcLoopParams(const Scenario& s) {
+  NmpcOuterLoopParams np;
+  np.nmpc = s.nmpc;
+  np.nmpc.mass_kg = s.mass_kg;
+  np.nmpc.g = s.gravity_mps2;
+  np.nmpc.z_star_m = s.z_star_m;
+  np.nmpc.T_pred_s = s.nmpc_prediction_step_s > 0 ? s.nmpc_prediction_step_s : s.outer_period_s;
+  np.nmpc.thrust_min_N = s.nmpc_thrust_min_mg * s.mass_kg * s.gravity_mps2;
+  np.nmpc.thrust_max_N = s.nmpc_thrust_max_mg * s.mass_kg * s.gravity_mps2;
+  np.fov_adjustment = s.fov_adjustment;
+  np.fov = s.fov;
+  np.fov.image_centre_px = Vec2(s.camera.cx_px(), s.camera.cy_px());
+  if (np.fov.boundary_px <= 0) {
+    np.fov.boundary_px = 0.5 * std::min(s.camera.width_px, s.camera.height_px);
+  }
+  np.lost_hold_s = s.lost_hold_s;
+  return np;
+}
+
+}  // namespace
+
+OuterLoop MakeOuterLoop(const Scenario& s) {
+  OuterLoop loop;
+  std::unique_ptr<OuterLoopController> servo;
+  switch (s.controller_type) {
+    case ControllerType::kNmpc:
+      servo = std::make_unique<NmpcOuterLoop>(NmpcLoopParams(s));
+      break;
+    case ControllerType::kEmpc: {
+      EmpcProvision e = ProvideEmpcController(s);
+      loop.empc_regions = e.controller->region_count();
+      servo = std::make_unique<EmpcOuterLoop>(e.controller, s.empc_loop);
+      break;
+    }
+    case ControllerType::kHover:
+    case ControllerType::kAttitudeSquareWave:
+      servo = std::make_unique<HoverHold>();
+      break;
+  }
+  SupervisorParams sp;
+  sp.termination_weighted_error = s.termination_weighted_error;
+  sp.q_diag = s.nmpc.q_diag;
+  sp.x_ref = s.nmpc.x_ref;
+  sp.landing = s.landing;
+  sp.square_wave_study = s.controller_type == ControllerType::kAttitudeSquareWave;
+  sp.square_wave = s.square_wave;
+  sp.mass_kg = s.mass_kg;
+  sp.gravity_mps2 = s.gravity_mps2;
+  sp.outer_period_s = s.outer_period_s;
+  loop.supervisor = std::make_unique<Supervisor>(sp, std::move(servo));
+  return loop;
+}
+
+}  // namespace ibvs

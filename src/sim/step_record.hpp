@@ -1,0 +1,56 @@
+// What the closed loop reports once per outer period (one row of log.csv) and where the wall
+// time of a run went.
+#pragma once
+
+#include "common/signals.hpp"
+#include "control/outer_loop.hpp"
+#include "features/feature_pipeline.hpp"
+#include "sensing/renderer.hpp"
+
+namespace ibvs {
+
+/// Everything known at one outer-loop instant (what log.csv records).
+struct StepRecord {
+  long step = 0;
+  double t_s = 0.0;
+  PlantState truth;              ///< true state at the instant
+  Vec3 v_V_true = Vec3::Zero();  ///< true velocity expressed in V
+  Vec3 wind_N = Vec3::Zero();    ///< air velocity at the vehicle, m/s in N
+  ImuReading imu;
+  const CameraFrame* frame = nullptr;  ///< frame delivered at this instant (null: none)
+  TargetPointsPx points;               ///< extraction result (real image, px)
+  std::array<Vec2, kNumTargetPoints> true_points_px{};  ///< (2.15)–(2.16) of the disc centres
+  FeatureIntermediates feature_detail;  ///< metric and virtual-plane points, raw moments
+  FeatureMeasurement features;          ///< measured s (valid == false when not measured)
+  VelocityEstimate velocity;            ///< velocity the controller uses (observer or truth)
+  OuterCommand command;                 ///< u in effect over the next period
+  AttitudeSetpoint setpoint;            ///< (3.23)–(3.24) in effect over the next period
+  OuterLoopDiagnostics outer;           ///< active law, solver status, roll/pitch bounds
+  double controller_solve_ms = 0.0;     ///< wall time of the outer-loop computation
+};
+
+class StepObserver {
+ public:
+  virtual ~StepObserver() = default;
+  virtual void OnStep(const StepRecord& r) = 0;
+};
+
+/// Where the wall time of a run went, s (metrics.json `wall_time_breakdown_s`; varies run to
+/// run like `wall_time_s`).
+struct StageWallTimes {
+  double render_s = 0.0;      ///< rendering and the sensor effects (camera instants)
+  double perception_s = 0.0;  ///< blob extraction and features (or the ideal features)
+  double observer_s = 0.0;    ///< observer updates at camera instants (ideal mode: in inner_s)
+  double controller_s = 0.0;  ///< outer loop (MPC solve, landing law)
+  double inner_s = 0.0;       ///< inner loop, mixer, physics, wind
+  double logging_s = 0.0;     ///< the step observer (log.csv rows, frames, metrics)
+};
+
+struct RunSummary {
+  long outer_steps = 0;
+  double sim_time_s = 0.0;
+  double wall_time_s = 0.0;
+  StageWallTimes stages;
+};
+
+}  // namespace ibvs

@@ -1,0 +1,180 @@
+// The metrics of metrics.json (sim/metrics.hpp) on hand-made step sequences: each metric's
+// definition checked against values worked out by hand.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "sim/metrics.hpp"
+
+namespace ibvs {
+namespace {
+
+MetricsParams Params() {
+  MetricsParams p;
+  p.convergence_tolerance = 0.02;
+  p.target_centre_N = Vec2(0.1, -0.1);
+  p.z_star_m = 1.0;
+  p.image_width_px = 101;  // border distance of a point: min(x, 100 − x, y, 100 − y)
+  p.image_height_px = 101;
+  return p;
+}
+
+/// A servoing step at time t with features s (error e = s − (0, 0, 1, 0)) and the vehicle at
+/// the desired point.
+StepRecord Step(long k, double t, double e1, const CameraFrame* frame) {
+  StepRecord r;
+  r.step = k;
+  r.t_s = t;
+  r.truth.p_NB_N = Vec3(0.1, -0.1, -1.0);
+  r.frame = frame;
+  r.features.valid = std::isfinite(e1);
+  if (r.features.valid) r.features.s = ImageMoments{e1, 0.0, 1.0, 0.0};
+  r.points.status = ExtractionStatus::kFound;
+  for (auto& p : r.points.point_px) p = Vec2(50, 50);
+  r.outer.mode = "nmpc";
+  return r;
+}
+
+nlohmann::ordered_json Run(MetricsAccumulator& m, const std::vector<StepRecord>& steps) {
+  for (const StepRecord& r : steps) m.OnStep(r);
+  RunSummary sum;
+  sum.outer_steps = static_cast<long>(steps.size());
+  sum.sim_time_s = 2.0;
+  sum.wall_time_s = 0.5;
+  return m.Json(sum);
+}
+
+TEST(Metrics, ConvergenceTimeIsTheStartOfTheLastRunWithinTolerance) {
+  const CameraFrame f;
+  MetricsAccumulator m(Params());
+  // Errors: 0.5, 0.01 (in), 0.03 (out), 0.01, 0.015, 0.005 → converged since t = 0.3.
+  const std::vector<double> e{0.5, 0.01, 0.03, 0.01, 0.015, 0.005};
+  std::vector<StepRecord> steps;
+  for (size_t k = 0; k < e.size(); ++k) steps.push_back(Step(k, 0.1 * k, e[k], &f));
+  const auto j = Run(m, steps);
+  EXPECT_TRUE(j["converged"].get<bool>());
+  EXPECT_DOUBLE_EQ(j["convergence_time_s"].get<double>(), 0.30000000000000004);  // 0.1 · 3
+  EXPECT_DOUBLE_EQ(j["final_feature_error"][0].get<double>(), 0.005);
+  EXPECT_DOUBLE_EQ(j["final_position_error_m"].get<double>(), 0.0);
+  EXPECT_EQ(j["frames_target_lost"].get<long>(), 0);
+  EXPECT_DOUBLE_EQ(j["min_fov_margin_px"].get<double>(), 50.0);
+  EXPECT_DOUBLE_EQ(j["realtime_factor"].get<double>(), 4.0);
+  EXPECT_EQ(j["outer_steps"].get<long>(), 6);
+}
+
+TEST(Metrics, NotConvergedWhenTheLastStepIsOutsideOrUnmeasured) {
+  const CameraFrame f;
+  for (double last : {0.05, std::nan("")}) {
+    MetricsAccumulator m(Params());
+    const auto j = Run(m, {Step(0, 0.0, 0.01, &f), Step(1, 0.1, last, &f)});
+    EXPECT_FALSE(j["converged"].get<bool>()) << last;
+    EXPECT_TRUE(j["convergence_time_s"].is_null());
+  }
+}
+
+TEST(Metrics, FramesLostDroppedAndTheFovMarginOfALostTarget) {
+  const CameraFrame f;
+  MetricsAccumulator m(Params());
+  StepRecord lost = Step(1, 0.1, std::nan(""), &f);
+  lost.points.status = ExtractionStatus::kNotFound;
+  for (auto& p : lost.true_points_px) p = Vec2(-7, 40);  // left the image by 7 px
+  StepRecord dropped = Step(2, 0.2, std::nan(""), nullptr);
+  StepRecord near_border = Step(3, 0.3, 0.01, &f);
+  near_border.points.point_px[2] = Vec2(97, 50);  // 3 px from the right border
+  const auto j = Run(m, {Step(0, 0.0, 0.01, &f), lost, dropped, near_border});
+  EXPECT_EQ(j["frames_target_lost"].get<long>(), 1);  // a frame without a measurement
+  EXPECT_EQ(j["frames_dropped"].get<long>(), 1);      // an instant without a frame
+  EXPECT_DOUBLE_EQ(j["min_fov_margin_px"].get<double>(), -7.0);
+}
+
+TEST(Metrics, CommandsSolverObserverAndSequence) {
+  const CameraFrame f;
+  MetricsAccumulator m(Params());
+  std::vector<StepRecord> steps;
+  for (int k = 0; k < 40; ++k) {
+    StepRecord r = Step(k, 0.05 * k, 0.01, &f);
+    r.setpoint.euler_d = EulerRPY{k == 5 ? -0.08 : 0.01, k == 7 ? 0.06 : 0.0, 0.0};
+    r.outer.solver_failed = k == 3 || k == 9;
+    r.outer.mode = k >= 10 && k < 20 ? "hold" : "nmpc";
+    r.controller_solve_ms = k;  // 0 … 39 ms
+    // Observer error 0.3 m/s before 1 s (ignored), then 0.1 m/s, then 0.2 m/s at one step.
+    r.velocity.v_V = Vec3(r.t_s < 1.0 ? 0.3 : (k == 30 ? 0.2 : 0.1), 0, 0);
+    steps.push_back(r);
+  }
+  const auto j = Run(m, steps);
+  EXPECT_DOUBLE_EQ(j["max_abs_roll_cmd_rad"].get<double>(), 0.08);
+  EXPECT_DOUBLE_EQ(j["max_abs_pitch_cmd_rad"].get<double>(), 0.06);
+  EXPECT_EQ(j["solver_failures"].get<long>(), 2);
+  EXPECT_DOUBLE_EQ(j["controller_solve_ms"]["median"].get<double>(), 20.0);
+  EXPECT_DOUBLE_EQ(j["controller_solve_ms"]["p99"].get<double>(), 39.0);
+  EXPECT_DOUBLE_EQ(j["controller_solve_ms"]["max"].get<double>(), 39.0);
+  // t ≥ 1 s: steps 20…39, nineteen at 0.1 and one at 0.2.
+  EXPECT_NEAR(j["observer_error_rms_mps"].get<double>(), std::sqrt((19 * 0.01 + 0.04) / 20), 1e-12);
+  EXPECT_NEAR(j["observer_error_max_mps"].get<double>(), 0.2, 1e-12);
+  EXPECT_EQ(j["controller_sequence"], nlohmann::json({"nmpc", "hold", "nmpc"}));
+  EXPECT_EQ(j["controller_switch_times_s"][1].get<double>(), 0.05 * 10);
+  EXPECT_EQ(j["controller_switch_times_s"][2].get<double>(), 0.05 * 20);
+}
+
+TEST(Metrics, GustRecoveryAndDeviationAfterConvergence) {
+  const CameraFrame f;
+  MetricsParams p = Params();
+  p.gust_end_times_s = {0.25, 10.0};
+  MetricsAccumulator m(p);
+  std::vector<StepRecord> steps{Step(0, 0.0, 0.5, &f), Step(1, 0.1, 0.01, &f),
+                                Step(2, 0.2, 0.06, &f), Step(3, 0.3, 0.05, &f),
+                                Step(4, 0.4, 0.01, &f)};
+  steps[2].truth.p_NB_N.x() += 0.3;  // pushed 0.3 m away after the first convergence
+  steps[0].truth.p_NB_N.x() += 5.0;  // before convergence: not counted
+  const auto j = Run(m, steps);
+  EXPECT_NEAR(j["gust_recovery_s"][0].get<double>(), 0.4 - 0.25, 1e-12);
+  EXPECT_TRUE(j["gust_recovery_s"][1].is_null());  // never after the second gust
+  EXPECT_NEAR(j["max_position_deviation_after_convergence_m"].get<double>(), 0.3, 1e-12);
+}
+
+TEST(Metrics, AttitudeErrorOnceTheSetpointIsSettled) {
+  const CameraFrame f;
+  MetricsAccumulator m(Params());
+  std::vector<StepRecord> steps;
+  for (int k = 0; k < 20; ++k) {  // set-point 0.1 rad roll from t = 0, constant
+    StepRecord r = Step(k, 0.05 * k, 0.01, &f);
+    r.setpoint.euler_d = EulerRPY{0.1, 0, 0};
+    // The IMU reaches 0.1 but has a 0.003 rad error at t = 0.5 s (settled after 0.3 s).
+    r.imu.euler = EulerRPY{k == 10 ? 0.103 : (k < 3 ? 0.0 : 0.1), 0, 0};
+    steps.push_back(r);
+  }
+  const auto j = Run(m, steps);
+  EXPECT_NEAR(j["attitude_error_settled_max_rad"].get<double>(), 0.003, 1e-12);
+}
+
+TEST(Metrics, TerminationCountsAsConvergedAndFreezesTheServoingMetrics) {
+  const CameraFrame f;
+  MetricsAccumulator m(Params());
+  std::vector<StepRecord> steps{Step(0, 0.0, 0.3, &f), Step(1, 0.1, 0.2, &f)};
+  steps[1].truth.p_NB_N = Vec3(0.1, 0.3, -1.0);  // 0.4 m off in n2 when servoing ends
+  StepRecord landing = Step(2, 0.2, 0.5, &f);
+  landing.outer.mode = "landing";
+  landing.setpoint.euler_d = EulerRPY{0.5, 0, 0};  // not counted after termination
+  StepRecord landed = Step(3, 0.3, std::nan(""), &f);
+  landed.outer.mode = "landed";
+  landed.truth.p_NB_N = Vec3(0.4, -0.5, -0.05);  // touchdown 0.5 m from the centre
+  const auto j = Run(m, {steps[0], steps[1], landing, landed});
+  EXPECT_TRUE(j["converged"].get<bool>());
+  EXPECT_DOUBLE_EQ(j["convergence_time_s"].get<double>(), 0.2);        // the termination time
+  EXPECT_NEAR(j["final_position_error_m"].get<double>(), 0.4, 1e-12);  // at the last servo step
+  EXPECT_NEAR(j["landing_position_error_m"].get<double>(), 0.5, 1e-12);
+  EXPECT_DOUBLE_EQ(j["max_abs_roll_cmd_rad"].get<double>(), 0.0);
+  EXPECT_EQ(j["controller_sequence"], nlohmann::json({"nmpc", "landing", "landed"}));
+}
+
+TEST(Metrics, FinalYawErrorIsModuloAHalfTurn) {
+  const CameraFrame f;
+  MetricsAccumulator m(Params());
+  StepRecord r = Step(0, 0.0, 0.01, &f);
+  r.truth.R_NB = RotationFromEuler(EulerRPY{0, 0, M_PI - 0.05});  // the board looks the same
+  const auto j = Run(m, {r});
+  EXPECT_NEAR(j["final_yaw_error_rad"].get<double>(), -0.05, 1e-12);
+}
+
+}  // namespace
+}  // namespace ibvs
