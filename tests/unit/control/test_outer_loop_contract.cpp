@@ -129,7 +129,9 @@ TEST(OuterLoopContract, InvalidInputsGiveFiniteCommandsAndNeverReachTheLaw) {
       OuterCommand u;
       ASSERT_NO_THROW(u = c->Compute(bad)) << impl.name;
       EXPECT_TRUE(Finite(u)) << impl.name;
-      if (impl.holds_and_hovers) EXPECT_STREQ(c->diagnostics().mode, "hold") << impl.name;
+      if (impl.holds_and_hovers) {
+        EXPECT_STREQ(c->diagnostics().mode, "hold") << impl.name;
+      }
     }
   }
 }

@@ -78,8 +78,12 @@ TEST(CameraSensor, FaultsApplyOnlyInsideTheirWindow) {
     const double clean_mean = cv::mean(rig.CaptureAt(0, 0, 2.0, 0, 0.0)->gray)[0];
     const cv::Mat& faulty = rig.CaptureAt(0, 0, 2.0, 1, 0.03)->gray;
     const double m = cv::mean(faulty)[0];
-    if (mode == CameraFaultMode::kBlack) EXPECT_EQ(m, 0.0);
-    if (mode == CameraFaultMode::kSaturated) EXPECT_EQ(m, 255.0);
+    if (mode == CameraFaultMode::kBlack) {
+      EXPECT_EQ(m, 0.0);
+    }
+    if (mode == CameraFaultMode::kSaturated) {
+      EXPECT_EQ(m, 255.0);
+    }
     if (mode == CameraFaultMode::kGarbage) {  // uniform bytes: mean 127.5, σ of the mean 0.77
       EXPECT_NEAR(m, 127.5, 4.0);
     }

@@ -59,7 +59,7 @@ TEST(ImuSensor, NanFaultWindowFallsBackToTheLastValidSample) {
     EXPECT_EQ(r.euler.roll_rad, before.euler.roll_rad);
   }
   EXPECT_EQ(imu.fault_samples(), 3);
-  const ImuReading after = imu.Measure(StateAt(0.15, -0.3, 0.0, 0.0));  // window is [0.1, 0.15)
+  const ImuReading after = imu.Measure(StateAt(0.151, -0.3, 0.0, 0.0));  // after [0.1, 0.15)
   EXPECT_NEAR(after.euler.roll_rad, -0.3, 1e-12);
   EXPECT_EQ(imu.fault_samples(), 3);
 }

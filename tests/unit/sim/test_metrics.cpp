@@ -35,7 +35,7 @@ StepRecord Step(long k, double t, double e1, const CameraFrame* frame) {
   return r;
 }
 
-nlohmann::ordered_json Run(MetricsAccumulator& m, const std::vector<StepRecord>& steps) {
+nlohmann::ordered_json Accumulate(MetricsAccumulator& m, const std::vector<StepRecord>& steps) {
   for (const StepRecord& r : steps) m.OnStep(r);
   RunSummary sum;
   sum.outer_steps = static_cast<long>(steps.size());
@@ -51,7 +51,7 @@ TEST(Metrics, ConvergenceTimeIsTheStartOfTheLastRunWithinTolerance) {
   const std::vector<double> e{0.5, 0.01, 0.03, 0.01, 0.015, 0.005};
   std::vector<StepRecord> steps;
   for (size_t k = 0; k < e.size(); ++k) steps.push_back(Step(k, 0.1 * k, e[k], &f));
-  const auto j = Run(m, steps);
+  const auto j = Accumulate(m, steps);
   EXPECT_TRUE(j["converged"].get<bool>());
   EXPECT_DOUBLE_EQ(j["convergence_time_s"].get<double>(), 0.30000000000000004);  // 0.1 · 3
   EXPECT_DOUBLE_EQ(j["final_feature_error"][0].get<double>(), 0.005);
@@ -66,7 +66,7 @@ TEST(Metrics, NotConvergedWhenTheLastStepIsOutsideOrUnmeasured) {
   const CameraFrame f;
   for (double last : {0.05, std::nan("")}) {
     MetricsAccumulator m(Params());
-    const auto j = Run(m, {Step(0, 0.0, 0.01, &f), Step(1, 0.1, last, &f)});
+    const auto j = Accumulate(m, {Step(0, 0.0, 0.01, &f), Step(1, 0.1, last, &f)});
     EXPECT_FALSE(j["converged"].get<bool>()) << last;
     EXPECT_TRUE(j["convergence_time_s"].is_null());
   }
@@ -81,7 +81,7 @@ TEST(Metrics, FramesLostDroppedAndTheFovMarginOfALostTarget) {
   StepRecord dropped = Step(2, 0.2, std::nan(""), nullptr);
   StepRecord near_border = Step(3, 0.3, 0.01, &f);
   near_border.points.point_px[2] = Vec2(97, 50);  // 3 px from the right border
-  const auto j = Run(m, {Step(0, 0.0, 0.01, &f), lost, dropped, near_border});
+  const auto j = Accumulate(m, {Step(0, 0.0, 0.01, &f), lost, dropped, near_border});
   EXPECT_EQ(j["frames_target_lost"].get<long>(), 1);  // a frame without a measurement
   EXPECT_EQ(j["frames_dropped"].get<long>(), 1);      // an instant without a frame
   EXPECT_DOUBLE_EQ(j["min_fov_margin_px"].get<double>(), -7.0);
@@ -101,7 +101,7 @@ TEST(Metrics, CommandsSolverObserverAndSequence) {
     r.velocity.v_V = Vec3(r.t_s < 1.0 ? 0.3 : (k == 30 ? 0.2 : 0.1), 0, 0);
     steps.push_back(r);
   }
-  const auto j = Run(m, steps);
+  const auto j = Accumulate(m, steps);
   EXPECT_DOUBLE_EQ(j["max_abs_roll_cmd_rad"].get<double>(), 0.08);
   EXPECT_DOUBLE_EQ(j["max_abs_pitch_cmd_rad"].get<double>(), 0.06);
   EXPECT_EQ(j["solver_failures"].get<long>(), 2);
@@ -111,7 +111,7 @@ TEST(Metrics, CommandsSolverObserverAndSequence) {
   // t ≥ 1 s: steps 20…39, nineteen at 0.1 and one at 0.2.
   EXPECT_NEAR(j["observer_error_rms_mps"].get<double>(), std::sqrt((19 * 0.01 + 0.04) / 20), 1e-12);
   EXPECT_NEAR(j["observer_error_max_mps"].get<double>(), 0.2, 1e-12);
-  EXPECT_EQ(j["controller_sequence"], nlohmann::json({"nmpc", "hold", "nmpc"}));
+  EXPECT_EQ(j["controller_sequence"], nlohmann::ordered_json({"nmpc", "hold", "nmpc"}));
   EXPECT_EQ(j["controller_switch_times_s"][1].get<double>(), 0.05 * 10);
   EXPECT_EQ(j["controller_switch_times_s"][2].get<double>(), 0.05 * 20);
 }
@@ -126,7 +126,7 @@ TEST(Metrics, GustRecoveryAndDeviationAfterConvergence) {
                                 Step(4, 0.4, 0.01, &f)};
   steps[2].truth.p_NB_N.x() += 0.3;  // pushed 0.3 m away after the first convergence
   steps[0].truth.p_NB_N.x() += 5.0;  // before convergence: not counted
-  const auto j = Run(m, steps);
+  const auto j = Accumulate(m, steps);
   EXPECT_NEAR(j["gust_recovery_s"][0].get<double>(), 0.4 - 0.25, 1e-12);
   EXPECT_TRUE(j["gust_recovery_s"][1].is_null());  // never after the second gust
   EXPECT_NEAR(j["max_position_deviation_after_convergence_m"].get<double>(), 0.3, 1e-12);
@@ -143,7 +143,7 @@ TEST(Metrics, AttitudeErrorOnceTheSetpointIsSettled) {
     r.imu.euler = EulerRPY{k == 10 ? 0.103 : (k < 3 ? 0.0 : 0.1), 0, 0};
     steps.push_back(r);
   }
-  const auto j = Run(m, steps);
+  const auto j = Accumulate(m, steps);
   EXPECT_NEAR(j["attitude_error_settled_max_rad"].get<double>(), 0.003, 1e-12);
 }
 
@@ -158,13 +158,13 @@ TEST(Metrics, TerminationCountsAsConvergedAndFreezesTheServoingMetrics) {
   StepRecord landed = Step(3, 0.3, std::nan(""), &f);
   landed.outer.mode = "landed";
   landed.truth.p_NB_N = Vec3(0.4, -0.5, -0.05);  // touchdown 0.5 m from the centre
-  const auto j = Run(m, {steps[0], steps[1], landing, landed});
+  const auto j = Accumulate(m, {steps[0], steps[1], landing, landed});
   EXPECT_TRUE(j["converged"].get<bool>());
   EXPECT_DOUBLE_EQ(j["convergence_time_s"].get<double>(), 0.2);        // the termination time
   EXPECT_NEAR(j["final_position_error_m"].get<double>(), 0.4, 1e-12);  // at the last servo step
   EXPECT_NEAR(j["landing_position_error_m"].get<double>(), 0.5, 1e-12);
   EXPECT_DOUBLE_EQ(j["max_abs_roll_cmd_rad"].get<double>(), 0.0);
-  EXPECT_EQ(j["controller_sequence"], nlohmann::json({"nmpc", "landing", "landed"}));
+  EXPECT_EQ(j["controller_sequence"], nlohmann::ordered_json({"nmpc", "landing", "landed"}));
 }
 
 TEST(Metrics, FinalYawErrorIsModuloAHalfTurn) {
@@ -172,7 +172,7 @@ TEST(Metrics, FinalYawErrorIsModuloAHalfTurn) {
   MetricsAccumulator m(Params());
   StepRecord r = Step(0, 0.0, 0.01, &f);
   r.truth.R_NB = RotationFromEuler(EulerRPY{0, 0, M_PI - 0.05});  // the board looks the same
-  const auto j = Run(m, {r});
+  const auto j = Accumulate(m, {r});
   EXPECT_NEAR(j["final_yaw_error_rad"].get<double>(), -0.05, 1e-12);
 }
 
