@@ -26,14 +26,14 @@ import math
 import os
 import sys
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import plot_batch as pb  # noqa: E402
-
-import matplotlib  # noqa: E402
+import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+
+import plot_batch as pb  # noqa: E402
+from ibvs_data import InputError  # noqa: E402
 
 MAX_LISTED = 30
 
@@ -286,7 +286,7 @@ def main(argv=None):
             b = pb.read_summary(d)
             batches.append(b)
             groups += groups_of(b, os.path.basename(os.path.normpath(d)))
-    except pb.InputError as e:
+    except InputError as e:
         print(f"mc_report.py: error: {e}", file=sys.stderr)
         return 2
     labels = [g["label"] for g in groups]

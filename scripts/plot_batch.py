@@ -29,7 +29,6 @@ python3-numpy).
 """
 
 import argparse
-import csv
 import json
 import math
 import os
@@ -42,6 +41,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from ibvs_data import InputError, read_csv, to_float  # noqa: E402
+
 PNG_METADATA = {"Software": None}
 METRIC_COLUMNS = ("status", "converged", "convergence_time_s", "final_position_error_m",
                   "final_yaw_error_rad", "min_fov_margin_px", "frames_target_lost",
@@ -51,20 +52,7 @@ FLOAT_METRICS = ("convergence_time_s", "final_position_error_m", "final_yaw_erro
 Z95 = 1.959963984540054
 
 
-class InputError(Exception):
-    """A batch folder that cannot be read (missing or malformed summary.csv)."""
-
-
 # ---- Reading ---------------------------------------------------------------------------------
-
-def _float(text):
-    if text is None or text.strip() == "":
-        return math.nan
-    try:
-        return float(text)
-    except ValueError:
-        return math.nan
-
 
 def parse_value(text):
     """A summary cell of a swept key (YAML flow text) as a number, a list, a bool or a string."""
@@ -84,22 +72,11 @@ def read_summary(batch_dir):
     path = os.path.join(batch_dir, "summary.csv")
     if not os.path.isdir(batch_dir):
         raise InputError(f"{batch_dir}: no such folder")
-    if not os.path.isfile(path):
-        raise InputError(f"{path}: no such file (is this an `ibvs batch` output folder, and "
-                         "did the batch finish?)")
-    with open(path, newline="") as f:
-        reader = csv.reader(f)
-        header = next(reader, None)
-        if not header:
-            raise InputError(f"{path}: empty file, expected a header row")
-        rows = [r for r in reader if r]
+    header, rows = read_csv(path, METRIC_COLUMNS,
+                            "is this an `ibvs batch` output folder, and did the batch finish?",
+                            same_width=True)
     if header[0] != "id":
         raise InputError(f"{path}: first column is '{header[0]}', expected 'id'")
-    missing = [c for c in METRIC_COLUMNS if c not in header]
-    if missing:
-        raise InputError(f"{path}: header lacks required column(s): {', '.join(missing)}")
-    if not rows:
-        raise InputError(f"{path}: no data rows")
     columns_keys = header[1:header.index("status")]
     keys = columns_keys
     manifest = os.path.join(batch_dir, "batch.json")
@@ -121,15 +98,13 @@ def read_summary(batch_dir):
     index = {name: i for i, name in enumerate(header)}
     runs = []
     for n, r in enumerate(rows, start=2):
-        if len(r) != len(header):
-            raise InputError(f"{path}:{n}: {len(r)} fields, the header has {len(header)}")
         run = {"id": r[0], "values": {k: r[index[k]] for k in keys}, "status": r[index["status"]]}
         conv = r[index["converged"]].strip().lower()
         if conv not in ("true", "false", ""):
             raise InputError(f"{path}:{n}: converged is '{conv}', expected true, false or empty")
         run["converged"] = conv == "true"
         for m in FLOAT_METRICS:
-            run[m] = _float(r[index[m]])
+            run[m] = to_float(r[index[m]])
         runs.append(run)
     return {"path": path, "dir": batch_dir, "keys": keys, "runs": runs, "base": base,
             "timing": read_timing(os.path.join(batch_dir, "timing.csv"))}
@@ -139,12 +114,10 @@ def read_timing(path):
     """{id: (wall_time_s, realtime_factor)} or None without timing.csv."""
     if not os.path.isfile(path):
         return None
-    out = {}
-    with open(path, newline="") as f:
-        reader = csv.DictReader(f)
-        for r in reader:
-            out[r.get("id", "")] = (_float(r.get("wall_time_s")), _float(r.get("realtime_factor")))
-    return out
+    columns = ("id", "wall_time_s", "realtime_factor")
+    header, rows = read_csv(path, columns, same_width=True)
+    i, w, f = (header.index(c) for c in columns)
+    return {r[i]: (to_float(r[w]), to_float(r[f])) for r in rows}
 
 
 # ---- Swept parameters ------------------------------------------------------------------------

@@ -29,13 +29,13 @@ max_abs_roll_cmd_rad / max_abs_pitch_cmd_rad (largest |φ_d|, |θ_d|). One `key 
 each; tests compare them with metrics.json.
 
 Output is deterministic: Agg backend, fixed DPI, no timestamps/software tag in the PNGs.
-Use Debian's /usr/bin/python3 (python3-matplotlib, python3-numpy).
+Use Debian's /usr/bin/python3 (python3-matplotlib, python3-numpy, python3-yaml).
 """
 
 import argparse
-import csv
 import math
 import os
+import re
 import sys
 
 import matplotlib
@@ -43,6 +43,9 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+import yaml  # noqa: E402
+
+from ibvs_data import InputError, read_csv, to_float  # noqa: E402
 
 S_REF = (0.0, 0.0, 1.0, 0.0)
 NON_SERVO_MODES = ("hold", "hover", "landing", "landed")
@@ -58,84 +61,57 @@ REQUIRED_COLUMNS = ("t", "x", "y", "z", "roll", "pitch", "yaw", "status", "contr
 STRING_COLUMNS = ("status", "controller")
 
 
-class InputError(Exception):
-    """A run folder that cannot be plotted (missing file or column)."""
-
-
 # ---- Reading ---------------------------------------------------------------------------------
 
 def read_log(path):
     """log.csv as {column: array}; strings for status/controller, floats (NaN) otherwise."""
-    if not os.path.isfile(path):
-        raise InputError(f"{path}: no such file (is this an `ibvs run` output folder?)")
-    with open(path, newline="") as f:
-        reader = csv.reader(f)
-        header = next(reader, None)
-        if not header:
-            raise InputError(f"{path}: empty file, expected a header row")
-        rows = [r for r in reader if r]
-    missing = [c for c in REQUIRED_COLUMNS if c not in header]
-    if missing:
-        raise InputError(f"{path}: header lacks required column(s): {', '.join(missing)}")
-    if not rows:
-        raise InputError(f"{path}: no data rows")
+    header, rows = read_csv(path, REQUIRED_COLUMNS, "is this an `ibvs run` output folder?")
     log = {}
     for i, name in enumerate(header):
         values = [r[i] if i < len(r) else "nan" for r in rows]
         if name in STRING_COLUMNS:
             log[name] = np.array(values, dtype=object)
         else:
-            log[name] = np.array([_to_float(v) for v in values])
+            log[name] = np.array([to_float(v) for v in values])
     return log
 
 
-def _to_float(text):
-    try:
-        return float(text)
-    except ValueError:
-        return math.nan
+class _ScenarioLoader(yaml.SafeLoader):
+    """PyYAML's safe loader, also reading 1e-05 and 1.5e5 as numbers: PyYAML follows YAML 1.1,
+    where a float needs a dot and a signed exponent; `ibvs run` writes numbers in their shortest
+    form, which yaml-cpp (YAML 1.2) reads as numbers."""
+
+
+_ScenarioLoader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)[eE][-+]?[0-9]+$"),
+    list("-+.0123456789"))
 
 
 def read_scenario(path):
-    """The resolved scenario.yaml as {dotted.key: value}: a minimal reader for the block-style
-    file `ibvs run` writes (mappings by indentation, scalars, flow lists); no PyYAML needed."""
-    values = {}
+    """The resolved scenario.yaml as {dotted.key: value} (nested mappings flattened); {} when
+    the folder has none (then camera_context uses the thesis defaults)."""
     if not os.path.isfile(path):
-        return values
-    stack = []  # (indent, key)
-    with open(path) as f:
-        for raw in f:
-            line = raw.split(" #")[0].rstrip() if not raw.lstrip().startswith("#") else ""
-            if not line.strip() or line.strip().startswith("- "):
-                continue
-            indent = len(line) - len(line.lstrip())
-            key, sep, value = line.strip().partition(":")
-            if not sep:
-                continue
-            while stack and stack[-1][0] >= indent:
-                stack.pop()
-            stack.append((indent, key))
-            values[".".join(k for _, k in stack)] = _yaml_value(value.strip())
-    return values
-
-
-def _yaml_value(text):
-    if text.startswith("[") and text.endswith("]"):
-        body = text[1:-1].strip()
-        if not body:
-            return []
-        if body.startswith("["):  # list of lists: [[a, b], [c, d]]
-            return [_yaml_value("[" + p.strip(" []") + "]") for p in body.split("],")]
-        return [_yaml_value(p.strip()) for p in body.split(",")]
-    low = text.lower()
-    if low in ("true", "false"):
-        return low == "true"
-    if low in (".inf", "-.inf", ".nan"):
-        return float(low.replace(".", ""))
+        return {}
     try:
-        return float(text)
-    except ValueError:
-        return text.strip("'\"")
+        with open(path) as f:
+            doc = yaml.load(f, Loader=_ScenarioLoader)
+    except (OSError, yaml.YAMLError) as e:
+        raise InputError(f"{path}: cannot read it as YAML: {e}") from None
+    if not isinstance(doc, dict):
+        raise InputError(f"{path}: expected a mapping of scenario keys (as `ibvs run` writes)")
+    values = {}
+
+    def flatten(node, prefix):
+        for key, value in node.items():
+            name = f"{prefix}{key}"
+            if isinstance(value, dict):
+                flatten(value, name + ".")
+            else:
+                values[name] = value
+
+    flatten(doc, "")
+    return values
 
 
 def col(log, name):
@@ -514,10 +490,10 @@ def main(argv=None):
 
     try:
         log = read_log(os.path.join(args.run_dir, "log.csv"))
+        ctx = camera_context(read_scenario(os.path.join(args.run_dir, "scenario.yaml")))
     except InputError as e:
         print(f"plot_run.py: error: {e}", file=sys.stderr)
         return 2
-    ctx = camera_context(read_scenario(os.path.join(args.run_dir, "scenario.yaml")))
     if not args.no_plots:
         written = write_figures(log, ctx, args.out or os.path.join(args.run_dir, "plots"),
                                 args.dpi)

@@ -5,11 +5,12 @@ failures=0
 fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
 pass() { echo "ok: $*"; }
 
-# The set-up installs Debian's python3-matplotlib and python3-numpy: their absence is a failure.
+# The set-up installs Debian's python3-matplotlib, python3-numpy and python3-yaml: their absence
+# is a failure.
 require_matplotlib() {
-  if ! "$PY" -c "import matplotlib, numpy" 2>"$WORK/import.err"; then
-    echo "FAIL: $PY cannot import matplotlib/numpy (apt-get install python3-matplotlib" \
-         "python3-numpy; scripts/bootstrap installs them):"
+  if ! "$PY" -c "import matplotlib, numpy, yaml" 2>"$WORK/import.err"; then
+    echo "FAIL: $PY cannot import matplotlib/numpy/yaml (apt-get install python3-matplotlib" \
+         "python3-numpy python3-yaml; scripts/bootstrap installs them):"
     cat "$WORK/import.err"
     exit 1
   fi
