@@ -57,12 +57,52 @@ endforeach()
 # ---- Tests and benchmarks ------------------------------------------------------------------
 enable_testing()
 include(GoogleTest)
-# ibvs_add_test(NAME SOURCES ... LIBS ... [LABELS ...]): one GoogleTest executable under ctest.
+# Tests that take > 15 s under the sanitizers: they get the label asan_slow besides their own, and
+# scripts/test's sanitized stage leaves them out (`ctest -L unit -LE asan_slow`; the reasons are
+# there). The normal suite runs them. IBVS_ASAN_SLOW_<executable>: GoogleTest names, `*` = any
+# characters (as in --gtest_filter). A pattern that matches no test is reported by ctest.
+set(IBVS_ASAN_SLOW_test_control AttitudePd.GridOfInitialAttitudesConverges)
+set(IBVS_ASAN_SLOW_test_disturbance DrydenStatistics.VarianceAndWelchPsdAtPhysicsRate)
+set(IBVS_ASAN_SLOW_test_empc EmpcVerification.* EmpcFile.RoundTripIsExactAndDeterministic
+    EmpcClosedLoop.* EmpcOutside.* EmpcRegions.*)
+set(IBVS_ASAN_SLOW_test_nmpc NmpcSolver.DenseAndMumpsLinearSolversAgree)
+set(IBVS_ASAN_SLOW_test_vision BlobExtractor.ClutterOffTheBoard
+    BlobExtractor.FindsFourBlobsAtOtherResolutions BlobExtractor.GaussianNoise
+    BlobExtractor.FindsFourBlobsAcrossPoses BlobTracker.MatchesFullSearch)
+
+# ibvs_add_test(NAME SOURCES ... LIBS ... [LABELS ...]): one GoogleTest executable under ctest,
+# each test labelled LABELS (plus asan_slow when IBVS_ASAN_SLOW_<NAME> names it).
 function(ibvs_add_test name)
   cmake_parse_arguments(T "" "" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${T_LABELS}")
+  if(IBVS_ASAN_SLOW_${name})
+    # The tests are only known at build time (discovery): a ctest script, included after the
+    # discovered tests, relabels those that match (gtest_discover_tests' PROPERTIES cannot
+    # carry two labels: CMake 3.25 flattens the list). ${name}_TESTS is the discovered list.
+    set(script "${CMAKE_CURRENT_BINARY_DIR}/${name}_asan_slow.cmake")
+    set(labels "${T_LABELS};asan_slow")
+    set(text "if(DEFINED ${name}_TESTS)\n")
+    foreach(pattern ${IBVS_ASAN_SLOW_${name}})
+      string(REPLACE "." "\\." regex "${pattern}")
+      string(REPLACE "*" ".*" regex "${regex}")
+      string(APPEND text "  set(matched FALSE)\n"
+                         "  foreach(t IN LISTS ${name}_TESTS)\n"
+                         "    if(t MATCHES [[^${regex}$]])\n"
+                         "      set_tests_properties(\${t} PROPERTIES LABELS [[${labels}]])\n"
+                         "      set(matched TRUE)\n"
+                         "    endif()\n"
+                         "  endforeach()\n"
+                         "  if(NOT matched)\n"
+                         "    message(WARNING [[${name}: no test matches '${pattern}' "
+                         "(IBVS_ASAN_SLOW_${name}, CMakeLists.txt)]])\n"
+                         "  endif()\n")
+    endforeach()
+    string(APPEND text "endif()\n")
+    file(WRITE "${script}" "${text}")
+    set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES "${script}")
+  endif()
 endfunction()
 # ibvs_add_benchmark(NAME SOURCES ... LIBS ...): built with the suite, run by hand (README "Benchmarks").
 function(ibvs_add_benchmark name)
