@@ -23,9 +23,9 @@
 #include "batch/batch_cli.hpp"
 #include "calibration/calibration.hpp"
 #include "io/output_dir.hpp"
-#include "io/regression.hpp"
 #include "io/run_log.hpp"
 #include "plant/mujoco_support.hpp"
+#include "regress/regression.hpp"
 #include "sim/empc_controller.hpp"
 #include "sim/scenario.hpp"
 

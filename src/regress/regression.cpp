@@ -1,4 +1,4 @@
-#include "io/regression.hpp"
+#include "regress/regression.hpp"
 
 #include <cmath>
 #include <cstdio>
