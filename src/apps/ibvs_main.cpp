@@ -8,8 +8,9 @@
 //   ibvs empc build CONFIG.yaml -o FILE [--set key=value]...
 //   ibvs calibrate [SCENARIO.yaml] [--set key=value]... [--views N] [--seed S] [--json FILE]
 //
-// Exit codes: 0 the run completed (converged or not); 2 invalid input (scenario, key, value,
-// output location); 3 a simulation error (MuJoCo, rendering).
+// Exit codes: 0 the run completed (converged or not); 1 a regression check failed; 2 invalid
+// input (scenario, key, value, output location, golden file); 3 a simulation error (MuJoCo,
+// rendering).
 #include <malloc.h>
 
 #include <CLI/CLI.hpp>
@@ -195,11 +196,13 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (*regress) {
+      // Every file is validated before the first one runs (a bad one exits 2 at once).
+      for (const std::string& f : golden_files) (void)ibvs::regress::LoadGoldenFile(f);
       bool all = true;
       for (const std::string& f : golden_files) {
         const std::string stem = std::filesystem::path(f).stem().string();
-        const ibvs::RegressionOutcome r =
-            ibvs::RunRegression(f, regress_out + "/" + stem, regress_update);
+        const ibvs::regress::RegressionOutcome r =
+            ibvs::regress::RunRegression(f, regress_out + "/" + stem, regress_update);
         std::printf("%s %s\n%s", r.passed ? (regress_update ? "UPDATED" : "PASS") : "FAIL",
                     f.c_str(), r.report.c_str());
         all = all && r.passed;
@@ -215,6 +218,9 @@ int main(int argc, char** argv) {
     }
   } catch (const ibvs::ScenarioError& e) {
     std::fprintf(stderr, "ibvs: invalid scenario: %s\n", e.what());
+    return kExitInvalidInput;
+  } catch (const ibvs::regress::GoldenError& e) {
+    std::fprintf(stderr, "ibvs: invalid golden file: %s\n", e.what());
     return kExitInvalidInput;
   } catch (const ibvs::OutputError& e) {
     std::fprintf(stderr, "ibvs: output error: %s\n", e.what());

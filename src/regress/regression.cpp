@@ -1,11 +1,9 @@
 #include "regress/regression.hpp"
 
-#include <cmath>
-#include <cstdio>
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <nlohmann/json.hpp>
 #include <sstream>
 #include <stdexcept>
 
@@ -13,93 +11,141 @@
 #include "batch/summary.hpp"
 #include "io/run_log.hpp"
 
-namespace ibvs {
+namespace ibvs::regress {
 namespace {
-
-using Json = nlohmann::ordered_json;
-
-Json ReadJson(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error(path + ": cannot read");
-  try {
-    return Json::parse(in);
-  } catch (const Json::exception& e) {
-    throw std::runtime_error(path + ": invalid JSON: " + e.what());
-  }
-}
 
 std::string Fmt(const Json& v) { return v.dump(); }
 
-/// One check: returns "" when it passes, else why not.
-std::string Check(const std::string& key, const Json& rule, const Json& actual, const Json& golden,
-                  const Json& tolerances, const std::string& file) {
-  auto number = [&](const Json& v, const char* what) {
-    if (!v.is_number())
-      throw std::runtime_error(file + ": check '" + key + "': " + what + " is not a number");
-    return v.get<double>();
-  };
-  if (rule.contains("equals")) {
-    const Json want = rule["equals"] == "golden" ? golden : rule["equals"];
-    return actual == want ? "" : "expected " + Fmt(want);
+Json ReadJson(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw GoldenError(path + ": cannot read");
+  try {
+    return Json::parse(in);
+  } catch (const Json::exception& e) {
+    throw GoldenError(path + ": invalid JSON: " + e.what());
   }
-  if (rule.contains("near")) {
-    const std::string tname = rule.value("tol", "");
-    if (!tolerances.contains(tname))
-      throw std::runtime_error(file + ": check '" + key + "': unknown tolerance '" + tname + "'");
-    const double tol = number(tolerances[tname], "tolerance");
-    if (actual.is_null() || golden.is_null())
-      return actual == golden ? "" : "expected " + Fmt(golden);
-    if (actual.is_array() || golden.is_array()) {  // element by element, same length
-      if (!actual.is_array() || !golden.is_array() || actual.size() != golden.size()) {
-        return "expected " + std::to_string(golden.size()) + " elements like " + Fmt(golden);
-      }
-      for (size_t i = 0; i < actual.size(); ++i) {
-        const std::string why = Check(key, rule, actual[i], golden[i], tolerances, file);
-        if (!why.empty()) return "element " + std::to_string(i) + ": " + why;
-      }
-      return "";
-    }
-    const double d = std::fabs(number(actual, "metric") - number(golden, "golden"));
-    char buf[160];
-    std::snprintf(buf, sizeof buf, "|%s - golden %s| = %.4g > %s = %.4g", Fmt(actual).c_str(),
-                  Fmt(golden).c_str(), d, tname.c_str(), tol);
-    return d <= tol ? "" : buf;
+}
+
+std::string RequireString(const Json& g, const char* key, const std::string& file) {
+  if (!g[key].is_string()) throw GoldenError(file + ": '" + key + "' must be a string");
+  return g[key].get<std::string>();
+}
+
+/// A recorded value that `near` can compare with: a number, null, or a list of them.
+bool NearComparable(const Json& v) {
+  if (v.is_array()) {
+    return std::all_of(v.begin(), v.end(),
+                       [](const Json& e) { return e.is_number() || e.is_null(); });
   }
-  if (rule.contains("max") || rule.contains("min")) {
-    if (actual.is_null()) return "is null";
-    const double a = number(actual, "metric");
-    if (rule.contains("max") && a > number(rule["max"], "max"))
-      return "exceeds " + Fmt(rule["max"]);
-    if (rule.contains("min") && a < number(rule["min"], "min")) return "below " + Fmt(rule["min"]);
-    return "";
+  return v.is_number() || v.is_null();
+}
+
+/// A recorded value (`label`: metric, or run id.column) must suit its rule.
+void CheckGoldenValue(const std::string& file, const std::string& label, const Rule& rule,
+                      const Json& value) {
+  if (rule.kind == Rule::Kind::kNear && !NearComparable(value)) {
+    throw GoldenError(file + ": golden '" + label + "' = " + Fmt(value) +
+                      ": a 'near' check needs a number, null or a list of numbers");
   }
-  if (rule.contains("abs_max")) {
-    const double bound = number(rule["abs_max"], "abs_max");
-    const Json list = actual.is_array() ? actual : Json::array({actual});
-    for (const Json& v : list) {
-      if (v.is_null() || std::fabs(number(v, "metric")) > bound)
-        return "an element exceeds " + Fmt(rule["abs_max"]);
-    }
-    return "";
-  }
-  throw std::runtime_error(file + ": check '" + key +
-                           "': expected equals, near, max, min or abs_max");
 }
 
 }  // namespace
 
+GoldenFile LoadGoldenFile(const std::string& path) {
+  GoldenFile f;
+  f.path = path;
+  f.raw = ReadJson(path);
+  const Json& g = f.raw;
+  if (!g.is_object()) throw GoldenError(path + ": expected a JSON object");
+  for (const auto& [k, v] : g.items()) {
+    (void)v;
+    static const char* const kKeys[] = {"description", "scenario", "sweep", "overrides",
+                                        "tolerances",  "checks",   "golden"};
+    if (std::none_of(std::begin(kKeys), std::end(kKeys), [&](const char* a) { return k == a; })) {
+      throw GoldenError(path + ": unknown key '" + k +
+                        "' (expected description, scenario or sweep, overrides, tolerances, "
+                        "checks, golden)");
+    }
+  }
+  if (g.contains("scenario") == g.contains("sweep")) {
+    throw GoldenError(path + ": expected exactly one of 'scenario' and 'sweep'");
+  }
+  if (g.contains("scenario")) f.scenario = RequireString(g, "scenario", path);
+  if (g.contains("sweep")) f.sweep = RequireString(g, "sweep", path);
+  if (g.contains("overrides")) {
+    if (!f.sweep.empty()) {
+      throw GoldenError(path + ": 'overrides' apply to a scenario; a sweep sets its own");
+    }
+    if (!g["overrides"].is_array()) {
+      throw GoldenError(path + ": 'overrides' must be a list of \"key=value\" strings");
+    }
+    for (const Json& o : g["overrides"]) {
+      if (!o.is_string()) {
+        throw GoldenError(path + ": 'overrides' must be a list of \"key=value\" strings, got " +
+                          Fmt(o));
+      }
+      f.overrides.push_back(o.get<std::string>());
+    }
+  }
+
+  // The shared tolerance file, relative to the golden file.
+  if (g.contains("tolerances")) {
+    if (!g["tolerances"].is_string()) {
+      throw GoldenError(path +
+                        ": 'tolerances' must be the path of the shared tolerance file, relative "
+                        "to this file (\"../tolerances.json\"); tolerances are not repeated per "
+                        "golden file");
+    }
+    f.tolerance_file =
+        (std::filesystem::path(path).parent_path() / g["tolerances"].get<std::string>()).string();
+    try {
+      f.tolerances = LoadTolerances(f.tolerance_file);
+    } catch (const GoldenError& e) {
+      throw GoldenError(path + ": 'tolerances': " + e.what());
+    }
+  }
+
+  // The checks.
+  if (!g.contains("checks") || !g["checks"].is_object() || g["checks"].empty()) {
+    throw GoldenError(path + ": 'checks' must be a non-empty object {metric: rule}");
+  }
+  for (const auto& [key, rule] : g["checks"].items()) {
+    if (rule.is_object() && rule.contains("near") && f.tolerance_file.empty()) {
+      throw GoldenError(path + ": check '" + key +
+                        "' uses a tolerance but the file names no 'tolerances' file "
+                        "(\"tolerances\": \"../tolerances.json\")");
+    }
+    f.checks.emplace_back(key, ParseRule(key, rule, f.tolerances, path));
+  }
+
+  // Recorded values, where present, must suit their checks.
+  f.golden = g.value("golden", Json::object());
+  if (!f.golden.is_object()) throw GoldenError(path + ": 'golden' must be an object");
+  for (const auto& [key, rule] : f.checks) {
+    if (f.sweep.empty()) {
+      if (f.golden.contains(key)) CheckGoldenValue(path, key, rule, f.golden[key]);
+      continue;
+    }
+    for (const auto& [id, row] : f.golden.items()) {
+      if (!row.is_object()) {
+        throw GoldenError(path + ": golden run '" + id + "' must be an object {column: value}");
+      }
+      if (row.contains(key)) CheckGoldenValue(path, id + "." + key, rule, row[key]);
+    }
+  }
+  return f;
+}
+
 namespace {
 
 /// Sweep goldens: run the batch, then check every run's summary.csv columns.
-RegressionOutcome RunSweepRegression(Json g, const std::string& golden_path,
-                                     const std::string& out_dir, bool update) {
+RegressionOutcome RunSweepRegression(GoldenFile& f, const std::string& out_dir, bool update) {
   batch::BatchOptions bo;
-  bo.sweep_path = std::string(IBVS_SOURCE_DIR) + "/" + g["sweep"].get<std::string>();
+  bo.sweep_path = std::string(IBVS_SOURCE_DIR) + "/" + f.sweep;
   bo.out_dir = out_dir;
   std::filesystem::remove_all(out_dir);  // a fresh batch, not a resumed one
   if (batch::RunBatchCommand(bo) != 0) {
-    throw std::runtime_error(golden_path + ": the batch of '" + bo.sweep_path +
-                             "' had failed runs");
+    throw std::runtime_error(f.path + ": the batch of '" + bo.sweep_path + "' had failed runs");
   }
   const std::vector<batch::CsvRow> rows =
       batch::ParseCsv(batch::ReadFile(std::filesystem::path(out_dir) / "summary.csv"));
@@ -126,37 +172,33 @@ RegressionOutcome RunSweepRegression(Json g, const std::string& golden_path,
   RegressionOutcome out;
   std::ostringstream rep;
   if (update) {
-    const Json old = g.value("golden", Json::object());
     for (const auto& [id, row] : runs.items()) {
-      for (const auto& [col, rule] : g["checks"].items()) {
+      for (const auto& [col, rule] : f.checks) {
         (void)rule;
-        const Json before = old.contains(id) ? old[id].value(col, Json()) : Json();
+        const Json before = f.golden.contains(id) ? f.golden[id].value(col, Json()) : Json();
         if (before != row.value(col, Json())) {
           rep << "  CHANGED  " << id << "." << col << ": " << Fmt(before) << " -> "
               << Fmt(row.value(col, Json())) << "\n";
         }
       }
     }
-    g["golden"] = runs;
-    std::ofstream o(golden_path);
-    o << g.dump(2) << "\n";
-    if (!o) throw std::runtime_error(golden_path + ": cannot write");
+    f.raw["golden"] = runs;
+    std::ofstream o(f.path);
+    o << f.raw.dump(2) << "\n";
+    if (!o) throw std::runtime_error(f.path + ": cannot write");
     out.passed = true;
     out.report = rep.str().empty() ? "  (no changes)\n" : rep.str();
     return out;
   }
   out.passed = true;
-  const Json golden = g.value("golden", Json::object());
-  const Json tolerances = g.value("tolerances", Json::object());
-  if (golden.size() != runs.size()) {
+  if (f.golden.size() != runs.size()) {
     out.passed = false;
-    rep << "  FAIL  " << runs.size() << " runs, golden has " << golden.size() << "\n";
+    rep << "  FAIL  " << runs.size() << " runs, golden has " << f.golden.size() << "\n";
   }
   for (const auto& [id, row] : runs.items()) {
-    for (const auto& [col, rule] : g["checks"].items()) {
-      const Json gold = golden.contains(id) ? golden[id].value(col, Json()) : Json();
-      const std::string why =
-          Check(col, rule, row.value(col, Json()), gold, tolerances, golden_path);
+    for (const auto& [col, rule] : f.checks) {
+      const Json gold = f.golden.contains(id) ? f.golden[id].value(col, Json()) : Json();
+      const std::string why = CheckMetric(rule, row.value(col, Json()), gold);
       if (!why.empty()) {
         rep << "  FAIL  " << id << "." << col << " = " << Fmt(row.value(col, Json())) << "  ("
             << why << ")\n";
@@ -164,7 +206,7 @@ RegressionOutcome RunSweepRegression(Json g, const std::string& golden_path,
       }
     }
   }
-  rep << "  " << runs.size() << " runs x " << g["checks"].size() << " checks"
+  rep << "  " << runs.size() << " runs x " << f.checks.size() << " checks"
       << (out.passed ? ", all ok" : "") << "\n";
   out.report = rep.str();
   return out;
@@ -174,51 +216,55 @@ RegressionOutcome RunSweepRegression(Json g, const std::string& golden_path,
 
 RegressionOutcome RunRegression(const std::string& golden_path, const std::string& out_dir,
                                 bool update) {
-  Json g = ReadJson(golden_path);
-  if (g.contains("sweep")) return RunSweepRegression(g, golden_path, out_dir, update);
-  for (const char* k : {"scenario", "checks"}) {
-    if (!g.contains(k)) throw std::runtime_error(golden_path + ": missing key '" + k + "'");
+  GoldenFile f = LoadGoldenFile(golden_path);
+  if (!update) {  // checking needs every value the checks compare with
+    for (const auto& [key, rule] : f.checks) {
+      if (f.sweep.empty() && rule.UsesGolden() && !f.golden.contains(key)) {
+        throw GoldenError(golden_path + ": check '" + key +
+                          "' compares with a golden value, but 'golden' has no '" + key +
+                          "' (record it with --update)");
+      }
+    }
   }
-  std::vector<std::string> overrides;
-  for (const Json& o : g.value("overrides", Json::array()))
-    overrides.push_back(o.get<std::string>());
-  const std::string scenario_path =
-      std::string(IBVS_SOURCE_DIR) + "/" + g["scenario"].get<std::string>();
+  if (!f.sweep.empty()) return RunSweepRegression(f, out_dir, update);
 
   // Run the scenario.
   RunOptions opt;
   opt.out_dir = out_dir;
-  const RunResult run = RunScenario(LoadScenarioFile(scenario_path, overrides), opt);
+  const RunResult run = RunScenario(
+      LoadScenarioFile(std::string(IBVS_SOURCE_DIR) + "/" + f.scenario, f.overrides), opt);
   const Json metrics = Json::parse(run.metrics_json);
+  for (const auto& [key, rule] : f.checks) {
+    (void)rule;
+    if (!metrics.contains(key)) {
+      throw GoldenError(golden_path + ": check '" + key + "': metrics.json has no '" + key +
+                        "' (expected a metric name, src/io/run_log.hpp)");
+    }
+  }
 
   RegressionOutcome out;
   std::ostringstream rep;
-  const Json golden = g.value("golden", Json::object());
   if (update) {
     // Record the checked metrics; report what changed.
     Json fresh = Json::object();
-    for (const auto& [key, rule] : g["checks"].items()) {
+    for (const auto& [key, rule] : f.checks) {
       (void)rule;
-      fresh[key] = metrics.value(key, Json());
-      const Json old = golden.value(key, Json());
+      fresh[key] = metrics[key];
+      const Json old = f.golden.value(key, Json());
       rep << (old == fresh[key] ? "  same     " : "  CHANGED  ") << key << ": " << Fmt(old)
           << " -> " << Fmt(fresh[key]) << "\n";
     }
-    g["golden"] = fresh;
+    f.raw["golden"] = fresh;
     std::ofstream o(golden_path);
-    o << g.dump(2) << "\n";
+    o << f.raw.dump(2) << "\n";
     if (!o) throw std::runtime_error(golden_path + ": cannot write");
     out.passed = true;
     out.report = rep.str();
     return out;
   }
   out.passed = true;
-  const Json tolerances = g.value("tolerances", Json::object());
-  for (const auto& [key, rule] : g["checks"].items()) {
-    if (!metrics.contains(key))
-      throw std::runtime_error(golden_path + ": metrics.json has no '" + key + "'");
-    const std::string why =
-        Check(key, rule, metrics[key], golden.value(key, Json()), tolerances, golden_path);
+  for (const auto& [key, rule] : f.checks) {
+    const std::string why = CheckMetric(rule, metrics[key], f.golden.value(key, Json()));
     rep << (why.empty() ? "  ok    " : "  FAIL  ") << key << " = " << Fmt(metrics[key])
         << (why.empty() ? "" : "  (" + why + ")") << "\n";
     out.passed = out.passed && why.empty();
@@ -227,4 +273,4 @@ RegressionOutcome RunRegression(const std::string& golden_path, const std::strin
   return out;
 }
 
-}  // namespace ibvs
+}  // namespace ibvs::regress

@@ -1,11 +1,13 @@
 // Regression gate: a golden file names a scenario (plus overrides, e.g. a reduced-resolution
 // camera with the same field of view), the metrics recorded from it, and the checks that
-// define "the controller still works", each with a named tolerance.
+// define "the controller still works"; `near` checks use named tolerances kept in one shared
+// file (tests/regression/tolerances.json; rules and tolerance form in regress/check.hpp).
 //
 // Golden file (JSON):
-//   { "scenario": "scenarios/thesis/nmpc.yaml",          // relative to the repository root
+//   { "description": "...",
+//     "scenario": "scenarios/thesis/nmpc.yaml",          // relative to the repository root
 //     "overrides": ["camera.width=700", ...],
-//     "tolerances": {"time_s": 0.3, ...},                 // named, documented tolerances
+//     "tolerances": "../tolerances.json",                 // relative to this file
 //     "checks": {                                          // metric → rule
 //       "converged":              {"equals": "golden"},
 //       "convergence_time_s":     {"near": "golden", "tol": "time_s"},
@@ -14,15 +16,37 @@
 //       "final_feature_error":    {"abs_max": 0.02} },     // every element of a list
 //     "golden": { <metrics.json values recorded by --update> } }
 // `ibvs regress FILE` runs and checks (exit 1 on any failure); `--update` rewrites "golden"
-// from a fresh run and prints what changed.
+// from a fresh run and prints what changed. A malformed file throws GoldenError (exit 2)
+// before anything runs.
 // Sweep goldens name a sweep instead ("sweep": "scenarios/sweeps/smoke.yaml"): the batch runs
 // (one process per run) and each "checks" rule applies to that column of summary.csv for every
 // run, against "golden": {run id → {column → value}}.
 #pragma once
 
 #include <string>
+#include <utility>
+#include <vector>
 
-namespace ibvs {
+#include "regress/check.hpp"
+
+namespace ibvs::regress {
+
+/// A golden file, parsed and validated.
+struct GoldenFile {
+  std::string path;
+  std::string scenario;  ///< repository-relative scenario, or "" for a sweep golden
+  std::string sweep;     ///< repository-relative sweep file, or ""
+  std::vector<std::string> overrides;
+  std::string tolerance_file;  ///< resolved path ("" when no check uses a tolerance)
+  ToleranceTable tolerances;
+  std::vector<std::pair<std::string, Rule>> checks;  ///< in file order
+  Json golden;  ///< scenario: {metric → value}; sweep: {run id → {column → value}}
+  Json raw;     ///< the file as read (rewritten with new goldens by --update)
+};
+
+/// Reads and validates a golden file and the tolerance file it names (GoldenError naming the
+/// file, the key and the expectation). Recorded golden values are type-checked where present.
+GoldenFile LoadGoldenFile(const std::string& path);
 
 struct RegressionOutcome {
   bool passed = false;
@@ -33,4 +57,4 @@ struct RegressionOutcome {
 RegressionOutcome RunRegression(const std::string& golden_path, const std::string& out_dir,
                                 bool update);
 
-}  // namespace ibvs
+}  // namespace ibvs::regress
