@@ -87,7 +87,7 @@ void QuadrotorPlant::ApplyParams() {
   for (int i = 0; i < 3; ++i) m->cam_pos[3 * camera_id_ + i] = d_F[i];
 
   // Target geometry: board and disc sizes and disc centres.
-  const TargetParams& t = p.target;
+  const TargetGeometry& t = p.target;
   CheckPositive(t.board_length_m, "board_length_m");
   CheckPositive(t.board_width_m, "board_width_m");
   CheckPositive(t.disc_radius_m, "disc_radius_m");

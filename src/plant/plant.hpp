@@ -12,19 +12,10 @@
 #include <string>
 
 #include "common/signals.hpp"
+#include "common/target.hpp"
 #include "plant/mujoco_support.hpp"
 
 namespace ibvs {
-
-/// Ground target of §3.8.1: white board with four black discs; board centre at the origin of N.
-struct TargetParams {
-  double board_length_m = 0.8;  ///< along n1
-  double board_width_m = 0.6;   ///< along n2
-  double disc_radius_m = 0.05;
-  /// Disc centres (x_N, y_N) on the ground plane z_N = 0, thesis §3.8.1 order.
-  std::array<Vec2, kNumTargetPoints> disc_centres_N{Vec2(0.25, 0.2), Vec2(-0.25, 0.2),
-                                                    Vec2(-0.25, -0.2), Vec2(0.25, -0.2)};
-};
 
 struct PlantParams {
   /// MJCF with the names used in models/quadrotor_scene.xml (default: that file).
@@ -39,7 +30,7 @@ struct PlantParams {
   double rotor_thrust_max_N = 5.88;             ///< per rotor: thrust-to-weight 2 at 1.2 kg
   double motor_time_constant_s = 0.0;           ///< 0 = thrust follows the command instantly
   Vec3 camera_offset_B_m = Vec3::Zero();  ///< d: camera origin relative to the COG, in B (§4.3.3)
-  TargetParams target;
+  TargetGeometry target;                  ///< where the board and discs geoms are placed
 };
 
 /// Initial condition in N.

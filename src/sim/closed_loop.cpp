@@ -50,9 +50,7 @@ FeatureParams FeatureParamsOf(const Scenario& s) {
   FeatureParams f;
   f.intrinsics = s.camera;
   f.z_star_m = s.z_star_m;
-  for (int k = 0; k < kNumTargetPoints; ++k) {
-    f.target_N[k] = Vec3(s.disc_centres_ned[k].x(), s.disc_centres_ned[k].y(), 0.0);
-  }
+  f.target_N = s.target.points_N();
   if (s.a_star_m2 > 0) f.a_star_override_m2 = s.a_star_m2;
   f.offset_mode = s.offset_compensation;
   f.d_C_m = s.camera_offset_body_m;  // C has the orientation of B
@@ -62,10 +60,7 @@ FeatureParams FeatureParamsOf(const Scenario& s) {
 
 vision::BlobExtractorParams TrackerParamsOf(const Scenario& s) {
   vision::BlobExtractorParams bp;
-  bp.layout.length_m = s.board_size_m.x();
-  bp.layout.width_m = s.board_size_m.y();
-  bp.layout.disc_radius_m = s.disc_radius_m;
-  bp.layout.disc_center_m = s.disc_centres_ned;
+  bp.target = s.target;
   return bp;
 }
 
@@ -103,10 +98,7 @@ PlantParams PlantParamsFromScenario(const Scenario& s) {
   p.rotor_thrust_max_N = s.rotor_thrust_max_N;
   p.motor_time_constant_s = s.motor_time_constant_s;
   p.camera_offset_B_m = s.camera_offset_body_m;
-  p.target.board_length_m = s.board_size_m.x();
-  p.target.board_width_m = s.board_size_m.y();
-  p.target.disc_radius_m = s.disc_radius_m;
-  p.target.disc_centres_N = s.disc_centres_ned;
+  p.target = s.target;
   return p;
 }
 

@@ -26,7 +26,7 @@ void WriteFile(OutputDir& dir, const std::string& name, const std::string& text)
 MetricsParams MetricsParamsOf(const Scenario& s, std::vector<double> gust_ends) {
   MetricsParams m;
   m.convergence_tolerance = s.convergence_tolerance;
-  for (const Vec2& p : s.disc_centres_ned) m.target_centre_N += p / kNumTargetPoints;
+  m.target_centre_N = s.target.centroid_N();
   m.z_star_m = s.z_star_m;
   m.image_width_px = s.camera.width_px;
   m.image_height_px = s.camera.height_px;

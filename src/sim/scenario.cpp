@@ -86,9 +86,9 @@ void VisitInitialState(Scenario& s, V& v) {
 
 template <class V>
 void VisitTarget(Scenario& s, V& v) {
-  v.Vec("target.board_size_m", s.board_size_m, Positive);
-  v.Num("target.disc_radius_m", s.disc_radius_m, Positive);
-  v.Points("target.disc_centres_ned", s.disc_centres_ned);
+  v.Pair("target.board_size_m", s.target.board_length_m, s.target.board_width_m, Positive);
+  v.Num("target.disc_radius_m", s.target.disc_radius_m, Positive);
+  v.Points("target.disc_centres_ned", s.target.disc_centres_N);
 }
 
 template <class V>
@@ -381,6 +381,12 @@ class Loader {
       for (int i = 0; i < N; ++i) out[i] = ToDouble(path, n[i], check, what.c_str());
     }
   }
+  void Pair(const std::string& path, double& a, double& b, const CheckD& check) {
+    Vec2 v(a, b);
+    Vec(path, v, check);
+    a = v.x();
+    b = v.y();
+  }
   template <int N>
   void Bounds(const std::string& path, Eigen::Matrix<double, N, 1>& out) {
     if (YAML::Node n = Find(path)) {
@@ -552,6 +558,10 @@ struct KeyCollector {
     keys.insert(p);
   }
   template <class... A>
+  void Pair(const std::string& p, A&&...) {
+    keys.insert(p);
+  }
+  template <class... A>
   void Points(const std::string& p, A&&...) {
     keys.insert(p);
   }
@@ -610,6 +620,10 @@ struct YamlWriter {
   template <int N>
   void Bounds(const std::string& p, Eigen::Matrix<double, N, 1>& v) {
     Vec(p, v, AnyFinite);
+  }
+  void Pair(const std::string& p, double& a, double& b, const CheckD& check) {
+    Vec2 v(a, b);
+    Vec(p, v, check);
   }
   void Gusts(const std::string& p, std::vector<GustParams>& gusts) {
     std::string s = "[";
@@ -679,11 +693,12 @@ void ValidateRatesVehicleAndStart(const Scenario& s, const std::string& source) 
     fail("vehicle.rotor_thrust_max_N", "expected 4 x max thrust > m g (the vehicle cannot hover)");
   }
   for (int k = 0; k < kNumTargetPoints; ++k) {
-    const Vec2& c = s.disc_centres_ned[k];
-    if (std::fabs(c.x()) + s.disc_radius_m > 0.5 * s.board_size_m.x() ||
-        std::fabs(c.y()) + s.disc_radius_m > 0.5 * s.board_size_m.y()) {
+    const TargetGeometry& t = s.target;
+    const Vec2& c = t.disc_centres_N[k];
+    if (std::fabs(c.x()) + t.disc_radius_m > 0.5 * t.board_length_m ||
+        std::fabs(c.y()) + t.disc_radius_m > 0.5 * t.board_width_m) {
       fail("target.disc_centres_ned", "expected every disc (radius " +
-                                          FormatDouble(s.disc_radius_m) +
+                                          FormatDouble(t.disc_radius_m) +
                                           " m) inside the board (target.board_size_m)");
     }
   }

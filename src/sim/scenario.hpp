@@ -15,6 +15,7 @@
 #include "camera_effects/camera_effects.hpp"
 #include "common/camera_model.hpp"
 #include "common/signals.hpp"
+#include "common/target.hpp"
 #include "control/attitude_pd.hpp"
 #include "control/attitude_reference.hpp"
 #include "control/empc/empc_outer_loop.hpp"
@@ -101,10 +102,7 @@ struct Scenario {
   Vec3 initial_body_rates = Vec3::Zero();
 
   // ---- Target (§3.8.1) ----
-  Vec2 board_size_m{0.8, 0.6};  ///< (along n1, along n2)
-  double disc_radius_m = 0.05;
-  std::array<Vec2, kNumTargetPoints> disc_centres_ned{Vec2(0.25, 0.2), Vec2(-0.25, 0.2),
-                                                      Vec2(-0.25, -0.2), Vec2(0.25, -0.2)};
+  TargetGeometry target;  ///< board size, disc radius, disc centres
 
   // ---- Camera (§3.8.1) ----
   bool camera_enabled = true;                ///< false: no rendering at all

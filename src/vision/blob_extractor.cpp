@@ -334,7 +334,7 @@ TargetPointsPx BlobExtractor::ExtractInRegion(const cv::Mat& image, const cv::Re
 bool BlobExtractor::TryParent(const cv::Mat& gray, int parent, const std::vector<Child>& kids,
                               const Vec2& ref_dir_px, TargetPointsPx* out) {
   const BlobExtractorParams& P = params_;
-  const BoardLayout& B = P.layout;
+  const TargetGeometry& B = P.target;
   const std::vector<cv::Point>& pc = contours_[parent];
   const double parent_area = cv::contourArea(pc);
   const int s = scale_;
@@ -345,7 +345,8 @@ bool BlobExtractor::TryParent(const cv::Mat& gray, int parent, const std::vector
     a_min = std::min(a_min, k.area_coarse);
     a_max = std::max(a_max, k.area_coarse);
   }
-  const double expected = kPi * B.disc_radius_m * B.disc_radius_m / (B.length_m * B.width_m);
+  const double expected =
+      kPi * B.disc_radius_m * B.disc_radius_m / (B.board_length_m * B.board_width_m);
   if (a_max > P.child_area_ratio_max * a_min ||
       a_max / parent_area > expected * P.child_parent_ratio_tol ||
       a_min / parent_area < expected / P.child_parent_ratio_tol) {
@@ -428,7 +429,7 @@ bool BlobExtractor::TryParent(const cv::Mat& gray, int parent, const std::vector
   }
 
   // Homography board → image from the corners, for both long-edge hypotheses.
-  const double hl = 0.5 * B.length_m, hw = 0.5 * B.width_m;
+  const double hl = 0.5 * B.board_length_m, hw = 0.5 * B.board_width_m;
   const std::array<Vec2, 4> board_corner{Vec2(hl, hw), Vec2(-hl, hw), Vec2(-hl, -hw),
                                          Vec2(hl, -hw)};
   const double tol =
@@ -446,7 +447,7 @@ bool BlobExtractor::TryParent(const cv::Mat& gray, int parent, const std::vector
     }
     const cv::Matx33d H = cv::getPerspectiveTransform(src, dst);
     std::array<Vec2, 4> pred;
-    for (int j = 0; j < 4; ++j) pred[j] = EllipseCentre(H, B.disc_center_m[j], B.disc_radius_m);
+    for (int j = 0; j < 4; ++j) pred[j] = EllipseCentre(H, B.disc_centres_N[j], B.disc_radius_m);
     // Robust assignment of the measured blobs to the four predicted discs (brute force).
     std::array<int, 4> perm{0, 1, 2, 3};
     const double cap = 9.0 * tol * tol;
@@ -468,7 +469,7 @@ bool BlobExtractor::TryParent(const cv::Mat& gray, int parent, const std::vector
   int inliers = 0;
   for (int a = 0; a < m; ++a) {
     const int j = best_perm[a];
-    if ((blob[a] - EllipseCentre(best_H, B.disc_center_m[j], B.disc_radius_m)).norm() <=
+    if ((blob[a] - EllipseCentre(best_H, B.disc_centres_N[j], B.disc_radius_m)).norm() <=
         2.0 * tol) {
       measured[j] = true;
       pts[j] = blob[a];
@@ -492,7 +493,7 @@ bool BlobExtractor::TryParent(const cv::Mat& gray, int parent, const std::vector
   }
   for (int j = 0; j < 4; ++j) {
     if (!measured[j]) continue;
-    const Vec2& c = B.disc_center_m[j];
+    const Vec2& c = B.disc_centres_N[j];
     const Vec2 bias = EllipseCentre(best_H, c, B.disc_radius_m) - ApplyH(best_H, c);
     src.emplace_back(c.x(), c.y());
     dst.emplace_back(pts[j].x() - bias.x(), pts[j].y() - bias.y());
@@ -517,7 +518,7 @@ bool BlobExtractor::TryParent(const cv::Mat& gray, int parent, const std::vector
   // Complete the missing blobs; they must lie on the board and inside the image.
   for (int j = 0; j < 4; ++j) {
     if (measured[j]) continue;
-    pts[j] = EllipseCentre(H, B.disc_center_m[j], B.disc_radius_m);
+    pts[j] = EllipseCentre(H, B.disc_centres_N[j], B.disc_radius_m);
     const cv::Point2d cc((pts[j].x() - 0.5 * (s - 1)) / s - coarse_origin_.x,
                          (pts[j].y() - 0.5 * (s - 1)) / s - coarse_origin_.y);
     if (pts[j].x() < 0 || pts[j].y() < 0 || pts[j].x() > image_size_.width - 1 ||

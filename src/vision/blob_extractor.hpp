@@ -52,22 +52,14 @@
 #include <vector>
 
 #include "common/signals.hpp"
+#include "common/target.hpp"
 
 namespace ibvs::vision {
 
-/// Geometry of the target (board coordinates: origin at the board centre, x along the long
-/// axis, y along the short axis; the board lies in the n1–n2 plane with x = n1), m.
-struct BoardLayout {
-  double length_m = 0.8;  ///< board extent along x
-  double width_m = 0.6;   ///< board extent along y
-  double disc_radius_m = 0.05;
-  /// Disc centres in the output point order (see the header comment).
-  std::array<Vec2, kNumTargetPoints> disc_center_m{Vec2(0.25, 0.2), Vec2(-0.25, 0.2),
-                                                   Vec2(-0.25, -0.2), Vec2(0.25, -0.2)};
-};
-
 struct BlobExtractorParams {
-  BoardLayout layout;
+  /// The board and disc layout to match (board coordinates: origin at the board centre, x
+  /// along the long axis = n1, y along the short axis), m.
+  TargetGeometry target;
 
   // ---- Algorithm 2: incremental thresholding (grey levels 0..255) ----
   int threshold_start = 120;  ///< thesis: 120

@@ -34,9 +34,10 @@ Vec2 ProjectedDiscCentroidPx(const CameraIntrinsics& K, const CameraPose& pose, 
 void RenderSyntheticTarget(const CameraIntrinsics& K, const CameraPose& pose,
                            const SyntheticScene& scene, cv::Mat* image) {
   image->create(K.height_px, K.width_px, CV_8UC1);
-  const BoardLayout& B = scene.layout;
+  const TargetGeometry& B = scene.target;
   const int ss = std::max(1, scene.supersample);
-  const double hl = 0.5 * B.length_m, hw = 0.5 * B.width_m, r2 = B.disc_radius_m * B.disc_radius_m;
+  const double hl = 0.5 * B.board_length_m, hw = 0.5 * B.board_width_m,
+               r2 = B.disc_radius_m * B.disc_radius_m;
   const double fx = K.fx_px(), fy = K.fy_px(), cx = K.cx_px(), cy = K.cy_px();
   const Mat3& R = pose.R_NC;
   const Vec3& O = pose.p_NC_N;
@@ -49,7 +50,7 @@ void RenderSyntheticTarget(const CameraIntrinsics& K, const CameraPose& pose,
     }
     if (std::abs(x) <= hl && std::abs(y) <= hw) {
       v = scene.board_level;
-      for (const Vec2& c : B.disc_center_m) {
+      for (const Vec2& c : B.disc_centres_N) {
         if ((x - c.x()) * (x - c.x()) + (y - c.y()) * (y - c.y()) <= r2) v = scene.disc_level;
       }
     }

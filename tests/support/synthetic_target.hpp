@@ -1,7 +1,7 @@
 // Synthetic camera images of the IBVS target for tests and benchmarks: an exact pinhole view
 // (thesis (2.15)–(2.16), ibvs::CameraIntrinsics without distortion) of the white board with its
-// four black discs (BoardLayout) on a uniform ground, rendered by casting `supersample`² rays per
-// pixel onto the ground plane n3 = 0 and averaging (box-filter anti-aliasing).
+// four black discs (TargetGeometry) on a uniform ground, rendered by casting `supersample`² rays
+// per pixel onto the ground plane n3 = 0 and averaging (box-filter anti-aliasing).
 //
 // Ground truth: the image of a disc is an ellipse whose centre — the blob's area centroid — is
 // not exactly the projection of the disc centre under perspective; ProjectedDiscCentroidPx gives
@@ -17,8 +17,6 @@
 
 namespace ibvs::test {
 
-using vision::BoardLayout;
-
 /// A disc lying on the ground plane (N frame, m), drawn at grey level `level` after the board
 /// (clutter on the ground) or over it (occluders when `on_top`).
 struct GroundDisc {
@@ -29,7 +27,7 @@ struct GroundDisc {
 };
 
 struct SyntheticScene {
-  BoardLayout layout;          ///< board centred at the N origin, x along n1
+  TargetGeometry target;       ///< board centred at the N origin, x along n1
   double ground_level = 90.0;  ///< grey levels 0..255
   double board_level = 225.0;
   double disc_level = 25.0;

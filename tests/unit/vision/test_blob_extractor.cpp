@@ -48,12 +48,12 @@ struct Truth {
   std::array<Vec2, 4> center;    // projections of the disc centres
 };
 
-Truth MakeTruth(const CameraIntrinsics& K, const CameraPose& pose, const BoardLayout& L,
+Truth MakeTruth(const CameraIntrinsics& K, const CameraPose& pose, const TargetGeometry& L,
                 double yaw) {
   Truth t;
   const int shift = std::cos(yaw) >= 0 ? 0 : 2;  // the half-turn rule of the point order
   for (int k = 0; k < 4; ++k) {
-    const Vec2 c = L.disc_center_m[(k + shift) % 4];
+    const Vec2 c = L.disc_centres_N[(k + shift) % 4];
     t.centroid[k] = ProjectedDiscCentroidPx(K, pose, c, L.disc_radius_m);
     t.center[k] = ProjectGroundPoint(K, pose, c);
   }
@@ -95,11 +95,11 @@ TEST(BlobExtractor, FindsFourBlobsAcrossPoses) {
     ASSERT_EQ(p.status, ExtractionStatus::kFound)
         << "h " << c.h << " yaw " << c.yaw << ": " << ex.diagnostics().reject_reason;
     for (bool m : p.measured) EXPECT_TRUE(m);
-    const double e = MaxError(p, MakeTruth(K, pose, scene.layout, c.yaw).centroid);
+    const double e = MaxError(p, MakeTruth(K, pose, scene.target, c.yaw).centroid);
     EXPECT_LT(e, kMeasuredTolPx) << "h " << c.h << " yaw " << c.yaw;
     worst = std::max(worst, e);
     // Board corners (sub-pixel, in the point order's frame) whenever they are all in view.
-    const BoardLayout& L = scene.layout;
+    const TargetGeometry& L = scene.target;
     const int shift = std::cos(c.yaw) >= 0 ? 0 : 2;
     const std::array<Vec2, 4> bc{Vec2(0.4, 0.3), Vec2(-0.4, 0.3), Vec2(-0.4, -0.3),
                                  Vec2(0.4, -0.3)};
@@ -140,7 +140,7 @@ TEST(BlobExtractor, FindsFourBlobsAtOtherResolutions) {
       ExtractionDiagnostics d;
       const TargetPointsPx p = ExtractTargetPoints(img, {}, &d);
       ASSERT_EQ(p.status, ExtractionStatus::kFound) << n << ": " << d.reject_reason;
-      const double e = MaxError(p, MakeTruth(K, pose, scene.layout, c.yaw).centroid);
+      const double e = MaxError(p, MakeTruth(K, pose, scene.target, c.yaw).centroid);
       EXPECT_LT(e, kMeasuredTolPx * n / 640.0) << n;  // same tolerance in angle
       worst = std::max(worst, e);
       EXPECT_EQ(d.pyramid_level, n > 1000 ? 3 : 1);
@@ -152,7 +152,7 @@ TEST(BlobExtractor, FindsFourBlobsAtOtherResolutions) {
 // Perspective bias: area centroid of a projected disc vs the projection of its centre.
 TEST(BlobExtractor, PerspectiveBiasOfDiscCentroids) {
   const CameraIntrinsics K = Camera(640, 480);
-  const BoardLayout L;
+  const TargetGeometry L;
   double worst = 0.0;
   for (const PoseCase& c : Poses()) {
     const CameraPose pose = Pose(c.h, c.roll, c.pitch, c.yaw, c.aim);
@@ -172,7 +172,7 @@ TEST(BlobExtractor, DarkerAndBrighterImages) {
   SyntheticScene scene;
   const PoseCase& c = Poses()[1];
   const CameraPose pose = Pose(c.h, c.roll, c.pitch, c.yaw, c.aim);
-  const Truth truth = MakeTruth(K, pose, scene.layout, c.yaw);
+  const Truth truth = MakeTruth(K, pose, scene.target, c.yaw);
   for (auto [gain, offset] : {std::pair{0.45, 0.0}, std::pair{1.2, 40.0}, std::pair{0.8, 30.0}}) {
     SyntheticScene s = scene;
     s.ground_level = gain * scene.ground_level + offset;
@@ -197,14 +197,14 @@ TEST(BlobExtractor, OccludedBlobIsCompleted) {
     const PoseCase& c = Poses()[i];
     for (int hidden = 0; hidden < 4; ++hidden) {
       SyntheticScene scene;
-      scene.extras.push_back({scene.layout.disc_center_m[hidden], 0.07, scene.board_level, true});
+      scene.extras.push_back({scene.target.disc_centres_N[hidden], 0.07, scene.board_level, true});
       const CameraPose pose = Pose(c.h, c.roll, c.pitch, c.yaw, c.aim);
       cv::Mat img;
       RenderSyntheticTarget(K, pose, scene, &img);
       BlobExtractor ex;
       const TargetPointsPx p = ex.Extract(img);
       ASSERT_EQ(p.status, ExtractionStatus::kCompleted) << ex.diagnostics().reject_reason;
-      const Truth t = MakeTruth(K, pose, scene.layout, c.yaw);
+      const Truth t = MakeTruth(K, pose, scene.target, c.yaw);
       const int k_hidden = (hidden + (std::cos(c.yaw) >= 0 ? 0 : 2)) % 4;
       for (int k = 0; k < 4; ++k) {
         EXPECT_EQ(p.measured[k], k != k_hidden);
@@ -225,15 +225,15 @@ TEST(BlobExtractor, OccludedBlobIsCompleted) {
 TEST(BlobExtractor, TwoOccludedBlobsAreCompleted) {
   const CameraIntrinsics K = Camera(640, 480);
   SyntheticScene scene;
-  scene.extras.push_back({scene.layout.disc_center_m[0], 0.07, scene.board_level, true});
-  scene.extras.push_back({scene.layout.disc_center_m[2], 0.07, scene.board_level, true});
+  scene.extras.push_back({scene.target.disc_centres_N[0], 0.07, scene.board_level, true});
+  scene.extras.push_back({scene.target.disc_centres_N[2], 0.07, scene.board_level, true});
   const PoseCase& c = Poses()[1];
   const CameraPose pose = Pose(c.h, c.roll, c.pitch, c.yaw, c.aim);
   cv::Mat img;
   RenderSyntheticTarget(K, pose, scene, &img);
   const TargetPointsPx p = ExtractTargetPoints(img);
   ASSERT_EQ(p.status, ExtractionStatus::kCompleted);
-  const Truth t = MakeTruth(K, pose, scene.layout, c.yaw);
+  const Truth t = MakeTruth(K, pose, scene.target, c.yaw);
   EXPECT_FALSE(p.measured[0]);
   EXPECT_FALSE(p.measured[2]);
   EXPECT_LT(MaxError(p, t.centroid), kCompletedTolPx);
@@ -243,7 +243,7 @@ TEST(BlobExtractor, TwoOccludedBlobsAreCompleted) {
 TEST(BlobExtractor, PartlyCoveredBlobIsNotReportedAsMeasured) {
   const CameraIntrinsics K = Camera(640, 480);
   SyntheticScene scene;
-  const Vec2 c1 = scene.layout.disc_center_m[1];
+  const Vec2 c1 = scene.target.disc_centres_N[1];
   scene.extras.push_back({c1 + Vec2(0.05, 0.0), 0.05, scene.board_level, true});
   const CameraPose pose = Pose(1.5, 0.05, 0.1, 0.2);
   cv::Mat img;
@@ -251,7 +251,7 @@ TEST(BlobExtractor, PartlyCoveredBlobIsNotReportedAsMeasured) {
   const TargetPointsPx p = ExtractTargetPoints(img);
   ASSERT_EQ(p.status, ExtractionStatus::kCompleted);
   EXPECT_FALSE(p.measured[1]);
-  EXPECT_LT(MaxError(p, MakeTruth(K, pose, scene.layout, 0.2).centroid), kCompletedTolPx);
+  EXPECT_LT(MaxError(p, MakeTruth(K, pose, scene.target, 0.2).centroid), kCompletedTolPx);
 }
 
 // A blob partly outside the image: its centroid is unknowable and the board corners near it are
@@ -275,7 +275,7 @@ TEST(BlobExtractor, BlobPartlyOutsideTheImage) {
   const TargetPointsPx p = ex.Extract(img);
   ASSERT_EQ(p.status, ExtractionStatus::kFound) << ex.diagnostics().reject_reason;
   EXPECT_FALSE(ex.diagnostics().corners_valid);
-  EXPECT_LT(MaxError(p, MakeTruth(K, board_cut, scene.layout, 0).centroid), kMeasuredTolPx);
+  EXPECT_LT(MaxError(p, MakeTruth(K, board_cut, scene.target, 0).centroid), kMeasuredTolPx);
 }
 
 TEST(BlobExtractor, TargetOutsideTheImageIsNotFound) {
@@ -312,7 +312,7 @@ TEST(BlobExtractor, ClutterOffTheBoard) {
     const TargetPointsPx p = ex.Extract(img);
     ASSERT_EQ(p.status, ExtractionStatus::kFound)
         << trial << ": " << ex.diagnostics().reject_reason;
-    EXPECT_LT(MaxError(p, MakeTruth(K, pose, scene.layout, c.yaw).centroid), kMeasuredTolPx);
+    EXPECT_LT(MaxError(p, MakeTruth(K, pose, scene.target, c.yaw).centroid), kMeasuredTolPx);
   }
 }
 
@@ -332,7 +332,7 @@ TEST(BlobExtractor, GaussianNoise) {
     noisy.convertTo(img, CV_8UC1);
     const TargetPointsPx p = ExtractTargetPoints(img);
     ASSERT_EQ(p.status, ExtractionStatus::kFound) << i;
-    const double e = MaxError(p, MakeTruth(K, pose, scene.layout, c.yaw).centroid);
+    const double e = MaxError(p, MakeTruth(K, pose, scene.target, c.yaw).centroid);
     EXPECT_LT(e, kNoisyTolPx) << i;
     worst = std::max(worst, e);
   }
@@ -409,7 +409,7 @@ TEST(BlobTracker, ContinuousOrderThroughNinetyDegrees) {
     const TargetPointsPx p = tracker.Update(img);
     ASSERT_EQ(p.status, ExtractionStatus::kFound);
     // Labels stay those of yaw < 90°, i.e. of the N-frame layout.
-    EXPECT_LT(MaxError(p, MakeTruth(K, pose, scene.layout, 0.0).centroid), kMeasuredTolPx) << yaw;
+    EXPECT_LT(MaxError(p, MakeTruth(K, pose, scene.target, 0.0).centroid), kMeasuredTolPx) << yaw;
   }
 }
 
