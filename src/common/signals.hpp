@@ -16,6 +16,13 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr int kNumRotors = 4;
 constexpr int kNumTargetPoints = 4;
 
+/// A window of simulated time [start_s, start_s + duration_s), s (fault windows).
+struct TimeWindow {
+  double start_s = 0.0;
+  double duration_s = 0.0;
+  bool Contains(double t_s) const { return t_s >= start_s && t_s < start_s + duration_s; }
+};
+
 // ---- Plant ----------------------------------------------------------------------------------
 
 /// Rotor thrust commands f_i of (2.12)–(2.14), N, rotor order of (2.12):

@@ -25,6 +25,7 @@
 
 #include "camera_effects/camera_effects.hpp"
 #include "camera_effects/frame_delay_line.hpp"
+#include "common/signals.hpp"
 #include "sensing/renderer.hpp"
 
 namespace ibvs {
@@ -34,11 +35,8 @@ enum class CameraFaultMode { kNone, kBlack, kSaturated, kGarbage };
 
 struct CameraFaultParams {
   CameraFaultMode mode = CameraFaultMode::kNone;
-  double start_s = 0.0;     ///< first delivery time affected, s
-  double duration_s = 0.0;  ///< length of the window, s
-  bool ActiveAt(double t_s) const {
-    return mode != CameraFaultMode::kNone && t_s >= start_s && t_s < start_s + duration_s;
-  }
+  TimeWindow window;  ///< delivery times affected
+  bool ActiveAt(double t_s) const { return mode != CameraFaultMode::kNone && window.Contains(t_s); }
 };
 
 struct CameraSensorParams {

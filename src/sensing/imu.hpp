@@ -27,11 +27,8 @@ enum class ImuFaultMode { kNone, kNan, kStale };
 
 struct ImuFaultParams {
   ImuFaultMode mode = ImuFaultMode::kNone;
-  double start_s = 0.0;     ///< first sample time affected, s
-  double duration_s = 0.0;  ///< length of the window, s
-  bool ActiveAt(double t_s) const {
-    return mode != ImuFaultMode::kNone && t_s >= start_s && t_s < start_s + duration_s;
-  }
+  TimeWindow window;  ///< sample times affected
+  bool ActiveAt(double t_s) const { return mode != ImuFaultMode::kNone && window.Contains(t_s); }
 };
 
 class Imu {

@@ -249,11 +249,11 @@ void VisitInnerLoop(Scenario& s, V& v) {
 template <class V>
 void VisitFaults(Scenario& s, V& v) {
   v.Enum("faults.camera.mode", s.camera_fault.mode);
-  v.Num("faults.camera.start_s", s.camera_fault.start_s, NonNegative);
-  v.Num("faults.camera.duration_s", s.camera_fault.duration_s, NonNegative);
+  v.Num("faults.camera.start_s", s.camera_fault.window.start_s, NonNegative);
+  v.Num("faults.camera.duration_s", s.camera_fault.window.duration_s, NonNegative);
   v.Enum("faults.imu.mode", s.imu_fault.mode);
-  v.Num("faults.imu.start_s", s.imu_fault.start_s, NonNegative);
-  v.Num("faults.imu.duration_s", s.imu_fault.duration_s, NonNegative);
+  v.Num("faults.imu.start_s", s.imu_fault.window.start_s, NonNegative);
+  v.Num("faults.imu.duration_s", s.imu_fault.window.duration_s, NonNegative);
   v.Enum("faults.inject_nan.stage", s.inject_nan.stage);
   v.Num("faults.inject_nan.at_s", s.inject_nan.at_s, NonNegative);
 }

@@ -72,8 +72,7 @@ TEST(CameraSensor, FaultsApplyOnlyInsideTheirWindow) {
        {CameraFaultMode::kBlack, CameraFaultMode::kSaturated, CameraFaultMode::kGarbage}) {
     CameraSensorParams p = SmallCamera();
     p.fault.mode = mode;
-    p.fault.start_s = 0.03;
-    p.fault.duration_s = 0.03;  // [0.03, 0.06)
+    p.fault.window = {0.03, 0.03};  // [0.03, 0.06)
     Rig rig(p);
     const double clean_mean = cv::mean(rig.CaptureAt(0, 0, 2.0, 0, 0.0)->gray)[0];
     const cv::Mat& faulty = rig.CaptureAt(0, 0, 2.0, 1, 0.03)->gray;

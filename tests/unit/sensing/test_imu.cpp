@@ -48,8 +48,7 @@ TEST(Imu, NoiseIsSeededAndHasTheConfiguredSpread) {
 TEST(ImuSensor, NanFaultWindowFallsBackToTheLastValidSample) {
   ImuFaultParams f;
   f.mode = ImuFaultMode::kNan;
-  f.start_s = 0.1;
-  f.duration_s = 0.05;
+  f.window = {0.1, 0.05};
   ImuSensor imu(ImuParams{}, f, 1);
   const ImuReading before = imu.Measure(StateAt(0.099, 0.2, 0.0, 0.0));
   EXPECT_EQ(imu.fault_samples(), 0);
@@ -67,8 +66,7 @@ TEST(ImuSensor, NanFaultWindowFallsBackToTheLastValidSample) {
 TEST(ImuSensor, StaleFaultFreezesTheSampleAndIsCounted) {
   ImuFaultParams f;
   f.mode = ImuFaultMode::kStale;
-  f.start_s = 0.01;
-  f.duration_s = 0.02;
+  f.window = {0.01, 0.02};
   ImuSensor imu(ImuParams{}, f, 1);
   imu.Measure(StateAt(0.0, 0.1, 0.0, 0.0));
   const ImuReading r = imu.Measure(StateAt(0.02, 0.4, 0.0, 0.0));
@@ -80,7 +78,7 @@ TEST(ImuSensor, StaleFaultFreezesTheSampleAndIsCounted) {
 TEST(ImuSensor, NoValidSampleYetGivesLevelAtRest) {
   ImuFaultParams f;
   f.mode = ImuFaultMode::kNan;
-  f.duration_s = 1.0;
+  f.window.duration_s = 1.0;
   ImuSensor imu(ImuParams{}, f, 1);
   const ImuReading r = imu.Measure(StateAt(0.25, 0.3, 0.2, 0.1));
   EXPECT_DOUBLE_EQ(r.t_s, 0.25);
