@@ -50,26 +50,71 @@ cp "$S" "$WORK/summary.first"
 grep -q "8 already complete, 0 to run" "$WORK/again.err" && pass "rerun skips complete runs" || fail "rerun: $(head -1 "$WORK/again.err")"
 cmp -s "$S" "$WORK/summary.first" && pass "rerun summary identical" || fail "rerun summary differs"
 
-# 3. Kill a batch half-way (SIGKILL: no clean-up by the batch), then resume.
+# 3. Kill a batch half-way (SIGKILL: no clean-up by the batch), then resume. Nothing here depends
+#    on the machine's speed: once 3 runs are complete the batch and its runs are frozen
+#    (SIGSTOP), so the count k is exact; then the batch is killed and its runs are let go
+#    (SIGCONT). They must die with the batch (PR_SET_PDEATHSIG): if they kept going they would
+#    complete, so the count after they are all gone must still be k.
+# /proc/PID/stat of a process: "STATE STARTTIME" (the start time tells a reused PID apart); empty
+# when it is gone.
+pstat() {
+  local s f
+  read -r s 2>/dev/null <"/proc/$1/stat" || return 0
+  read -ra f <<<"${s##*) }"
+  echo "${f[0]} ${f[19]}"
+}
+alive() {  # alive PID STARTTIME: the same process, not a zombie
+  local st
+  read -r -a st <<<"$(pstat "$1")"
+  [[ ${#st[@]} -eq 2 && ${st[1]} == "$2" && ${st[0]} != [ZX] ]]
+}
+frozen() {  # every thread of PID is stopped (or the process is gone or a zombie)
+  local t s
+  for t in /proc/"$1"/task/*/stat; do
+    read -r s 2>/dev/null <"$t" || continue
+    s=${s##*) }
+    [[ ${s:0:1} == [TtZX] ]] || return 1
+  done
+}
+children() {  # PIDs whose parent is $1
+  local f s p
+  for f in /proc/[0-9]*/stat; do
+    read -r s 2>/dev/null <"$f" || continue
+    read -r _ p _ <<<"${s##*) }"
+    [[ $p == "$1" ]] && { f=${f#/proc/}; echo "${f%/stat}"; }
+  done
+}
 R="$WORK/resume"
 "${CMD[@]}" batch "$SWEEP" --out "$R" --jobs 2 >/dev/null 2>"$WORK/killed.err" &
 pid=$!
-for _ in $(seq 1 1200); do
-  [[ $(count_done "$R" 2>/dev/null) -ge 3 ]] && break
-  sleep 0.05
+read -r _ pid_start <<<"$(pstat "$pid")"
+while alive "$pid" "$pid_start" && [[ $(count_done "$R" 2>/dev/null) -lt 3 ]]; do sleep 0.05; done
+kill -STOP "$pid" 2>/dev/null
+until frozen "$pid"; do sleep 0.01; done  # stopped: it starts no more runs
+runs=()
+for c in $(children "$pid"); do
+  read -r state st <<<"$(pstat "$c")"
+  [[ -n $st && $state != [ZX] ]] && { runs+=("$c:$st"); kill -STOP "$c" 2>/dev/null; }
 done
-kill -9 "$pid"; wait "$pid" 2>/dev/null
-sleep 1  # the runs die with the batch (PR_SET_PDEATHSIG); nothing may complete afterwards
+for r in "${runs[@]}"; do until frozen "${r%%:*}"; do sleep 0.01; done; done
 k=$(count_done "$R")
-sleep 1
-[[ $(count_done "$R") -eq $k ]] && pass "runs stopped with the batch" || fail "runs kept going after the batch died"
+kill -9 "$pid"; wait "$pid" 2>/dev/null
+for r in "${runs[@]}"; do alive "${r%%:*}" "${r#*:}" && kill -CONT "${r%%:*}" 2>/dev/null; done
+for r in "${runs[@]}"; do while alive "${r%%:*}" "${r#*:}"; do sleep 0.05; done; done
+[[ $(count_done "$R") -eq $k ]] && pass "runs stopped with the batch (${#runs[@]} were running)" \
+  || fail "runs kept going after the batch died ($k complete at the kill, $(count_done "$R") now)"
 if [[ $k -ge 8 ]]; then fail "batch finished before it was killed (test inconclusive)"; fi
 [[ -e "$R/summary.csv" ]] && fail "killed batch left a summary.csv" || pass "no summary after kill ($k/8 done)"
 incomplete=0
 for d in "$R"/runs/*/; do
   [[ -e "$d/metrics.json" ]] && continue
   incomplete=$((incomplete + 1))
-  for f in log.csv scenario.yaml; do [[ -e "$d/$f" ]] && fail "unfinished $d has $f"; done
+  # A run renames its outputs into place when it ends, metrics.json last (written before the
+  # renames): one killed inside that commit may have log.csv or scenario.yaml, never without its
+  # metrics already written.
+  for f in log.csv scenario.yaml; do
+    [[ -e "$d/$f" && ! -e "$d/metrics.partial.json" ]] && fail "unfinished $d has $f before its metrics"
+  done
 done
 pass "$incomplete started runs left unfinished, none looks complete"
 "${CMD[@]}" batch "$SWEEP" --out "$R" --jobs 2 >/dev/null 2>"$WORK/resumed.err"
