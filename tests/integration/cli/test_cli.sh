@@ -71,7 +71,10 @@ cp -r "$WORK/a" "$WORK/d"
 "$IBVS" run --set camera.width=160 --set camera.height=160 --set camera.pixel_size_m=2.45e-5 \
   --set duration_s=600 --out "$WORK/d" >/dev/null &
 pid=$!
-sleep 2
+# Killed once it simulates (its log is open, so the older outputs are gone), however slow the
+# machine (a fixed `sleep 2` assumed that the start-up takes less than 2 s).
+while kill -0 "$pid" 2>/dev/null && [[ ! -e "$WORK/d/log.partial.csv" ]]; do sleep 0.05; done
+[[ -e "$WORK/d/log.partial.csv" ]] || fail "the 600-s run ended before it opened its log"
 kill -9 "$pid" 2>/dev/null; wait "$pid" 2>/dev/null
 if [[ -e "$WORK/d/metrics.json" || -e "$WORK/d/log.csv" ]]; then fail "interrupted run looks complete"
 else pass "interrupted run"; fi
