@@ -2,6 +2,7 @@
 // contract (tests/fuzz/regressions/<harness>/, fixed since) through the harnesses' entry points,
 // so the fixes stay fixed in the normal (g++) suite and under the sanitized build.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <filesystem>
@@ -54,7 +55,9 @@ TEST(FuzzReplay, BlobImage) { EXPECT_GT(Replay("blob", ibvs::fuzz::BlobImage), 0
 TEST(FuzzReplay, EmpcSeedsLoad) {
   ibvs::empc::EmpcSettings settings;
   settings.N = 2;  // as in fuzz_empc.cpp
-  const fs::path path = fs::temp_directory_path() / "ibvs_test_fuzz_replay_seed.empc";
+  // Per process: the same test of another build may run at the same time.
+  const fs::path path = fs::temp_directory_path() /
+                        ("ibvs_test_fuzz_replay_seed_" + std::to_string(::getpid()) + ".empc");
   int loaded = 0;
   for (const auto& e : fs::directory_iterator(kFuzzDir / "corpus" / "empc")) {
     std::ifstream in(e.path(), std::ios::binary);

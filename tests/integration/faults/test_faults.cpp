@@ -17,16 +17,22 @@ namespace ibvs {
 namespace {
 
 // 240×240 px with the thesis field of view (the smallest size at which the target is found
-// reliably from 3 m), 4 s.
+// reliably from 3 m), 4 s; no wall-clock budget per NMPC solve (on a loaded machine it stops
+// solves early and changes the run: the counts asserted here must not depend on the load).
 std::vector<std::string> Small(std::vector<std::string> extra) {
   std::vector<std::string> o{"camera.width=240", "camera.height=240",
-                             "camera.pixel_size_m=1.63333e-5", "duration_s=4"};
+                             "camera.pixel_size_m=1.63333e-5", "duration_s=4",
+                             "controller.nmpc.max_solve_time_s=1e6"};
   o.insert(o.end(), extra.begin(), extra.end());
   return o;
 }
 
+// In this build's tree, not in the shared /tmp: the same test of another build running at the
+// same time would clear these folders (a run first removes an earlier run's outputs).
 std::string OutDir(const std::string& name) {
-  return (std::filesystem::temp_directory_path() / ("ibvs_faults_" + name)).string();
+  const std::filesystem::path work(IBVS_TEST_FAULTS_DIR);
+  std::filesystem::create_directories(work);
+  return (work / name).string();
 }
 
 nlohmann::json Metrics(const std::string& dir) {
