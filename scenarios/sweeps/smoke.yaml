@@ -5,14 +5,9 @@
 # Run ids r0000..r0003 are nmpc, r0004..r0007 empc (index = grid combination * count + sample).
 #   build/ibvs batch scenarios/sweeps/smoke.yaml --out out/smoke
 base: ../thesis/nmpc.yaml
-# The NMPC's per-solve wall-clock budget (controller.nmpc.max_solve_time_s, 0.05 s by default)
-# is lifted: a solve stopped by the clock of a loaded machine changes the run, and the batch,
-# Slurm and regression tests compare these runs' summaries byte for byte or against goldens
-# (max_iter still bounds every solve; unloaded, no solve here takes more than ~15 ms).
 set:
   duration_s: 2
   camera: {width: 240, height: 240, pixel_size_m: 1.633e-5}
-  controller.nmpc.max_solve_time_s: 1.0e6
 grid:
   controller.type: [nmpc, empc]
 random:

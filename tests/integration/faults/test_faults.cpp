@@ -17,12 +17,10 @@ namespace ibvs {
 namespace {
 
 // 240×240 px with the thesis field of view (the smallest size at which the target is found
-// reliably from 3 m), 4 s; no wall-clock budget per NMPC solve (on a loaded machine it stops
-// solves early and changes the run: the counts asserted here must not depend on the load).
+// reliably from 3 m), 4 s.
 std::vector<std::string> Small(std::vector<std::string> extra) {
   std::vector<std::string> o{"camera.width=240", "camera.height=240",
-                             "camera.pixel_size_m=1.63333e-5", "duration_s=4",
-                             "controller.nmpc.max_solve_time_s=1e6"};
+                             "camera.pixel_size_m=1.63333e-5", "duration_s=4"};
   o.insert(o.end(), extra.begin(), extra.end());
   return o;
 }

@@ -14,11 +14,9 @@ source "$(dirname "${BASH_SOURCE[0]}")/plot_test_lib.sh"
 require_matplotlib
 
 # 1. A short §3.8.3 run (adjustment law on) on a small camera with the thesis field of view:
-#    the target starts near the border, so a few frames are lost and SF is finite. No
-#    wall-clock budget per NMPC solve: on a loaded machine it stops solves early and changes
-#    the run (which must lose a few frames and measure at the end, whatever the load).
+#    the target starts near the border, so a few frames are lost and SF is finite.
 SMALL=(--set camera.width=240 --set camera.height=240 --set camera.pixel_size_m=1.6333333e-5
-       --set duration_s=2 --set controller.nmpc.max_solve_time_s=1e6)
+       --set duration_s=2)
 RUN="$WORK/run"
 "$IBVS" run "$ROOT/scenarios/thesis/nmpc_adaptive.yaml" "${SMALL[@]}" --out "$RUN" >/dev/null \
   || fail "ibvs run"
