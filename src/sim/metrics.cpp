@@ -7,6 +7,22 @@
 
 namespace ibvs {
 
+namespace {
+
+/// Steps, simulated and wall time, real-time factor and where the wall time went.
+void AppendRunTimes(const RunSummary& sum, nlohmann::ordered_json& j) {
+  j["outer_steps"] = sum.outer_steps;
+  j["sim_time_s"] = sum.sim_time_s;
+  j["wall_time_s"] = sum.wall_time_s;
+  j["realtime_factor"] = sum.wall_time_s > 0 ? sum.sim_time_s / sum.wall_time_s : 0.0;
+  const StageWallTimes& st = sum.stages;
+  j["wall_time_breakdown_s"] = {{"render", st.render_s},     {"perception", st.perception_s},
+                                {"observer", st.observer_s}, {"controller", st.controller_s},
+                                {"inner_loop", st.inner_s},  {"logging", st.logging_s}};
+}
+
+}  // namespace
+
 MetricsAccumulator::MetricsAccumulator(const MetricsParams& params)
     : p_(params), gust_recovery_s_(p_.gust_end_times_s.size(), -1.0) {}
 
@@ -27,6 +43,12 @@ void MetricsAccumulator::OnStep(const StepRecord& r) {
     landing_started_ = true;
     return;
   }
+  AccumulateCommands(r);
+  AccumulateCamera(r);
+  AccumulateConvergence(r);
+}
+
+void MetricsAccumulator::AccumulateCommands(const StepRecord& r) {
   // Inner-loop health: attitude error once the set-point has been constant for 0.3 s.
   const Vec3 eta_d = r.setpoint.euler_d.vec();
   if ((eta_d - last_eta_d_).cwiseAbs().maxCoeff() > 1e-3) last_change_t_ = r.t_s;
@@ -49,6 +71,9 @@ void MetricsAccumulator::OnStep(const StepRecord& r) {
     obs_err_max_ = std::max(obs_err_max_, e);
     ++obs_n_;
   }
+}
+
+void MetricsAccumulator::AccumulateCamera(const StepRecord& r) {
   if (r.frame && !r.features.valid) ++frames_lost_;
   if (!r.frame && p_.count_dropped_frames) ++frames_dropped_;
   // FOV margin: detected points; where the target was lost, the true projections (so a
@@ -64,6 +89,9 @@ void MetricsAccumulator::OnStep(const StepRecord& r) {
     }
     any_point_ = any_point_ || detected;
   }
+}
+
+void MetricsAccumulator::AccumulateConvergence(const StepRecord& r) {
   if (r.features.valid) {
     const ImageMoments& s = r.features.s;
     last_error_ = {s.s1, s.s2, s.s3 - 1.0, s.s4};
@@ -137,14 +165,7 @@ nlohmann::ordered_json MetricsAccumulator::Json(const RunSummary& sum) const {
   j["observer_error_max_mps"] = obs_err_max_;
   j["controller_sequence"] = sequence_;
   j["controller_switch_times_s"] = switch_times_;
-  j["outer_steps"] = sum.outer_steps;
-  j["sim_time_s"] = sum.sim_time_s;
-  j["wall_time_s"] = sum.wall_time_s;
-  j["realtime_factor"] = sum.wall_time_s > 0 ? sum.sim_time_s / sum.wall_time_s : 0.0;
-  const StageWallTimes& st = sum.stages;
-  j["wall_time_breakdown_s"] = {{"render", st.render_s},     {"perception", st.perception_s},
-                                {"observer", st.observer_s}, {"controller", st.controller_s},
-                                {"inner_loop", st.inner_s},  {"logging", st.logging_s}};
+  AppendRunTimes(sum, j);
   return j;
 }
 

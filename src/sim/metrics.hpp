@@ -63,6 +63,13 @@ class MetricsAccumulator final : public StepObserver {
   nlohmann::ordered_json Json(const RunSummary& summary) const;
 
  private:
+  /// Set-points, attitude error, solver and observer (servoing steps).
+  void AccumulateCommands(const StepRecord& r);
+  /// Frames lost and dropped, FOV margin.
+  void AccumulateCamera(const StepRecord& r);
+  /// Feature error, convergence, gust recovery, deviation after convergence.
+  void AccumulateConvergence(const StepRecord& r);
+
   static constexpr double kObserverTransientS = 1.0;
   static constexpr double kSettleS = 0.3;
 
