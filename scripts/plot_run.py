@@ -23,7 +23,7 @@ Time plots shade the phases where the servo controller is not active (hold, hove
 landed). Figures whose data are absent (no camera, no adjustment law) are skipped with a note.
 
 --summary prints numbers computed from the log with the metrics.json definitions of
-src/io/run_log.hpp (servoing steps only, i.e. not landing/landed): final_feature_error (s − s_ref
+src/sim/metrics.hpp (servoing steps only, i.e. not landing/landed): final_feature_error (s − s_ref
 at the last measured step), frames_target_lost (camera frames without a measurement),
 max_abs_roll_cmd_rad / max_abs_pitch_cmd_rad (largest |φ_d|, |θ_d|). One `key value...` line
 each; tests compare them with metrics.json.

@@ -238,7 +238,7 @@ RegressionOutcome RunRegression(const std::string& golden_path, const std::strin
     (void)rule;
     if (!metrics.contains(key)) {
       throw GoldenError(golden_path + ": check '" + key + "': metrics.json has no '" + key +
-                        "' (expected a metric name, src/io/run_log.hpp)");
+                        "' (expected a metric name, src/sim/metrics.hpp)");
     }
   }
 

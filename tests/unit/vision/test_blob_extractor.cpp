@@ -1,5 +1,5 @@
 // Blob extraction, thesis §4.3.2 Algorithms 1–3, on synthetic images rendered from the analytic
-// pinhole projection (vision/synthetic_target.hpp, 4×4 supersampled unless noted).
+// pinhole projection (tests/support/synthetic_target.hpp, 4×4 supersampled unless noted).
 //
 // Ground truth for a measured blob is the area centroid of the projected disc (the ellipse
 // centre); it differs from the projection of the disc centre by the perspective bias, which is
