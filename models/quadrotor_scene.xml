@@ -43,8 +43,7 @@
     <!-- Target: white board, long axis along n1, four black discs at (±0.25, ±0.2, 0) m in N.
          Disc tops are at z = 0; the board top is 0.5 mm lower to avoid depth fighting. -->
     <body name="target" pos="0 0 0">
-      <geom name="board" type="box" size="0.4 0.3 0.00075" pos="0 0 -0.00125" material="board"
-            contype="0" conaffinity="0"/>
+      <geom name="board" type="box" size="0.4 0.3 0.00075" pos="0 0 -0.00125" material="board"/>
       <geom name="disc1" type="cylinder" size="0.05 0.0005" pos="0.25 -0.2 -0.0005" material="disc"
             contype="0" conaffinity="0"/>
       <geom name="disc2" type="cylinder" size="0.05 0.0005" pos="-0.25 -0.2 -0.0005" material="disc"

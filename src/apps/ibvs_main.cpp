@@ -18,6 +18,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 
 #include "batch/batch.hpp"
@@ -72,6 +73,10 @@ int RunCommand(const std::string& scenario_path, const std::string& out_dir,
   const RunResult r = RunScenario(s, opt);
   std::printf("ibvs run: %ld outer steps in %.2f s wall (%.2fx real time)\n", r.summary.outer_steps,
               r.summary.wall_time_s, r.summary.sim_time_s / std::max(r.summary.wall_time_s, 1e-9));
+  const nlohmann::json m = nlohmann::json::parse(r.metrics_json);
+  std::printf("ibvs run: outcome %s%s%s\n", m["outcome"].get<std::string>().c_str(),
+              m["stop_reason"].is_string() ? " — " : "",
+              m["stop_reason"].is_string() ? m["stop_reason"].get<std::string>().c_str() : "");
   std::printf("ibvs run: results in %s (scenario.yaml, log.csv, metrics.json%s%s)\n",
               std::filesystem::absolute(r.out_dir).string().c_str(), frames ? ", frames/" : "",
               video ? ", video.mp4" : "");

@@ -7,6 +7,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <string>
 
 #include "common/frames.hpp"
 
@@ -38,7 +39,14 @@ struct PlantState {
   Mat3 R_NB = Mat3::Identity();  ///< orientation of B in N
   Vec3 v_NB_N = Vec3::Zero();    ///< linear velocity in N, m/s
   Vec3 w_NB_B = Vec3::Zero();    ///< angular velocity Ω^c of B w.r.t. N expressed in B, rad/s
+  Vec3 a_NB_N = Vec3::Zero();    ///< linear acceleration of the COG in N, m/s² (of the last step)
   std::array<double, kNumRotors> rotor_thrust_N{};  ///< thrust each rotor produces now, N
+};
+
+/// One contact of the vehicle's geoms with another geom in a physics step (plant output).
+struct VehicleContact {
+  std::string surface;      ///< the other geom's name (ground, board, …)
+  Vec3 p_N = Vec3::Zero();  ///< contact point in N, m
 };
 
 // ---- Sensing --------------------------------------------------------------------------------
@@ -49,6 +57,8 @@ struct ImuReading {
   EulerRPY euler;                  ///< η = (φ, θ, ψ), rad
   Vec3 euler_rate = Vec3::Zero();  ///< η̇ = W(η) Ω^c, rad/s
   Vec3 w_NB_B = Vec3::Zero();      ///< gyro: Ω^c, rad/s
+  /// Accelerometer: specific force R_NBᵀ (a − g n3) in B, m/s² (−g along b3 at hover).
+  Vec3 specific_force_B = Vec3::Zero();
 };
 
 // ---- Perception (pixels → features) ---------------------------------------------------------
@@ -92,6 +102,13 @@ struct FeatureMeasurement {
 /// Linear-velocity estimate of the high-gain observer (3.11), expressed in V, m/s.
 struct VelocityEstimate {
   Vec3 v_V = Vec3::Zero();
+};
+
+/// Onboard velocity sensor sample (optical flow / odometry), m/s in V.
+struct VelocityMeasurement {
+  double t_s = 0.0;  ///< sample time, s
+  Vec3 v_V = Vec3::Zero();
+  bool valid = false;
 };
 
 // ---- Outer loop -----------------------------------------------------------------------------

@@ -12,10 +12,17 @@ struct OuterLoopInput {
   VelocityEstimate velocity;    ///< observer output, V frame
   ImuReading imu;
   TargetPointsPx points;  ///< real-image points (used by the FOV adjustment law)
-  /// COG height above the ground, m (touchdown sensing of the landing phase; the truth in the
-  /// simulation); NaN when unknown.
+  /// COG height above the ground, m (touchdown sensing of the landing phase, the lost-target
+  /// search ceiling; an ideal altimeter: the truth); NaN when unknown.
   double height_above_ground_m = kNaN;
+  /// Onboard velocity sensor (optical flow / odometry), V frame; valid == false when absent.
+  VelocityMeasurement velocity_sensor;
 };
+
+/// A measurement the servoing laws can use: valid, finite features and a finite estimate.
+inline bool MeasurementUsable(const OuterLoopInput& in) {
+  return in.features.valid && in.features.s.finite() && in.velocity.v_V.allFinite();
+}
 
 /// What the last Compute did (logged per step; counted in metrics.json).
 struct OuterLoopDiagnostics {
@@ -45,7 +52,7 @@ class LostTargetPolicy {
   /// True (and the command to apply in *u, the mode in *mode) when `in` has no usable
   /// measurement; false otherwise (the caller computes the command and calls Remember).
   bool Handle(const OuterLoopInput& in, OuterCommand* u, const char** mode) {
-    if (in.features.valid && in.features.s.finite() && in.velocity.v_V.allFinite()) {
+    if (MeasurementUsable(in)) {
       last_valid_t_s_ = in.t_s;
       return false;
     }

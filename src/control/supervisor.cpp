@@ -8,7 +8,7 @@
 namespace ibvs {
 
 Supervisor::Supervisor(const SupervisorParams& params, std::unique_ptr<OuterLoopController> servo)
-    : params_(params), servo_(std::move(servo)) {
+    : params_(params), servo_(std::move(servo)), lost_(params.lost_target) {
   if (!servo_) throw std::invalid_argument("Supervisor: no servoing law");
 }
 
@@ -19,7 +19,15 @@ OuterCommand Supervisor::Compute(const OuterLoopInput& in) {
     return {};
   }
   if (phase_ == Phase::kServoing) {
+    const bool recover = params_.lost_target.policy == LostTargetPolicyKind::kRecover;
+    if (recover && lost_.Engaged(in)) {
+      const OuterCommand u = lost_.Compute(in);
+      diag_ = {};
+      diag_.mode = ToString(lost_.phase());
+      return u;
+    }
     const OuterCommand u = servo_->Compute(in);
+    if (recover) lost_.OnServo(in, u);
     diag_ = servo_->diagnostics();
     // §4.4.1 termination: the weighted error of (3.19) below the threshold → land.
     if (params_.termination_weighted_error > 0 && in.features.valid &&

@@ -10,8 +10,10 @@
 //   landed    motors off (T = 0).
 // The §3.8.5 inner-loop study replaces all of this with its square-wave attitude reference
 // (no servoing; thrust m g / (cos φ_d cos θ_d), which holds the altitude).
-// Without a measurement the servoing laws themselves hold the last command, then hover
-// (LostTargetPolicy, outer_loop.hpp).
+// Without a measurement (target lost), while servoing: with lost_target.policy recover the
+// lost-target law (lost_target.hpp: hold, brake, search_climb, search_hold) runs instead of the
+// servoing law until a measurement returns; with policy thesis the servoing laws themselves hold
+// the last command, then hover (LostTargetPolicy, outer_loop.hpp).
 //
 // The set-point (3.23)–(3.24) of the command in effect is also decided here (Setpoint), because
 // the phase decides it: motors off once landed, the square wave in the study.
@@ -21,6 +23,7 @@
 
 #include "control/attitude_reference.hpp"
 #include "control/landing.hpp"
+#include "control/lost_target.hpp"
 #include "control/outer_loop.hpp"
 
 namespace ibvs {
@@ -32,6 +35,7 @@ struct SupervisorParams {
   Eigen::Matrix<double, 7, 1> x_ref =
       (Eigen::Matrix<double, 7, 1>() << 0, 0, 1, 0, 0, 0, 0).finished();  ///< x_ref of (3.19)
   LandingParams landing;
+  LostTargetParams lost_target;
   bool square_wave_study = false;  ///< §3.8.5: square-wave η_d instead of servoing
   SquareWaveReferenceParams square_wave;
   double mass_kg = 1.2;          ///< m of (3.23)
@@ -46,7 +50,8 @@ class Supervisor final : public OuterLoopController {
   /// `servo` is the servoing law (not null).
   Supervisor(const SupervisorParams& params, std::unique_ptr<OuterLoopController> servo);
   const char* name() const override { return "supervisor"; }
-  /// The command of the current phase; needs in.height_above_ground_m once landing.
+  /// The command of the current phase; needs in.height_above_ground_m once landing or when the
+  /// target is lost (and in.velocity_sensor then, with policy recover).
   OuterCommand Compute(const OuterLoopInput& in) override;
   OuterLoopDiagnostics diagnostics() const override { return diag_; }
 
@@ -65,6 +70,7 @@ class Supervisor final : public OuterLoopController {
   std::unique_ptr<OuterLoopController> servo_;
   Phase phase_ = Phase::kServoing;
   double terminated_at_s_ = -1.0;
+  LostTargetLaw lost_;
   OuterLoopDiagnostics diag_;
 };
 

@@ -47,6 +47,8 @@ void HighGainObserver::Reset() {
   initialised_ = false;
   last_psi_rate_ = 0.0;
   has_prev_y_ = false;
+  gap_s_ = 0.0;
+  stale_ = false;
 }
 
 void HighGainObserver::Reset(const Vec6& xi0, double psi_rate) {
@@ -54,6 +56,8 @@ void HighGainObserver::Reset(const Vec6& xi0, double psi_rate) {
   initialised_ = true;
   last_psi_rate_ = psi_rate;
   has_prev_y_ = false;
+  gap_s_ = 0.0;
+  stale_ = false;
 }
 
 void HighGainObserver::CacheDiscretisation(double h) {
@@ -91,6 +95,26 @@ void HighGainObserver::Update(double dt, const Vec3& y, const OuterCommand& u) {
     last_psi_rate_ = u.psi_rate_d;
     if (params_.init == HighGainObserverParams::Init::kFirstMeasurement && measured) {
       xi_ << y.x(), 0.0, y.y(), 0.0, y.z(), 0.0;
+      has_prev_y_ = true;
+      prev_y_ = y;
+      return;
+    }
+  }
+
+  // Gaps: predict at most gap_reset_s, then freeze; re-initialise at the next measurement.
+  if (!measured) {
+    gap_s_ += dt;
+    if (params_.gap_reset_s > 0 && gap_s_ > params_.gap_reset_s + 1e-12) {
+      stale_ = true;
+      has_prev_y_ = false;
+      return;
+    }
+  } else {
+    gap_s_ = 0.0;
+    if (stale_) {
+      stale_ = false;
+      ++reinitialisations_;
+      Reset(ObserverXiFromState(y, v_hint_, u.psi_rate_d, z), u.psi_rate_d);
       has_prev_y_ = true;
       prev_y_ = y;
       return;

@@ -43,6 +43,14 @@
 // re-expressed in the new coordinates keeping v̂ and ŝ unchanged (remap_on_input_change; this is
 // the impulse of the ψ̈ term the thesis drops). A non-finite y means "no measurement": the
 // step is an open-loop prediction (H = 0) and the next valid y is held (no interpolation).
+//
+// Gaps (issue 13). The open-loop prediction is a double integrator of the commanded f per
+// channel: it drifts with every unmodelled acceleration (wind, drag, the attitude loop's lag),
+// and over a long gap it runs away (measured before this rule: 3109 m/s after a 25-s loss). So
+// the prediction lasts at most gap_reset_s without a measurement; after that the state is
+// frozen (stale(): true) and the first measurement after the gap re-initialises ξ̂ = 𝓗(y,
+// v_hint, ψ̇) as a fresh start — v_hint from SetVelocityHint (the onboard velocity sensor), else
+// zero. gap_reset_s = 0 keeps the thesis behaviour (prediction for as long as the gap lasts).
 #pragma once
 
 #include <Eigen/Core>
@@ -71,6 +79,7 @@ struct HighGainObserverParams {
   Init init = Init::kFirstMeasurement;
   MeasurementHold hold = MeasurementHold::kFirstOrder;
   bool remap_on_input_change = true;  ///< keep v̂ continuous when ψ̇ jumps
+  double gap_reset_s = 0.2;           ///< longest open-loop prediction, s (0: no limit, the thesis)
 };
 
 /// Corrected (3.4): ξ = 𝓗(s, v, ψ̇).
@@ -101,6 +110,12 @@ class HighGainObserver {
 
   /// v̂ = 𝓗⁻¹(ξ̂, u) (3.11) with the last applied ψ̇; zero before the first Update.
   VelocityEstimate estimate() const;
+  /// True while a measurement gap is longer than gap_reset_s (the estimate is frozen there).
+  bool stale() const { return stale_; }
+  /// Velocity (V frame, m/s) to start from at a re-initialisation after a gap.
+  void SetVelocityHint(const Vec3& v_V) { v_hint_ = v_V; }
+  /// Re-initialisations after gaps so far.
+  long reinitialisations() const { return reinitialisations_; }
   Vec6 xi() const { return xi_; }
   bool initialised() const { return initialised_; }
   const HighGainObserverParams& params() const { return params_; }
@@ -118,6 +133,10 @@ class HighGainObserver {
   double last_psi_rate_ = 0.0;
   bool has_prev_y_ = false;
   Vec3 prev_y_ = Vec3::Zero();
+  double gap_s_ = 0.0;  ///< time since the last measurement
+  bool stale_ = false;
+  Vec3 v_hint_ = Vec3::Zero();
+  long reinitialisations_ = 0;
   // Exact discretisation per channel for step h_: Φ_i (2x2), Γ_i = [Γ_Δ Γ_y Γ_ẏ] (2x3).
   double h_ = -1.0;
   Eigen::Matrix2d phi_[3];

@@ -167,8 +167,28 @@ PlantState QuadrotorPlant::state() const {
   s.R_NB = RotationNBFromWF(RotationFromMjQuat(d->qpos + 3));
   s.v_NB_N = FlipYZ() * Vec3(d->qvel[0], d->qvel[1], d->qvel[2]);
   s.w_NB_B = VectorBFromF(Vec3(d->qvel[3], d->qvel[4], d->qvel[5]));
+  // qacc of a free joint: the derivative of its world-frame linear velocity (from mj_forward
+  // at the start of the last step, contact forces included).
+  s.a_NB_N = FlipYZ() * Vec3(d->qacc[0], d->qacc[1], d->qacc[2]);
   s.rotor_thrust_N = thrust_N_;
   return s;
+}
+
+void QuadrotorPlant::VehicleContacts(std::vector<VehicleContact>* out) const {
+  out->clear();
+  const mjModel* m = model_.get();
+  const mjData* d = data_.get();
+  for (int i = 0; i < d->ncon; ++i) {
+    const mjContact& c = d->contact[i];
+    const bool v1 = m->geom_bodyid[c.geom1] == body_id_, v2 = m->geom_bodyid[c.geom2] == body_id_;
+    if (v1 == v2) continue;  // not the vehicle's (or a self-contact)
+    const int other = v1 ? c.geom2 : c.geom1;
+    const char* name = mj_id2name(m, mjOBJ_GEOM, other);
+    VehicleContact vc;
+    vc.surface = name ? name : "geom" + std::to_string(other);
+    vc.p_N = PositionNFromW(Vec3(c.pos[0], c.pos[1], c.pos[2]));
+    out->push_back(vc);
+  }
 }
 
 }  // namespace ibvs

@@ -10,6 +10,7 @@
 
 #include <array>
 #include <string>
+#include <vector>
 
 #include "common/signals.hpp"
 #include "common/target.hpp"
@@ -54,6 +55,10 @@ class QuadrotorPlant {
   void SetExternalWrench(const Vec3& force_N, const Vec3& torque_B);
 
   PlantState state() const;
+  /// Contacts of the vehicle's geoms in the last Step (computed at the pose before that step's
+  /// integration): the other geom's name ("geom<id>" when unnamed) and the contact point in N.
+  /// Nothing is allocated when there is no contact.
+  void VehicleContacts(std::vector<VehicleContact>* out) const;
   double time_s() const { return data_->time; }
   const PlantParams& params() const { return params_; }
   /// Read-only access for the renderer (it only reads kinematics).

@@ -24,6 +24,13 @@ ImuReading Imu::Measure(const PlantState& x) {
   r.euler = EulerRPY::from(eta);
   // Euler rates (2.8) from the measured attitude and rate.
   r.euler_rate = BodyRateToEulerRate(r.euler) * r.w_NB_B;
+  // Accelerometer.
+  r.specific_force_B =
+      x.R_NB.transpose() * (x.a_NB_N - Vec3(0, 0, params_.gravity_mps2)) + params_.accel_bias_mps2;
+  if (params_.accel_noise_std_mps2 > 0) {
+    for (int i = 0; i < 3; ++i)
+      r.specific_force_B[i] += params_.accel_noise_std_mps2 * normal_(rng_);
+  }
   return r;
 }
 
@@ -38,7 +45,7 @@ ImuReading ImuSensor::Measure(const PlantState& x) {
   }
   const bool finite = std::isfinite(r.euler.roll_rad) && std::isfinite(r.euler.pitch_rad) &&
                       std::isfinite(r.euler.yaw_rad) && r.euler_rate.allFinite() &&
-                      r.w_NB_B.allFinite();
+                      r.w_NB_B.allFinite() && r.specific_force_B.allFinite();
   const bool stale = have_valid_ && r.t_s <= last_valid_.t_s && x.t_s > last_valid_.t_s;
   if (!finite || stale) {
     ++fault_samples_;

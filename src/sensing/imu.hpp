@@ -1,5 +1,7 @@
-// IMU: attitude η = (φ, θ, ψ) of (2.1), gyro rate Ω^c and Euler rates η̇ = W(η) Ω^c (2.8).
-// Ideal by default; optional white noise and constant biases (seeded, deterministic).
+// IMU: attitude η = (φ, θ, ψ) of (2.1), gyro rate Ω^c and Euler rates η̇ = W(η) Ω^c (2.8), and
+// the accelerometer's specific force f_B = R_NBᵀ (a_N − g n3) (N is NED: gravity is +g n3; at
+// hover f_B = (0, 0, −g)). Ideal by default; optional white noise and constant biases (seeded,
+// deterministic; the accelerometer draws after the attitude, only when its noise is on).
 //
 // ImuSensor is the IMU as the loop sees it: the Imu, the configured faults (non-finite or
 // frozen samples over a time window), and the health fallback — a non-finite sample, or a
@@ -20,6 +22,9 @@ struct ImuParams {
   double rate_noise_std_radps = 0.0;    ///< white noise on each gyro axis
   Vec3 attitude_bias_rad = Vec3::Zero();
   Vec3 gyro_bias_radps = Vec3::Zero();
+  double accel_noise_std_mps2 = 0.0;  ///< white noise on each accelerometer axis
+  Vec3 accel_bias_mps2 = Vec3::Zero();
+  double gravity_mps2 = 9.8;  ///< g (the vehicle's, copied in by the scenario loader)
 };
 
 /// IMU faults (faults.imu.mode): none | nan (non-finite attitude) | stale (frozen readings).

@@ -107,7 +107,9 @@ ClosedLoop::ClosedLoop(const Scenario& scenario)
     : sc_(scenario),
       plant_(std::make_unique<QuadrotorPlant>(PlantParamsFromScenario(sc_))),
       imu_(sc_.imu, sc_.imu_fault, sc_.seed),
-      air_(AirParamsOf(sc_), sc_.seed ^ 0x77696e64ULL),  // "wind"
+      velocity_sensor_(sc_.velocity_sensor, sc_.seed ^ 0x76656c6fULL),  // "velo"
+      air_(AirParamsOf(sc_), sc_.seed ^ 0x77696e64ULL),                 // "wind"
+      safety_(sc_.safety),
       tracker_(std::make_unique<vision::BlobTracker>(TrackerParamsOf(sc_))),
       features_(FeatureParamsOf(sc_)),
       observer_(sc_.observer),
@@ -145,6 +147,7 @@ RunSummary ClosedLoop::Run(StepObserver* observer) {
   const auto wall0 = Clock::now();
   const long physics_per_outer = physics_per_inner_ * inner_per_outer_;
   const long outer_steps = std::lround(sc_.duration_s / sc_.physics_dt_s) / physics_per_outer;
+  long steps_run = outer_steps;
 
   for (long k = 0; k < outer_steps; ++k) {
     StepRecord r = Sense(k, StepTime(k * physics_per_outer));
@@ -159,14 +162,31 @@ RunSummary ClosedLoop::Run(StepObserver* observer) {
       ScopedWallTime timer(stage_times_.logging_s);
       observer->OnStep(r);
     }
-    ScopedWallTime timer(stage_times_.inner_s);
-    RunInnerLoop(r, inner0);
+    {
+      ScopedWallTime timer(stage_times_.inner_s);
+      RunInnerLoop(r, inner0);
+    }
+    if (safety_.stop_requested()) {  // one last row at the next instant, then the end
+      steps_run = k + 1;
+      if (k + 1 < outer_steps) {
+        StepRecord last = Sense(k + 1, StepTime((k + 1) * physics_per_outer));
+        last.outer = OuterLoopDiagnostics{};
+        last.outer.mode = "stopped";
+        last.command = queue_.active();
+        last.setpoint = setpoint_;
+        if (observer) observer->OnStep(last);
+        steps_run = k + 2;
+      }
+      break;
+    }
   }
   RunSummary summary;
-  summary.outer_steps = outer_steps;
-  summary.sim_time_s = StepTime(outer_steps * physics_per_outer);
+  summary.outer_steps = steps_run;
+  summary.sim_time_s = StepTime(steps_run * physics_per_outer);
   summary.wall_time_s = std::chrono::duration<double>(Clock::now() - wall0).count();
   summary.stages = stage_times_;
+  summary.safety = safety_.report();
+  summary.landed = landed();
   return summary;
 }
 
@@ -182,6 +202,7 @@ StepRecord ClosedLoop::Sense(long k, double t_s) {
                 "plant state", t_s);
   r.v_V_true = Rz(EulerFromRotation(r.truth.R_NB).yaw_rad).transpose() * r.truth.v_NB_N;
   r.imu = imu_.Measure(r.truth);
+  r.velocity_sensor = velocity_sensor_.Measure(r.truth);
   r.wind_N = air_.wind_N();
   if (camera_) {
     ScopedWallTime timer(stage_times_.render_s);
@@ -224,9 +245,12 @@ void ClosedLoop::Estimate(StepRecord& r) {
                                   : Vec3::Constant(kNaN);
   if (r.step == 0 || sc_.perception_mode != PerceptionMode::kIdeal) {
     ScopedWallTime timer(stage_times_.observer_s);
+    if (r.velocity_sensor.valid) observer_.SetVelocityHint(r.velocity_sensor.v_V);
     observer_.Update(sc_.outer_period_s, y, queue_.active());
   }
   r.velocity = observer_.estimate();
+  // After a long gap the observer is frozen: the onboard velocity sensor stands in.
+  if (observer_.stale() && r.velocity_sensor.valid) r.velocity.v_V = r.velocity_sensor.v_V;
   if (sc_.velocity_source == VelocitySource::kTrue) r.velocity.v_V = r.v_V_true;
   if (inject_.Fire(NanInjectionStage::kEstimate, r.t_s)) r.velocity.v_V.y() = kNaN;
   RequireFinite(r.velocity.v_V.allFinite(), "velocity estimate", r.t_s);
@@ -245,6 +269,7 @@ void ClosedLoop::Decide(StepRecord& r) {
   in.imu = r.imu;
   in.points = r.points;
   in.height_above_ground_m = -r.truth.p_NB_N.z() - kGroundDepthM;
+  in.velocity_sensor = r.velocity_sensor;
   const auto c0 = Clock::now();
   OuterCommand u = outer_.supervisor->Compute(in);
   r.outer = outer_.supervisor->diagnostics();
@@ -290,13 +315,16 @@ void ClosedLoop::RunInnerLoop(const StepRecord& r, long inner0) {
 void ClosedLoop::PhysicsStep(const RotorCommand& rotors) {
   // Drag through xfrc_applied (the plant's external wrench): MuJoCo 2.2.2's own wind/fluid
   // model has one global wind and no per-axis quadratic drag.
+  const PlantState x = plant_->state();
   if (air_.drag_enabled()) {
-    const PlantState x = plant_->state();
     const AeroWrench w = air_.Wrench(x.R_NB, x.v_NB_N);
     plant_->SetExternalWrench(w.force_N, w.torque_B);
   }
   plant_->Step(rotors);
   air_.Step();
+  // The step's contacts were computed at the pose x (before the integration).
+  plant_->VehicleContacts(&contacts_);
+  safety_.Step(x, contacts_, outer_.supervisor->phase() != Supervisor::Phase::kServoing);
   if (camera_ && camera_->records_poses()) camera_->RecordPose(plant_->data());
 }
 

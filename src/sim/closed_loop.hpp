@@ -13,7 +13,10 @@
 //     the due command becomes active → set-point (3.23)–(3.24) → attitude PD (3.41) → mixer
 //     (2.14) → rotor commands, held over the physics steps
 //   every physics step
-//     air (disturbance/air: drag of the wind) → plant step (plant/) → wind step
+//     air (disturbance/air: drag of the wind) → plant step (plant/) → wind step → safety
+//     monitor (safety/: contacts, touchdown vs crash, altitude floor, fly-away)
+// The safety monitor can end the run: the current outer period is finished, one last row is
+// sensed and logged (controller "stopped"), and Run returns.
 //
 // All periods are integer multiples (checked by the scenario loader) and time is kept as
 // integer step counts. A non-finite signal at any stage boundary stops the run
@@ -31,8 +34,10 @@
 #include "estimation/high_gain_observer.hpp"
 #include "features/feature_pipeline.hpp"
 #include "plant/plant.hpp"
+#include "safety/safety_monitor.hpp"
 #include "sensing/camera_sensor.hpp"
 #include "sensing/imu.hpp"
+#include "sensing/velocity_sensor.hpp"
 #include "sim/command_queue.hpp"
 #include "sim/fault_injection.hpp"
 #include "sim/outer_loop_factory.hpp"
@@ -55,6 +60,8 @@ class ClosedLoop {
   bool landed() const { return outer_.supervisor->landed(); }
   /// Inner steps whose IMU sample was non-finite or stale (the last valid one was used).
   long imu_fault_steps() const { return imu_.fault_samples(); }
+  /// Impacts, fly-away and the stop reason so far.
+  const SafetyReport& safety_report() const { return safety_.report(); }
   /// Regions of the explicit controller (0 unless controller.type is empc).
   long long empc_regions() const { return outer_.empc_regions; }
   /// End times of the configured 1-cosine gusts, s (for the recovery metric).
@@ -86,7 +93,10 @@ class ClosedLoop {
   std::unique_ptr<QuadrotorPlant> plant_;
   std::unique_ptr<CameraSensor> camera_;  ///< null: camera off
   ImuSensor imu_;
+  VelocitySensor velocity_sensor_;
   AirDisturbance air_;
+  SafetyMonitor safety_;
+  std::vector<VehicleContact> contacts_;  ///< scratch: the vehicle's contacts of a step
   std::unique_ptr<vision::BlobTracker> tracker_;
   FeatureParams features_;
   HighGainObserver observer_;

@@ -37,6 +37,8 @@ void MetricsAccumulator::OnStep(const StepRecord& r) {
     switch_times_.push_back(r.t_s);
   }
   last_ = r;
+  min_altitude_ = std::min(min_altitude_, -r.truth.p_NB_N.z() - p_.ground_depth_m);
+  max_speed_ = std::max(max_speed_, r.truth.v_NB_N.norm());
   if (servoing) last_servo_ = r;
   if (!servoing) {
     if (!landing_started_) landing_t_ = r.t_s;
@@ -46,6 +48,43 @@ void MetricsAccumulator::OnStep(const StepRecord& r) {
   AccumulateCommands(r);
   AccumulateCamera(r);
   AccumulateConvergence(r);
+  AccumulateOutcome(r);
+}
+
+void MetricsAccumulator::AccumulateOutcome(const StepRecord& r) {
+  const bool valid = r.features.valid;
+  if (valid) {
+    if (seen_ && !prev_valid_) ++reacquisitions_;
+    seen_ = true;
+    last_valid_t_ = r.t_s;
+  } else if (seen_) {
+    lost_time_ += p_.outer_period_s;
+  }
+  prev_valid_ = valid;
+  // Settled interval: within the success radius and yaw of the goal pose.
+  const Vec3 p_des(p_.target_centre_N.x(), p_.target_centre_N.y(), -p_.z_star_m);
+  const double yaw_err = WrapAngle(2.0 * EulerFromRotation(r.truth.R_NB).yaw_rad) / 2.0;
+  const bool within = (r.truth.p_NB_N - p_des).norm() <= p_.success_radius_m &&
+                      std::fabs(yaw_err) <= p_.success_yaw_rad;
+  if (!within) settle_since_ = -1.0;
+  if (within && settle_since_ < 0) settle_since_ = r.t_s;
+}
+
+bool MetricsAccumulator::Settled() const {
+  return settle_since_ >= 0 && last_servo_.t_s - settle_since_ >= p_.settle_window_s - 1e-9;
+}
+
+const char* MetricsAccumulator::Outcome(const RunSummary& sum, bool converged) const {
+  constexpr double kLostAtEndS = 0.5;
+  if (!sum.numerical_error.empty()) return "numerical_error";
+  if (sum.safety.crashes() > 0) return "crashed";
+  if (sum.safety.flyaway) return "flyaway";
+  if (sum.landed) return "landed";
+  if (converged) return "converged";
+  if (Settled()) return "settled";
+  if (!last_servo_.features.valid && last_servo_.t_s - last_valid_t_ > kLostAtEndS)
+    return "target_lost";
+  return "not_settled";
 }
 
 void MetricsAccumulator::AccumulateCommands(const StepRecord& r) {
@@ -163,6 +202,29 @@ nlohmann::ordered_json MetricsAccumulator::Json(const RunSummary& sum) const {
   j["gust_recovery_s"] = rec;
   j["observer_error_rms_mps"] = obs_n_ ? std::sqrt(obs_err_sq_ / obs_n_) : 0.0;
   j["observer_error_max_mps"] = obs_err_max_;
+  const std::string o = Outcome(sum, converged);
+  ordered_json events = ordered_json::array();
+  for (const ImpactEvent& e : sum.safety.events) {
+    events.push_back({{"kind", ToString(e.kind)},
+                      {"t_s", e.t_s},
+                      {"surface", e.surface},
+                      {"position_ned_m", {e.p_NB_N.x(), e.p_NB_N.y(), e.p_NB_N.z()}},
+                      {"normal_speed_mps", e.normal_speed_mps},
+                      {"tangential_speed_mps", e.tangential_speed_mps},
+                      {"roll_rad", e.roll_rad},
+                      {"pitch_rad", e.pitch_rad}});
+  }
+  j["outcome"] = o;
+  j["success"] = o == "converged" || o == "settled" || o == "landed";
+  j["impacts"] = sum.safety.crashes();
+  j["impact_events"] = events;
+  j["stop_reason"] =
+      sum.safety.stop_reason.empty() ? ordered_json(nullptr) : ordered_json(sum.safety.stop_reason);
+  j["settle_time_s"] = Settled() ? ordered_json(settle_since_) : ordered_json(nullptr);
+  j["min_altitude_m"] = min_altitude_ < 1e300 ? min_altitude_ : 0.0;
+  j["max_speed_mps"] = max_speed_;
+  j["time_target_lost_s"] = lost_time_;
+  j["reacquisitions"] = reacquisitions_;
   j["controller_sequence"] = sequence_;
   j["controller_switch_times_s"] = switch_times_;
   AppendRunTimes(sum, j);

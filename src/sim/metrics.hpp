@@ -31,6 +31,26 @@
 //                        (nmpc, empc, yaw, hold, hover, landing, …) and when each started;
 //   landing_position_error_m (horizontal, at the end; only after a termination)
 //   outer_steps, sim_time_s, wall_time_s, realtime_factor, wall_time_breakdown_s.
+// Outcome (issue 13), decided from the truth, the first rule that holds:
+//   numerical_error  a health check stopped the run (status numerical_error);
+//   crashed          a crash impact or an altitude-floor breach (safety/safety_monitor.hpp);
+//   flyaway          beyond the fly-away distance or the altitude ceiling;
+//   landed           the §4.4.1 landing reached touchdown (a gentle contact: a touchdown);
+//   converged        as `converged` below (strict feature tolerance at the last step);
+//   settled          ‖p − p*‖ ≤ success_radius_m and |yaw error| ≤ success_yaw_rad at every
+//                    step of (at least) the last settle_window_s of the run;
+//   target_lost      the run ends without a valid measurement for more than 0.5 s (lost and
+//                    not re-acquired);
+//   not_settled      anything else;
+//   success          converged, settled or landed.
+//   impacts          crash impacts and floor breaches; impact_events every contact onset
+//                    (kind crash | touchdown | floor, time, surface, COG position, normal and
+//                    tangential speed, roll, pitch); stop_reason why the run ended early (null);
+//   settle_time_s    start of the final settled interval (null when not settled);
+//   min_altitude_m   lowest COG height above the ground over the outer steps;
+//   max_speed_mps    largest ‖v_NB_N‖ over the outer steps;
+//   time_target_lost_s  servoing time without a valid measurement after the first one;
+//   reacquisitions   returns of a valid measurement after a loss (servoing).
 // With a §4.4.1 termination rule the servoing metrics cover the servoing phase only, and
 // reaching the rule counts as converged (convergence_time_s is the tolerance time if it was
 // reached, else the termination time). The run driver (sim/run.hpp) adds status,
@@ -53,6 +73,11 @@ struct MetricsParams {
   int image_width_px = 2800, image_height_px = 2800;
   bool count_dropped_frames = true;      ///< rendered perception: an instant without a frame counts
   std::vector<double> gust_end_times_s;  ///< for gust_recovery_s
+  double success_radius_m = 0.1;         ///< outcome settled: position radius, m
+  double success_yaw_rad = 0.1;          ///< … yaw error, rad
+  double settle_window_s = 3.0;          ///< … over the last this long, s
+  double outer_period_s = 0.03;          ///< Ts: the time one step stands for
+  double ground_depth_m = 0.002;         ///< ground plane below z_N = 0 (altitude reference)
 };
 
 class MetricsAccumulator final : public StepObserver {
@@ -69,6 +94,12 @@ class MetricsAccumulator final : public StepObserver {
   void AccumulateCamera(const StepRecord& r);
   /// Feature error, convergence, gust recovery, deviation after convergence.
   void AccumulateConvergence(const StepRecord& r);
+  /// Altitude, speed, target loss and re-acquisition, the settled interval.
+  void AccumulateOutcome(const StepRecord& r);
+  /// Within the success radius for the last settle_window_s of the servoing.
+  bool Settled() const;
+  /// The outcome rule of the header from what was accumulated.
+  const char* Outcome(const RunSummary& summary, bool converged) const;
 
   static constexpr double kObserverTransientS = 1.0;
   static constexpr double kSettleS = 0.3;
@@ -89,6 +120,10 @@ class MetricsAccumulator final : public StepObserver {
   std::array<double, 4> last_error_{};
   long frames_lost_ = 0, frames_dropped_ = 0, solver_failures_ = 0, empc_outside_ = 0;
   std::vector<double> solve_ms_;
+  double min_altitude_ = 1e300, max_speed_ = 0.0, lost_time_ = 0.0, last_valid_t_ = -1.0;
+  double settle_since_ = -1.0;
+  long reacquisitions_ = 0;
+  bool seen_ = false, prev_valid_ = false;
   std::vector<std::string> sequence_;
   std::vector<double> switch_times_;
 };

@@ -84,6 +84,12 @@ OuterLoop MakeOuterLoop(const Scenario& s) {
   sp.q_diag = s.nmpc.q_diag;
   sp.x_ref = s.nmpc.x_ref;
   sp.landing = s.landing;
+  sp.lost_target = s.lost_target;
+  sp.lost_target.image_width_px = s.camera.width_px;
+  sp.lost_target.image_height_px = s.camera.height_px;
+  // Hover never uses the measurement: no lost-target law under it.
+  if (s.controller_type == ControllerType::kHover)
+    sp.lost_target.policy = LostTargetPolicyKind::kThesis;
   sp.square_wave_study = s.controller_type == ControllerType::kAttitudeSquareWave;
   sp.square_wave = s.square_wave;
   sp.mass_kg = s.mass_kg;

@@ -32,6 +32,11 @@ MetricsParams MetricsParamsOf(const Scenario& s, std::vector<double> gust_ends) 
   m.image_height_px = s.camera.height_px;
   m.count_dropped_frames = s.camera_enabled && s.perception_mode == PerceptionMode::kRendered;
   m.gust_end_times_s = std::move(gust_ends);
+  m.success_radius_m = s.success_radius_m;
+  m.success_yaw_rad = s.success_yaw_rad;
+  m.settle_window_s = s.settle_window_s;
+  m.outer_period_s = s.outer_period_s;
+  m.ground_depth_m = s.safety.ground_depth_m;
   return m;
 }
 
@@ -62,6 +67,9 @@ RunResult RunScenario(const Scenario& scenario, const RunOptions& options) {
     // Stop at the first non-finite signal: keep the log up to there and record where.
     numerical_error = e.what();
     result.summary.wall_time_s = 0;
+    result.summary.numerical_error = numerical_error;
+    result.summary.safety = loop.safety_report();
+    result.summary.landed = loop.landed();
   }
   log.Close();
 

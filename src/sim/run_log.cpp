@@ -16,7 +16,8 @@ std::string LogCsvHeader() {
          "v1_hat,v2_hat,v3_hat,psi_rate_d,f1_d,f2_d,f3_d,phi_d,theta_d,psi_d,thrust_d,"
          "rotor1,rotor2,rotor3,rotor4,wind_n,wind_e,wind_d,"
          "pt1_col,pt1_row,pt2_col,pt2_row,pt3_col,pt3_row,pt4_col,pt4_row,"
-         "vp1_u,vp1_n,vp2_u,vp2_n,vp3_u,vp3_n,vp4_u,vp4_n";
+         "vp1_u,vp1_n,vp2_u,vp2_n,vp3_u,vp3_n,vp4_u,vp4_n,"
+         "vsens1,vsens2,vsens3,acc_b1,acc_b2,acc_b3";
 }
 
 std::string LogCsvRow(const StepRecord& r) {
@@ -61,6 +62,9 @@ std::string LogCsvRow(const StepRecord& r) {
     l << r.feature_detail.uv_V_m[k].x();
     l << r.feature_detail.uv_V_m[k].y();
   }
+  // Onboard velocity sensor (V, m/s; NaN when absent) and accelerometer (B, m/s²).
+  for (int i = 0; i < 3; ++i) l << (r.velocity_sensor.valid ? r.velocity_sensor.v_V[i] : kNaN);
+  for (int i = 0; i < 3; ++i) l << r.imu.specific_force_B[i];
   return l.str();
 }
 

@@ -142,6 +142,7 @@ void VisitObserver(Scenario& s, V& v) {
   v.Vec("observer.alpha2", s.observer.alpha2, Positive);
   v.Enum("observer.init", s.observer.init);
   v.Enum("observer.velocity_source", s.velocity_source);
+  v.Num("observer.gap_reset_s", s.observer.gap_reset_s, NonNegative);
 }
 
 template <class V>
@@ -165,6 +166,12 @@ void VisitImu(Scenario& s, V& v) {
   v.Num("imu.rate_noise_std_radps", s.imu.rate_noise_std_radps, NonNegative);
   v.Vec("imu.attitude_bias_rad", s.imu.attitude_bias_rad, AnyFinite);
   v.Vec("imu.gyro_bias_radps", s.imu.gyro_bias_radps, AnyFinite);
+  v.Num("imu.accel_noise_std_mps2", s.imu.accel_noise_std_mps2, NonNegative);
+  v.Vec("imu.accel_bias_mps2", s.imu.accel_bias_mps2, AnyFinite);
+  v.Bool("velocity_sensor.enabled", s.velocity_sensor.enabled);
+  v.Num("velocity_sensor.noise_std_mps", s.velocity_sensor.noise_std_mps, NonNegative);
+  v.Vec("velocity_sensor.bias_mps", s.velocity_sensor.bias_mps, AnyFinite);
+  v.Num("velocity_sensor.rate_hz", s.velocity_sensor.rate_hz, NonNegative);
 }
 
 template <class V>
@@ -178,6 +185,17 @@ void VisitController(Scenario& s, V& v) {
   v.Num("controller.landing.touchdown_height_m", s.landing.touchdown_height_m, Positive);
   v.Num("controller.z_star_m", s.z_star_m, Positive);
   v.Num("controller.lost_hold_s", s.lost_hold_s, NonNegative);
+  LostTargetParams& l = s.lost_target;
+  v.Enum("controller.lost_target.policy", l.policy);
+  v.Num("controller.lost_target.hold_s", l.hold_s, NonNegative);
+  v.Num("controller.lost_target.velocity_gain_per_s", l.velocity_gain_per_s, Positive);
+  v.Num("controller.lost_target.max_horizontal_accel_mps2", l.max_horizontal_accel_mps2, Positive);
+  v.Num("controller.lost_target.brake_speed_mps", l.brake_speed_mps, Positive);
+  v.Num("controller.lost_target.search_climb_rate_mps", l.search_climb_rate_mps, NonNegative);
+  v.Num("controller.lost_target.search_ceiling_m", l.search_ceiling_m, Positive);
+  v.Num("controller.lost_target.backtrack_speed_mps", l.backtrack_speed_mps, NonNegative);
+  v.Num("controller.lost_target.centre_speed_mps", l.centre_speed_mps, Positive);
+  v.Num("controller.lost_target.handover_margin", l.handover_margin, NonNegative);
   v.Enum("controller.delay.mode", s.delay_mode);
   v.Num("controller.delay.fixed_s", s.fixed_delay_s, NonNegative);
   v.Num("controller.delay.loop_rate_hz", s.loop_rate_hz, Positive);
@@ -259,9 +277,25 @@ void VisitFaults(Scenario& s, V& v) {
 }
 
 template <class V>
+void VisitSafety(Scenario& s, V& v) {
+  SafetyParams& p = s.safety;
+  v.Enum("safety.on_crash", p.on_crash);
+  v.Num("safety.altitude_floor_m", p.altitude_floor_m, NonNegative);
+  v.Num("safety.flyaway_distance_m", p.flyaway_distance_m, NonNegative);
+  v.Num("safety.altitude_ceiling_m", p.altitude_ceiling_m, NonNegative);
+  v.Num("safety.touchdown_max_normal_speed_mps", p.touchdown_max_normal_speed_mps, Positive);
+  v.Num("safety.touchdown_max_tangential_speed_mps", p.touchdown_max_tangential_speed_mps,
+        Positive);
+  v.Num("safety.touchdown_max_tilt_rad", p.touchdown_max_tilt_rad, Positive);
+}
+
+template <class V>
 void VisitOutputs(Scenario& s, V& v) {
   v.Int("output.frames_every", s.frames_every, PositiveInt);
   v.Num("metrics.convergence_tolerance", s.convergence_tolerance, Positive);
+  v.Num("metrics.success_radius_m", s.success_radius_m, Positive);
+  v.Num("metrics.success_yaw_rad", s.success_yaw_rad, Positive);
+  v.Num("metrics.settle_window_s", s.settle_window_s, Positive);
 }
 
 /// Every key, in the order of the resolved YAML.
@@ -283,6 +317,7 @@ void VisitScenario(Scenario& s, V& v) {
   VisitFovAdjustment(s, v);
   VisitInnerLoop(s, v);
   VisitFaults(s, v);
+  VisitSafety(s, v);
   VisitOutputs(s, v);
 }
 
@@ -784,6 +819,22 @@ void ValidateSensorsAndFiles(const Scenario& s, const std::string& source) {
   if (!std::filesystem::is_regular_file(s.model)) {
     fail("model", "expected an existing MJCF file, got '" + s.model + "'");
   }
+  if (s.lost_target.policy == LostTargetPolicyKind::kRecover && !s.velocity_sensor.enabled) {
+    fail("controller.lost_target.policy",
+         "expected 'thesis' when velocity_sensor.enabled is false (the recover law brakes with "
+         "the velocity sensor)");
+  }
+  if (s.lost_target.handover_margin >= 0.5) {
+    fail("controller.lost_target.handover_margin",
+         "expected a fraction of the smaller image side in [0, 0.5), got " +
+             FormatDouble(s.lost_target.handover_margin));
+  }
+  if (s.safety.altitude_ceiling_m > 0 &&
+      s.lost_target.search_ceiling_m >= s.safety.altitude_ceiling_m) {
+    fail("controller.lost_target.search_ceiling_m",
+         "expected below safety.altitude_ceiling_m (" + FormatDouble(s.safety.altitude_ceiling_m) +
+             " m), got " + FormatDouble(s.lost_target.search_ceiling_m));
+  }
 }
 
 /// Checks that involve several keys or the file system.
@@ -891,6 +942,16 @@ const EnumNames<NanInjectionStage>& Names(NanInjectionStage) {
   return n;
 }
 
+const EnumNames<OnCrash>& Names(OnCrash) {
+  static const EnumNames<OnCrash> n{{"stop", OnCrash::kStop}, {"continue", OnCrash::kContinue}};
+  return n;
+}
+const EnumNames<LostTargetPolicyKind>& Names(LostTargetPolicyKind) {
+  static const EnumNames<LostTargetPolicyKind> n{{"recover", LostTargetPolicyKind::kRecover},
+                                                 {"thesis", LostTargetPolicyKind::kThesis}};
+  return n;
+}
+
 std::string DefaultModelPath() { return PlantParams{}.model_path; }
 
 Scenario ParseScenario(const std::string& yaml_text, const std::string& source,
@@ -924,6 +985,8 @@ Scenario ParseScenario(const std::string& yaml_text, const std::string& source,
   s.empc.z_star_m = s.z_star_m;
   s.empc_loop.lost_hold_s = s.lost_hold_s;
   s.observer.z_star_m = s.z_star_m;
+  s.imu.gravity_mps2 = s.gravity_mps2;
+  s.safety.target_centre_N = s.target.centroid_N();
   s.inner_loop.inertia_B = s.inertia_diag_kgm2.asDiagonal();
   ValidateScenario(s, source);
   return s;

@@ -20,13 +20,16 @@
 #include "control/attitude_reference.hpp"
 #include "control/empc/empc_outer_loop.hpp"
 #include "control/landing.hpp"
+#include "control/lost_target.hpp"
 #include "control/nmpc/nmpc_outer_loop.hpp"
 #include "disturbance/drag.hpp"
 #include "disturbance/wind.hpp"
 #include "estimation/high_gain_observer.hpp"
 #include "features/feature_params.hpp"
+#include "safety/safety_monitor.hpp"
 #include "sensing/camera_sensor.hpp"
 #include "sensing/imu.hpp"
+#include "sensing/velocity_sensor.hpp"
 #include "sim/command_queue.hpp"
 #include "sim/fault_injection.hpp"
 
@@ -64,6 +67,8 @@ const EnumNames<empc::EmpcForm>& Names(empc::EmpcForm);
 const EnumNames<CameraFaultMode>& Names(CameraFaultMode);
 const EnumNames<ImuFaultMode>& Names(ImuFaultMode);
 const EnumNames<NanInjectionStage>& Names(NanInjectionStage);
+const EnumNames<OnCrash>& Names(OnCrash);
+const EnumNames<LostTargetPolicyKind>& Names(LostTargetPolicyKind);
 /// The scenario name of an enum value (e.g. "nmpc").
 template <class E>
 const char* NameOf(E value) {
@@ -138,8 +143,11 @@ struct Scenario {
     return !wind_constant_ned_mps.isZero() || !wind_gusts.empty() || dryden_enabled;
   }
 
-  // ---- IMU ----
-  ImuParams imu;  ///< white noise and constant biases
+  // ---- IMU and the onboard velocity sensor ----
+  ImuParams imu;  ///< white noise and constant biases (gyro, attitude, accelerometer)
+  /// Optical-flow / odometry velocity in V (noise, bias, rate): what the lost-target law brakes
+  /// with and what re-initialises the observer after a gap.
+  VelocitySensorParams velocity_sensor;
 
   // ---- Control ----
   ControllerType controller_type = ControllerType::kNmpc;
@@ -149,7 +157,10 @@ struct Scenario {
   double termination_weighted_error = 0.0;
   LandingParams landing;
   double z_star_m = 1.0;     ///< desired height Z* (§3.8.1)
-  double lost_hold_s = 0.5;  ///< hold the last command this long when the target is lost
+  double lost_hold_s = 0.5;  ///< policy thesis: hold the last command this long, then hover
+  /// What happens while the target is lost (control/lost_target.hpp): recover (hold, brake,
+  /// search) or thesis (hold lost_hold_s, then hover open loop).
+  LostTargetParams lost_target;
   /// Computation delay: none | measured (the controller's wall-clock solve time; breaks
   /// byte-identical reruns) | fixed (fixed_delay_s) | rate (the controller runs at
   /// loop_rate_hz and its command takes effect one loop period later, e.g. the thesis's
@@ -185,9 +196,15 @@ struct Scenario {
   /// health check must stop the run there with a located error.
   NanInjectionParams inject_nan;
 
+  // ---- Safety (safety/safety_monitor.hpp): crash, touchdown and fly-away decisions ----
+  SafetyParams safety;
+
   // ---- Outputs ----
   int frames_every = 1;                 ///< with --frames: write every n-th camera frame
   double convergence_tolerance = 0.02;  ///< |s − s_ref|∞ below which a step counts as converged
+  double success_radius_m = 0.1;        ///< outcome settled: within this of the goal position
+  double success_yaw_rad = 0.1;         ///< … and this of the goal yaw
+  double settle_window_s = 3.0;         ///< … for (at least) the last this long of the run
 };
 
 /// Load a scenario file and apply `key=value` overrides (values are YAML). Throws ScenarioError.

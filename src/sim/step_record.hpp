@@ -5,6 +5,7 @@
 #include "common/signals.hpp"
 #include "control/outer_loop.hpp"
 #include "features/feature_pipeline.hpp"
+#include "safety/safety_monitor.hpp"
 #include "sensing/renderer.hpp"
 
 namespace ibvs {
@@ -17,8 +18,9 @@ struct StepRecord {
   Vec3 v_V_true = Vec3::Zero();  ///< true velocity expressed in V
   Vec3 wind_N = Vec3::Zero();    ///< air velocity at the vehicle, m/s in N
   ImuReading imu;
-  const CameraFrame* frame = nullptr;  ///< frame delivered at this instant (null: none)
-  TargetPointsPx points;               ///< extraction result (real image, px)
+  VelocityMeasurement velocity_sensor;  ///< onboard velocity sensor (V frame)
+  const CameraFrame* frame = nullptr;   ///< frame delivered at this instant (null: none)
+  TargetPointsPx points;                ///< extraction result (real image, px)
   std::array<Vec2, kNumTargetPoints> true_points_px{};  ///< (2.15)–(2.16) of the disc centres
   FeatureIntermediates feature_detail;  ///< metric and virtual-plane points, raw moments
   FeatureMeasurement features;          ///< measured s (valid == false when not measured)
@@ -51,6 +53,9 @@ struct RunSummary {
   double sim_time_s = 0.0;
   double wall_time_s = 0.0;
   StageWallTimes stages;
+  SafetyReport safety;          ///< impacts, fly-away, why the run was stopped early (if it was)
+  bool landed = false;          ///< the §4.4.1 landing reached touchdown
+  std::string numerical_error;  ///< non-empty: a health check stopped the run (its message)
 };
 
 }  // namespace ibvs

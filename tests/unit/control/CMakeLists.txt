@@ -1,5 +1,5 @@
 ibvs_add_test(test_control
   SOURCES test_mixer.cpp test_attitude_pd.cpp test_input_transform.cpp test_fov_adjustment.cpp
-          test_supervisor.cpp test_outer_loop_contract.cpp
+          test_supervisor.cpp test_outer_loop_contract.cpp test_lost_target.cpp
   LIBS ibvs_control
   LABELS unit)

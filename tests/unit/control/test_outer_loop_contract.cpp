@@ -1,11 +1,13 @@
 // One contract suite run over every OuterLoopController (Crocoddyl's pattern: the same tests
 // for every implementation of an interface): NMPC with fixed bounds, NMPC with the adjustment
-// law (3.27)–(3.29), EMPC + yaw law, hover, and the Supervisor over the NMPC.
+// law (3.27)–(3.29), EMPC + yaw law, hover, and the Supervisor over the NMPC (with the thesis
+// lost-target policy, and with the recover law of control/lost_target.hpp).
 //   1. never throws and returns finite commands, for valid inputs across the envelope and for
 //      invalid ones (NaN features or velocity, a lost target);
 //   2. bounded: the set-point (3.23) of every command respects the law's roll/pitch bounds
 //      (NMPC), input box (EMPC) or is hover;
-//   3. without a measurement: the last command is held for lost_hold_s, then hover (u = 0);
+//   3. without a measurement: the last command is held for lost_hold_s, then hover (u = 0) —
+//      or, with the recover law, held for its hold_s, then its brake/search phases (bounded);
 //   4. recovery: when the measurement returns, the law runs again.
 #include <gtest/gtest.h>
 
@@ -31,8 +33,9 @@ struct Implementation {
   std::function<std::unique_ptr<OuterLoopController>()> make;
   double tilt_max_rad;    ///< bound on |φ_d|, |θ_d| of (3.23)
   double f_max_mps2;      ///< bound on |f_i|
-  bool holds_and_hovers;  ///< has the lost-target policy (every law except hover itself)
+  bool holds_and_hovers;  ///< has the thesis lost-target policy (every law except hover, recover)
   const char* law_mode;   ///< diagnostics().mode while servoing (one of them)
+  bool recovers = false;  ///< has the recover law instead
 };
 
 NmpcOuterLoopParams Nmpc(bool adaptive) {
@@ -62,10 +65,18 @@ std::vector<Implementation> Implementations() {
       {"hover", [] { return std::make_unique<HoverHold>(); }, 0.0, 0.0, false, "hover"},
       {"supervisor(nmpc)",
        [] {
+         SupervisorParams sp;
+         sp.lost_target.policy = LostTargetPolicyKind::kThesis;
+         return std::make_unique<Supervisor>(sp, std::make_unique<NmpcOuterLoop>(Nmpc(false)));
+       },
+       0.1, 2 * kG, true, "nmpc"},
+      // The recover law's horizontal |f| ≤ 3 m/s² tilts up to atan(3 / 9.8) = 0.30 rad.
+      {"supervisor(nmpc, recover)",
+       [] {
          return std::make_unique<Supervisor>(SupervisorParams{},
                                              std::make_unique<NmpcOuterLoop>(Nmpc(false)));
        },
-       0.1, 2 * kG, true, "nmpc"},
+       0.2973, 2 * kG, false, "nmpc", true},
   };
 }
 
@@ -132,6 +143,10 @@ TEST(OuterLoopContract, InvalidInputsGiveFiniteCommandsAndNeverReachTheLaw) {
       if (impl.holds_and_hovers) {
         EXPECT_STREQ(c->diagnostics().mode, "hold") << impl.name;
       }
+      if (impl.recovers) {  // its hold is 0.1 s: the last input (at 0.12 s) is past it
+        const std::string mode = c->diagnostics().mode;
+        EXPECT_TRUE(mode == "hold" || mode == "brake" || mode == "search_climb") << mode;
+      }
     }
   }
 }
@@ -150,6 +165,17 @@ TEST(OuterLoopContract, HoldTheLastCommandThenHoverThenRecover) {
     for (; t < t_last_valid + kHoldS + 0.3; t += 0.03) {
       const OuterCommand u = c->Compute(Lost(t));
       const bool holding = t - t_last_valid <= kHoldS;
+      if (impl.recovers) {  // hold for LostTargetParams::hold_s, then brake and search
+        const bool hold = t - t_last_valid <= LostTargetParams{}.hold_s + 1e-9;
+        const std::string mode = c->diagnostics().mode;
+        EXPECT_TRUE(hold ? mode == "hold" : mode == "brake" || mode == "search_climb")
+            << impl.name << " t " << t << " " << mode;
+        if (hold) {
+          EXPECT_EQ(u.f_V, last.f_V) << impl.name << " t " << t;
+        }
+        ExpectBounded(impl, u, "lost");
+        continue;
+      }
       if (!impl.holds_and_hovers) {
         EXPECT_EQ(u.f_V, Vec3::Zero()) << impl.name;
         continue;
@@ -162,7 +188,7 @@ TEST(OuterLoopContract, HoldTheLastCommandThenHoverThenRecover) {
     // Recovery: the law runs again as soon as the measurement returns.
     const OuterCommand u = c->Compute(Input(t, s, Vec3::Zero()));
     ExpectBounded(impl, u, "recovery");
-    if (impl.holds_and_hovers) {
+    if (impl.holds_and_hovers || impl.recovers) {
       EXPECT_STRNE(c->diagnostics().mode, "hold") << impl.name;
       EXPECT_STRNE(c->diagnostics().mode, "hover") << impl.name;
       EXPECT_GT(u.f_V.norm() + std::fabs(u.psi_rate_d), 0.0) << impl.name;  // not hover

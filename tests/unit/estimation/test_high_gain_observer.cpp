@@ -231,6 +231,82 @@ TEST(HighGainObserver, StableWithCameraFrames) {
   EXPECT_LT(lost.max_err_after_0p2, 1e-2);
 }
 
+// ---- (c') gaps: bounded prediction, frozen estimate, re-initialisation -----------------------
+// Camera every 0.03 s; no measurement over [1, 4) s while an unmodelled acceleration of
+// 0.5 m/s² (a gust through drag, say) acts on v1 — the observer's model cannot know it.
+// gap_reset_s = 0 (the thesis): the prediction integrates the model for the whole gap and
+// ends it with at least the 3 s × 0.5 m/s² = 1.5 m/s of the unmodelled acceleration (more
+// through the ψ̇ coupling of the drifting ŝ): > 1 m/s. Default 0.2 s: the prediction stops
+// at the 7th missing frame (0.21 s > 0.2 s), the estimate is frozen, and the first frame after
+// the gap re-initialises ξ̂ from the velocity hint (here the true velocity, as an ideal onboard
+// velocity sensor would give): v̂ equals the hint there and the error is < 1e-2 m/s 0.2 s later.
+struct GapRun {
+  double err_end_of_gap = 0.0;  ///< at the last frame of the gap
+  double err_after_0p2 = 0.0;
+  double frozen_drift = 0.0;  ///< largest change of v̂ while stale
+  int stale_from_frame = -1;  ///< first missing frame (1-based) reported stale
+  long reinitialisations = 0;
+  double hint_mismatch = 0.0;  ///< |v̂ − hint| at the first frame after the gap
+};
+
+GapRun RunGap(double gap_reset_s) {
+  HighGainObserverParams prm;
+  prm.gap_reset_s = gap_reset_s;
+  HighGainObserver obs(prm);
+  Vec6d x = InitialTruth();
+  const double h = 0.0005, ts = 0.03;
+  obs.Update(ts, x.head<3>(), Command(0.0));
+  GapRun g;
+  Vec3 frozen = Vec3::Constant(kNaN);
+  int missing = 0;
+  for (int k = 1; k * ts <= 5.0 + 1e-9; ++k) {
+    const double t0 = (k - 1) * ts, t1 = k * ts;
+    const OuterCommand u = Command(t0);
+    const bool lost = t1 >= 1.0 && t1 < 4.0;
+    for (int j = 0; j < 60; ++j) {
+      Rk4(x, u, h);
+      if (lost) x[3] += 0.5 * h;  // unmodelled acceleration on v1
+    }
+    obs.SetVelocityHint(x.tail<3>());
+    obs.Update(ts, lost ? Vec3::Constant(kNaN) : Vec3(x.head<3>()), u);
+    const Vec3 v_hat = obs.estimate().v_V;
+    const double err = (v_hat - x.tail<3>()).norm();
+    if (lost) {
+      ++missing;
+      if (obs.stale() && g.stale_from_frame < 0) {
+        g.stale_from_frame = missing;
+        frozen = v_hat;
+      }
+      if (obs.stale()) g.frozen_drift = std::max(g.frozen_drift, (v_hat - frozen).norm());
+      g.err_end_of_gap = err;
+    } else if (t1 >= 4.0 && t1 < 4.0 + ts) {
+      g.hint_mismatch = err;  // the hint is the truth
+    } else if (t1 > 4.2) {
+      g.err_after_0p2 = std::max(g.err_after_0p2, err);
+    }
+  }
+  g.reinitialisations = obs.reinitialisations();
+  return g;
+}
+
+TEST(HighGainObserver, GapsStopThePredictionAndReinitialiseFromTheHint) {
+  const GapRun thesis = RunGap(0.0), reset = RunGap(0.2);
+  std::printf(
+      "3-s gap, 0.5 m/s^2 unmodelled: thesis error at the end of the gap %.3f m/s; "
+      "reset: stale from frame %d, frozen drift %.1e, error at return %.1e, after 0.2 s "
+      "%.1e m/s\n",
+      thesis.err_end_of_gap, reset.stale_from_frame, reset.frozen_drift, reset.hint_mismatch,
+      reset.err_after_0p2);
+  EXPECT_EQ(thesis.stale_from_frame, -1);
+  EXPECT_EQ(thesis.reinitialisations, 0);
+  EXPECT_GT(thesis.err_end_of_gap, 1.0);
+  EXPECT_EQ(reset.stale_from_frame, 7);
+  EXPECT_EQ(reset.frozen_drift, 0.0);
+  EXPECT_EQ(reset.reinitialisations, 1);
+  EXPECT_LT(reset.hint_mismatch, 1e-12);
+  EXPECT_LT(reset.err_after_0p2, 1e-2);
+}
+
 // ---- (d) discrete error dynamics ---------------------------------------------------------------
 // Spectral radius of the one-update error transition < 1 for dt up to 0.03 s, ψ̇ up to 2 rad/s,
 // 1 or 10 substeps. At ψ̇ = 0 the eigenvalues are exactly e^{−100 dt} and e^{−900 dt}; forward

@@ -176,5 +176,124 @@ TEST(Metrics, FinalYawErrorIsModuloAHalfTurn) {
   EXPECT_NEAR(j["final_yaw_error_rad"].get<double>(), -0.05, 1e-12);
 }
 
+// ---- Outcome (issue 13): every rule on hand-made sequences --------------------------------
+// Steps every 0.03 s (MetricsParams::outer_period_s), the vehicle at the goal unless moved.
+std::vector<StepRecord> Steps(int n, double e1, const CameraFrame* f) {
+  std::vector<StepRecord> v;
+  for (int k = 0; k < n; ++k) v.push_back(Step(k, 0.03 * k, e1, f));
+  return v;
+}
+
+nlohmann::ordered_json Outcome(const std::vector<StepRecord>& steps, const RunSummary& sum) {
+  MetricsAccumulator m(Params());
+  for (const StepRecord& r : steps) m.OnStep(r);
+  return m.Json(sum);
+}
+
+TEST(MetricsOutcome, ConvergedAndSettledAreSuccesses) {
+  const CameraFrame f;
+  auto j = Outcome(Steps(10, 0.01, &f), RunSummary{});
+  EXPECT_EQ(j["outcome"], "converged");
+  EXPECT_TRUE(j["success"].get<bool>());
+  // Feature error 0.05 (not converged) but at the goal pose for 3 s (101 steps: 0 … 3.0 s).
+  j = Outcome(Steps(101, 0.05, &f), RunSummary{});
+  EXPECT_EQ(j["outcome"], "settled");
+  EXPECT_TRUE(j["success"].get<bool>());
+  EXPECT_DOUBLE_EQ(j["settle_time_s"].get<double>(), 0.0);
+}
+
+TEST(MetricsOutcome, SettledNeedsTheWholeWindowWithinTheRadiusAndYaw) {
+  const CameraFrame f;
+  std::vector<StepRecord> steps = Steps(121, 0.05, &f);            // 0 … 3.6 s
+  for (int k = 0; k < 20; ++k) steps[k].truth.p_NB_N.x() += 0.11;  // outside until t = 0.57
+  auto j = Outcome(steps, RunSummary{});
+  EXPECT_EQ(j["outcome"], "settled");  // within from 0.6 s to 3.6 s: the whole 3-s window
+  EXPECT_NEAR(j["settle_time_s"].get<double>(), 0.6, 1e-12);
+  steps.pop_back();  // … to 3.57 s: 2.97 s
+  EXPECT_EQ(Outcome(steps, RunSummary{})["outcome"], "not_settled");
+  steps[30].truth.p_NB_N.y() += 0.099;                             // 0.099 m: still within
+  steps[40].truth.R_NB = RotationFromEuler(EulerRPY{0, 0, 0.11});  // yaw 0.11 rad: outside
+  j = Outcome(steps, RunSummary{});
+  EXPECT_EQ(j["outcome"], "not_settled");  // within only from 1.23 s: 2.34 s < 3 s
+  EXPECT_TRUE(j["settle_time_s"].is_null());
+  EXPECT_FALSE(j["success"].get<bool>());
+}
+
+TEST(MetricsOutcome, TargetLostWhenTheRunEndsWithoutAMeasurementForOverHalfASecond) {
+  const CameraFrame f;
+  std::vector<StepRecord> steps = Steps(60, 0.05, &f);
+  for (StepRecord& r : steps) r.truth.p_NB_N.x() += 1.0;  // not settled
+  for (int k = 42; k < 60; ++k) steps[k] = Step(k, 0.03 * k, std::nan(""), &f);
+  for (int k = 42; k < 60; ++k) steps[k].truth.p_NB_N.x() += 1.0;
+  // Last valid at 1.23 s, last step at 1.77 s: 0.54 s > 0.5 s.
+  auto j = Outcome(steps, RunSummary{});
+  EXPECT_EQ(j["outcome"], "target_lost");
+  EXPECT_NEAR(j["time_target_lost_s"].get<double>(), 18 * 0.03, 1e-12);
+  EXPECT_EQ(j["reacquisitions"], 0);
+  steps.resize(57);  // 0.45 s without a measurement: not (yet) lost for good
+  j = Outcome(steps, RunSummary{});
+  EXPECT_EQ(j["outcome"], "not_settled");
+}
+
+TEST(MetricsOutcome, ReacquisitionsAndTimeLostCountFromTheFirstMeasurement) {
+  const CameraFrame f;
+  // invalid ×2 (before the first measurement: not counted), valid, invalid ×3, valid,
+  // invalid ×2, valid.
+  const double n = std::nan("");
+  const std::vector<double> e{n, n, 0.01, n, n, n, 0.01, n, n, 0.01};
+  std::vector<StepRecord> steps;
+  for (size_t k = 0; k < e.size(); ++k) steps.push_back(Step(k, 0.03 * k, e[k], &f));
+  const auto j = Outcome(steps, RunSummary{});
+  EXPECT_EQ(j["reacquisitions"], 2);
+  EXPECT_NEAR(j["time_target_lost_s"].get<double>(), 5 * 0.03, 1e-12);
+}
+
+TEST(MetricsOutcome, SafetyEventsDecideBeforeConvergence) {
+  const CameraFrame f;
+  const std::vector<StepRecord> ok = Steps(10, 0.01, &f);
+  RunSummary crash;
+  ImpactEvent e;
+  e.kind = ImpactEvent::Kind::kCrash;
+  e.t_s = 0.2;
+  e.surface = "ground";
+  e.normal_speed_mps = 2.5;
+  crash.safety.events.push_back(e);
+  crash.safety.stop_reason = "crash: ground contact at t=0.200 s";
+  auto j = Outcome(ok, crash);
+  EXPECT_EQ(j["outcome"], "crashed");
+  EXPECT_FALSE(j["success"].get<bool>());
+  EXPECT_EQ(j["impacts"], 1);
+  EXPECT_EQ(j["impact_events"][0]["kind"], "crash");
+  EXPECT_DOUBLE_EQ(j["impact_events"][0]["normal_speed_mps"].get<double>(), 2.5);
+  EXPECT_EQ(j["stop_reason"], "crash: ground contact at t=0.200 s");
+
+  RunSummary touchdown;  // a landing's touchdown is an event but not an impact
+  e.kind = ImpactEvent::Kind::kTouchdown;
+  touchdown.safety.events = {e};
+  touchdown.landed = true;
+  j = Outcome(ok, touchdown);
+  EXPECT_EQ(j["outcome"], "landed");
+  EXPECT_TRUE(j["success"].get<bool>());
+  EXPECT_EQ(j["impacts"], 0);
+  EXPECT_TRUE(j["stop_reason"].is_null());
+
+  RunSummary away;
+  away.safety.flyaway = true;
+  EXPECT_EQ(Outcome(ok, away)["outcome"], "flyaway");
+  RunSummary nan;
+  nan.numerical_error = "non-finite velocity estimate at t=0.1 s";
+  EXPECT_EQ(Outcome(ok, nan)["outcome"], "numerical_error");
+}
+
+TEST(MetricsOutcome, MinimumAltitudeAndMaximumSpeed) {
+  const CameraFrame f;
+  std::vector<StepRecord> steps = Steps(3, 0.01, &f);
+  steps[1].truth.p_NB_N.z() = -0.3;  // 0.298 m above the ground (2 mm below z_N = 0)
+  steps[2].truth.v_NB_N = Vec3(3, 0, 4);
+  const auto j = Outcome(steps, RunSummary{});
+  EXPECT_NEAR(j["min_altitude_m"].get<double>(), 0.298, 1e-12);
+  EXPECT_DOUBLE_EQ(j["max_speed_mps"].get<double>(), 5.0);
+}
+
 }  // namespace
 }  // namespace ibvs

@@ -175,5 +175,24 @@ TEST(Scenario, MissingFileIsAClearError) {
   }
 }
 
+// Issue 13 keys: the recover law needs the velocity sensor; the search ceiling stays below the
+// fly-away ceiling; the hand-over margin is a fraction below one half; enums by name.
+TEST(Scenario, SafetyAndLostTargetKeysAreValidated) {
+  ExpectMentions(ErrorOf("", {"velocity_sensor.enabled=false"}),
+                 {"controller.lost_target.policy", "expected 'thesis'", "velocity_sensor"});
+  EXPECT_NO_THROW(
+      DefaultScenario({"velocity_sensor.enabled=false", "controller.lost_target.policy=thesis"}));
+  ExpectMentions(ErrorOf("", {"controller.lost_target.search_ceiling_m=12"}),
+                 {"controller.lost_target.search_ceiling_m", "safety.altitude_ceiling_m", "12"});
+  ExpectMentions(ErrorOf("", {"controller.lost_target.handover_margin=0.5"}),
+                 {"controller.lost_target.handover_margin", "[0, 0.5)"});
+  ExpectMentions(ErrorOf("", {"safety.on_crash=halt"}), {"safety.on_crash", "stop", "continue"});
+  ExpectMentions(ErrorOf("", {"metrics.settle_window_s=0"}), {"metrics.settle_window_s", "> 0"});
+  const Scenario s = DefaultScenario({"safety.on_crash=continue", "safety.altitude_floor_m=0.2"});
+  EXPECT_EQ(s.safety.on_crash, OnCrash::kContinue);
+  EXPECT_DOUBLE_EQ(s.safety.altitude_floor_m, 0.2);
+  EXPECT_EQ(s.lost_target.policy, LostTargetPolicyKind::kRecover);  // the default
+}
+
 }  // namespace
 }  // namespace ibvs

@@ -1,0 +1,103 @@
+#include "control/lost_target.hpp"
+
+#include <algorithm>
+#include <limits>
+
+namespace ibvs {
+
+const char* ToString(LostTargetPhase p) {
+  switch (p) {
+    case LostTargetPhase::kHold:
+      return "hold";
+    case LostTargetPhase::kBrake:
+      return "brake";
+    case LostTargetPhase::kSearchClimb:
+      return "search_climb";
+    case LostTargetPhase::kSearchHold:
+      return "search_hold";
+    case LostTargetPhase::kReacquire:
+      return "reacquire";
+  }
+  return "?";
+}
+
+Vec3 BacktrackDirectionV(const ImageMoments& s) {
+  const Vec3 d(s.s1, s.s2, 0.0);
+  return d.allFinite() && d.norm() > 0 ? Vec3(d / d.norm()) : Vec3::Zero();
+}
+
+double PointsMarginPx(const TargetPointsPx& points, int width_px, int height_px) {
+  double m = std::numeric_limits<double>::infinity();
+  if (!points.valid()) return m;
+  const double W = width_px - 1, H = height_px - 1;
+  for (const Vec2& p : points.point_px) m = std::min({m, p.x(), W - p.x(), p.y(), H - p.y()});
+  return m;
+}
+
+bool LostTargetLaw::Engaged(const OuterLoopInput& in) {
+  const bool usable = MeasurementUsable(in);
+  if (usable) {
+    last_valid_t_s_ = in.t_s;
+    last_s_ = in.features.s;
+  }
+  if (!episode_) {
+    if (usable) return false;
+    episode_ = true;  // a new episode starts with the hold phase
+    episode_start_t_s_ = in.t_s;
+    phase_ = LostTargetPhase::kHold;
+    return true;
+  }
+  if (!usable) return true;  // (re-detected and lost again: reacquire continues for hold_s)
+  const double margin_px = PointsMarginPx(in.points, p_.image_width_px, p_.image_height_px);
+  const double needed_px = p_.handover_margin * std::min(p_.image_width_px, p_.image_height_px);
+  // Within the hold time the servoing simply resumes (a dropout, not a loss).
+  if (phase_ == LostTargetPhase::kHold || margin_px >= needed_px) {
+    episode_ = false;
+    return false;
+  }
+  phase_ = LostTargetPhase::kReacquire;
+  return true;
+}
+
+void LostTargetLaw::OnServo(const OuterLoopInput&, const OuterCommand& u) { last_u_ = u; }
+
+OuterCommand LostTargetLaw::VelocityHold(const Vec3& v_ref_V, const Vec3& v_meas_V) const {
+  OuterCommand u;
+  u.f_V = p_.velocity_gain_per_s * (v_ref_V - v_meas_V);
+  const double fh = u.f_V.head<2>().norm();
+  if (fh > p_.max_horizontal_accel_mps2) u.f_V.head<2>() *= p_.max_horizontal_accel_mps2 / fh;
+  return u;
+}
+
+OuterCommand LostTargetLaw::Compute(const OuterLoopInput& in) {
+  const Vec3& v = in.velocity_sensor.v_V;
+  const double since_valid_s =
+      in.t_s - (std::isnan(last_valid_t_s_) ? episode_start_t_s_ : last_valid_t_s_);
+  if ((phase_ == LostTargetPhase::kHold || phase_ == LostTargetPhase::kReacquire) &&
+      since_valid_s > p_.hold_s) {
+    phase_ = LostTargetPhase::kBrake;
+  }
+  if (phase_ == LostTargetPhase::kBrake && v.norm() < p_.brake_speed_mps) {
+    phase_ = LostTargetPhase::kSearchClimb;
+  }
+  if (phase_ == LostTargetPhase::kSearchClimb && in.height_above_ground_m >= p_.search_ceiling_m) {
+    phase_ = LostTargetPhase::kSearchHold;
+  }
+  switch (phase_) {
+    case LostTargetPhase::kHold:
+      return last_u_;
+    case LostTargetPhase::kBrake:
+    case LostTargetPhase::kSearchHold:
+      return VelocityHold(Vec3::Zero(), v);
+    case LostTargetPhase::kSearchClimb: {
+      Vec3 v_ref = p_.backtrack_speed_mps * BacktrackDirectionV(last_s_);
+      v_ref.z() = -p_.search_climb_rate_mps;  // V's third axis points down
+      return VelocityHold(v_ref, v);
+    }
+    case LostTargetPhase::kReacquire:
+      return VelocityHold(p_.centre_speed_mps * BacktrackDirectionV(last_s_), v);
+  }
+  return {};
+}
+
+}  // namespace ibvs
