@@ -61,6 +61,8 @@ include(GoogleTest)
 # scripts/test's sanitized stage leaves them out (`ctest -L unit -LE asan_slow`; the reasons are
 # there). The normal suite runs them. IBVS_ASAN_SLOW_<executable>: GoogleTest names, `*` = any
 # characters (as in --gtest_filter). A pattern that matches no test is reported by ctest.
+set(IBVS_ASAN_SLOW_test_batch SweepFiles.RobustnessSweepsArePairedAndMeetTheirRequirements
+    SweepRequire.BadRequirementsAreLocated)
 set(IBVS_ASAN_SLOW_test_control AttitudePd.GridOfInitialAttitudesConverges)
 set(IBVS_ASAN_SLOW_test_disturbance DrydenStatistics.VarianceAndWelchPsdAtPhysicsRate)
 set(IBVS_ASAN_SLOW_test_empc EmpcVerification.* EmpcFile.RoundTripIsExactAndDeterministic

@@ -14,8 +14,11 @@ namespace fs = std::filesystem;
 
 const std::vector<std::string>& SummaryMetricKeys() {
   static const std::vector<std::string> keys{
-      "converged",         "convergence_time_s", "final_position_error_m", "final_yaw_error_rad",
-      "min_fov_margin_px", "frames_target_lost", "solver_failures"};
+      "converged", "convergence_time_s", "final_position_error_m", "final_yaw_error_rad",
+      "min_fov_margin_px", "frames_target_lost", "solver_failures",
+      // The outcome taxonomy (empty for a run whose metrics.json predates it).
+      "outcome", "success", "impacts", "min_altitude_m", "max_speed_mps", "time_target_lost_s",
+      "reacquisitions", "settle_time_s"};
   return keys;
 }
 

@@ -8,17 +8,21 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <set>
 #include <sstream>
 
+#include "common/frames.hpp"
 #include "sim/scenario.hpp"
 
 namespace ibvs::batch {
 namespace {
 namespace fs = std::filesystem;
 
-const char* const kTopKeys[] = {"name", "base", "set", "grid", "random", "count", "seed", "digits"};
+const char* const kTopKeys[] = {"name",  "base", "set",    "grid",   "random",
+                                "count", "seed", "digits", "require"};
 constexpr long kMaxRuns = 1000000;
+constexpr long kMaxSampleAttempts = 10000;  ///< rejection-sampling attempts per random sample
 
 /// "source:line" of a node (line 1-based), or "source" when the node has no mark.
 std::string Where(const std::string& source, const YAML::Node& n) {
@@ -143,6 +147,122 @@ void Flatten(const YAML::Node& n, const std::string& prefix, const std::string& 
   }
 }
 
+/// The `require:` section: acceptance constraints on each random sample (rejection sampling).
+struct Requirements {
+  bool target_in_image = false;
+  double margin_px = 0;
+  int target_line = 0;
+  struct Norm {
+    std::string key;
+    double max = 0;
+    int line = 0;
+    size_t random_index = 0;  ///< which random key
+  };
+  std::vector<Norm> max_norm;
+  bool any() const { return target_in_image || !max_norm.empty(); }
+};
+
+double NumberOf(const YAML::Node& n, bool& ok) {
+  ok = n.IsScalar();
+  if (!ok) return 0;
+  try {
+    const double v = n.as<double>();
+    ok = std::isfinite(v);
+    return v;
+  } catch (const YAML::Exception&) {
+    ok = false;
+    return 0;
+  }
+}
+
+const char* const kRequireKeys = "target_in_image: {margin_px: M}, max_norm: {KEY: MAX, ...}";
+
+Requirements ParseRequirements(const YAML::Node& r, const std::string& source,
+                               const std::vector<std::string>& random_keys) {
+  Requirements req;
+  if (!r.IsMap() || r.size() == 0) {
+    throw SweepError(Where(source, r) + ": key 'require': expected a mapping with " + kRequireKeys +
+                     ", got " + FlowText(r));
+  }
+  if (random_keys.empty()) {
+    throw SweepError(Where(source, r) +
+                     ": key 'require': only meaningful with 'random:' (it constrains the "
+                     "random samples)");
+  }
+  for (const auto& kv : r) {
+    const std::string name = kv.first.IsScalar() ? kv.first.Scalar() : FlowText(kv.first);
+    const std::string what = Where(source, kv.first) + ": require '" + name + "': ";
+    if (name == "target_in_image") {
+      const YAML::Node v = kv.second;
+      if (!v.IsMap() || v.size() != 1 || !v["margin_px"]) {
+        throw SweepError(what + "expected {margin_px: M} with a number M >= 0, got " + FlowText(v));
+      }
+      bool ok = false;
+      req.margin_px = NumberOf(v["margin_px"], ok);
+      if (!ok || req.margin_px < 0) {
+        throw SweepError(what + "margin_px: expected a number >= 0, got " +
+                         FlowText(v["margin_px"]));
+      }
+      req.target_in_image = true;
+      req.target_line = LineOf(kv.first);
+    } else if (name == "max_norm") {
+      if (!kv.second.IsMap() || kv.second.size() == 0) {
+        throw SweepError(what + "expected a mapping KEY: MAX (a random key and a number), got " +
+                         FlowText(kv.second));
+      }
+      for (const auto& nk : kv.second) {
+        Requirements::Norm n;
+        n.key = nk.first.IsScalar() ? nk.first.Scalar() : FlowText(nk.first);
+        n.line = LineOf(nk.first);
+        const std::string at =
+            Where(source, nk.first) + ": require 'max_norm' key '" + n.key + "': ";
+        size_t i = 0;
+        while (i < random_keys.size() && random_keys[i] != n.key) ++i;
+        if (i == random_keys.size()) {
+          throw SweepError(at +
+                           "not a key of 'random:' (the constraint applies to sampled values)");
+        }
+        n.random_index = i;
+        bool ok = false;
+        n.max = NumberOf(nk.second, ok);
+        if (!ok || n.max < 0) {
+          throw SweepError(at + "expected a number >= 0, got " + FlowText(nk.second));
+        }
+        req.max_norm.push_back(n);
+      }
+    } else {
+      throw SweepError(Where(source, kv.first) + ": unknown require key '" + name + "' (expected " +
+                       kRequireKeys + ")");
+    }
+  }
+  return req;
+}
+
+/// Euclidean norm of a sampled value (a number or a list of numbers); false if not numeric.
+bool NormOf(const std::string& flow, double& norm) {
+  YAML::Node n;
+  try {
+    n = YAML::Load(flow);
+  } catch (const YAML::Exception&) {
+    return false;
+  }
+  double sum = 0;
+  bool ok = true;
+  if (n.IsSequence()) {
+    for (const YAML::Node& e : n) {
+      const double v = NumberOf(e, ok);
+      if (!ok) return false;
+      sum += v * v;
+    }
+  } else {
+    const double v = NumberOf(n, ok);
+    if (!ok) return false;
+    sum = v * v;
+  }
+  norm = std::sqrt(sum);
+  return true;
+}
+
 long IntegerValue(const YAML::Node& n, const std::string& source, const std::string& key,
                   long min) {
   long v = 0;
@@ -171,6 +291,36 @@ std::string RunId(int index, int total) {
   std::snprintf(buf, sizeof buf, "r%0*d", width, index);
   return buf;
 }
+
+double TargetImageMarginPx(const Scenario& s) {
+  const Mat3 R_NB = RotationFromEuler(EulerRPY::from(s.initial_euler_rpy));
+  const Vec3 p_NC_N = s.initial_position_ned + R_NB * s.camera_offset_body_m;  // C has B's axes
+  const double hl = 0.5 * s.target.board_length_m, hw = 0.5 * s.target.board_width_m;
+  const CameraIntrinsics& K = s.camera;
+  double margin = std::numeric_limits<double>::infinity();
+  for (const Vec3& corner_N :
+       {Vec3(hl, hw, 0), Vec3(-hl, hw, 0), Vec3(-hl, -hw, 0), Vec3(hl, -hw, 0)}) {
+    const Vec3 p_C = R_NB.transpose() * (corner_N - p_NC_N);
+    if (!(p_C.z() > 0)) return -std::numeric_limits<double>::infinity();
+    const Vec2 px = ProjectToPixel(K, p_C);
+    margin = std::min({margin, px.x(), K.width_px - 1 - px.x(), px.y(), K.height_px - 1 - px.y()});
+  }
+  return margin;
+}
+
+namespace {
+/// A scenario loader error of run/sample `what` as a SweepError naming the sweep key it is about.
+SweepError LocatedScenarioError(const std::string& file, const std::vector<SweepKey>& keys,
+                                const std::string& what, const std::string& msg) {
+  for (const SweepKey& k : keys) {
+    if (msg.rfind("--set " + k.key + "=", 0) == 0) {
+      return SweepError(file + ":" + std::to_string(k.line) + ": " + k.section + " key '" + k.key +
+                        "' (" + what + "): " + msg);
+    }
+  }
+  return SweepError(file + ": " + what + ": " + msg);
+}
+}  // namespace
 
 Sweep ParseSweep(const std::string& yaml_text, const std::string& source,
                  const std::string& base_dir) {
@@ -308,6 +458,14 @@ Sweep ParseSweep(const std::string& yaml_text, const std::string& source,
   for (const GridKey& g : grid) sweep.varying_keys.push_back(g.key);
   for (const RandomKey& r : random) sweep.varying_keys.push_back(r.key);
 
+  // ---- require ----
+  Requirements req;
+  if (const YAML::Node r = root["require"]) {
+    std::vector<std::string> random_keys;
+    for (const RandomKey& rk : random) random_keys.push_back(rk.key);
+    req = ParseRequirements(r, source, random_keys);
+  }
+
   // ---- Random samples: sample k depends on (seed, k) only ----
   std::vector<std::vector<std::string>> samples(static_cast<size_t>(count));
   long combos = 1;
@@ -316,15 +474,92 @@ Sweep ParseSweep(const std::string& yaml_text, const std::string& source,
     if (combos * count > kMaxRuns) throw SweepError(source + ": more than 1000000 runs");
   }
   if (combos * count > kMaxRuns) throw SweepError(source + ": more than 1000000 runs");
+  // With require:, the base scenario text is read once; each attempt's scenario is base + set
+  // + the sample (never the grid: every grid combination gets the same samples).
+  std::string base_text;
+  std::vector<std::string> set_overrides;
+  if (req.target_in_image) {
+    std::ifstream in(sweep.base_scenario);
+    std::stringstream t;
+    t << in.rdbuf();
+    if (!in) {
+      throw SweepError(Where(source, base) + ": key 'base': cannot read the scenario file '" +
+                       sweep.base_scenario + "'");
+    }
+    base_text = t.str();
+    for (const auto& f : fixed) set_overrides.push_back(f.first.key + "=" + f.second);
+  }
+  const std::string base_dir_abs = fs::path(sweep.base_scenario).parent_path().string();
+  sweep.sample_attempts.assign(static_cast<size_t>(count), 1);
   for (long k = 0; k < count; ++k) {
-    std::uint64_t state = seed;
-    state = SplitMix64(state) ^ (static_cast<std::uint64_t>(k) * 0xD1B54A32D192ED03ULL);
-    for (const RandomKey& r : random) {
-      std::string text;
-      for (size_t i = 0; i < r.elements.size(); ++i) {
-        text += (i ? ", " : "") + Draw(r.elements[i], state, digits);
+    std::vector<long> rejected(1 + req.max_norm.size(), 0);  // target, then each norm
+    for (long a = 0;; ++a) {
+      if (a == kMaxSampleAttempts) {
+        size_t worst = 0;
+        for (size_t i = 1; i < rejected.size(); ++i) {
+          if (rejected[i] > rejected[worst]) worst = i;
+        }
+        const std::string name =
+            worst == 0 ? "target_in_image" : "max_norm' key '" + req.max_norm[worst - 1].key;
+        const int line = worst == 0 ? req.target_line : req.max_norm[worst - 1].line;
+        throw SweepError(source + ":" + std::to_string(line) + ": require '" + name +
+                         "': random sample " + std::to_string(k) + " has no accepted draw in " +
+                         std::to_string(kMaxSampleAttempts) + " attempts (rejected by it " +
+                         std::to_string(rejected[worst]) +
+                         " times): the random ranges hardly meet the requirement");
       }
-      samples[static_cast<size_t>(k)].push_back(r.is_list ? "[" + text + "]" : text);
+      // Attempt 0 draws from the state of a sweep without require: (same samples); attempt
+      // a > 0 mixes a into it.
+      std::uint64_t state = seed;
+      state = SplitMix64(state) ^ (static_cast<std::uint64_t>(k) * 0xD1B54A32D192ED03ULL);
+      if (a > 0) {
+        std::uint64_t t = static_cast<std::uint64_t>(a) * 0xA24BAED4963EE407ULL;
+        state ^= SplitMix64(t);
+      }
+      std::vector<std::string> sample;
+      for (const RandomKey& r : random) {
+        std::string text;
+        for (size_t i = 0; i < r.elements.size(); ++i) {
+          text += (i ? ", " : "") + Draw(r.elements[i], state, digits);
+        }
+        sample.push_back(r.is_list ? "[" + text + "]" : text);
+      }
+      bool accepted = true;
+      for (size_t i = 0; i < req.max_norm.size() && accepted; ++i) {
+        const Requirements::Norm& n = req.max_norm[i];
+        double norm = 0;
+        if (!NormOf(sample[n.random_index], norm)) {
+          throw SweepError(source + ":" + std::to_string(n.line) + ": require 'max_norm' key '" +
+                           n.key + "': the sampled value " + sample[n.random_index] +
+                           " is not a number or a list of numbers");
+        }
+        if (norm > n.max) {
+          accepted = false;
+          ++rejected[1 + i];
+        }
+      }
+      if (accepted && req.target_in_image) {
+        std::vector<std::string> overrides = set_overrides;
+        for (size_t i = 0; i < random.size(); ++i) {
+          overrides.push_back(random[i].key + "=" + sample[i]);
+        }
+        Scenario sc;
+        try {
+          sc = ParseScenario(base_text, sweep.base_scenario, overrides, base_dir_abs);
+        } catch (const ScenarioError& e) {
+          throw LocatedScenarioError(source, sweep.keys,
+                                     "random sample " + std::to_string(k) + ", require", e.what());
+        }
+        if (!(TargetImageMarginPx(sc) >= req.margin_px)) {
+          accepted = false;
+          ++rejected[0];
+        }
+      }
+      if (accepted) {
+        samples[static_cast<size_t>(k)] = sample;
+        sweep.sample_attempts[static_cast<size_t>(k)] = static_cast<int>(a + 1);
+        break;
+      }
     }
   }
 
@@ -361,14 +596,7 @@ void ValidateSweep(const Sweep& sweep) {
     try {
       LoadScenarioFile(sweep.base_scenario, run.overrides);
     } catch (const ScenarioError& e) {
-      const std::string msg = e.what();
-      for (const SweepKey& k : sweep.keys) {
-        if (msg.rfind("--set " + k.key + "=", 0) == 0) {
-          throw SweepError(sweep.file + ":" + std::to_string(k.line) + ": " + k.section + " key '" +
-                           k.key + "' (run " + run.id + "): " + msg);
-        }
-      }
-      throw SweepError(sweep.file + ": run " + run.id + ": " + msg);
+      throw LocatedScenarioError(sweep.file, sweep.keys, "run " + run.id, e.what());
     }
   }
 }

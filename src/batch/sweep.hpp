@@ -12,10 +12,18 @@
 //   count: 4                           # random samples (required with random:)
 //   seed: 7                            # sampler seed (not the scenario's `seed` key)
 //   digits: 6                          # significant digits of sampled numbers (default 6)
+//   require:                           # optional acceptance constraints on each random sample
+//     target_in_image: {margin_px: 10} #   the board's 4 corners inside the image at the start
+//     max_norm: {initial.velocity_ned: 1.0}   # Euclidean norm of a random key's value <= max
 //
 // Runs: index = g * count + k, with g the grid combination (nested loops over the grid keys in
 // file order, the first key slowest) and k the random sample; sample k's values depend only on
 // (seed, k), so every grid combination sees the same random samples (paired comparisons).
+// With require:, sample k is drawn by rejection: attempt a = 0, 1, ... draws from a splitmix64
+// state seeded from (seed, k, a) — attempt 0 is the draw of the same sweep without require: —
+// until every requirement holds (SweepError after 10000 attempts, naming the requirement).
+// The requirements are evaluated on the scenario base + set + the sample, never the grid, so
+// every grid combination still gets the same samples.
 // Ids are "r" + the index zero-padded to max(4, digits of the last index): r0000, r0001, ...
 // Each run's overrides are `key=value` strings in the order set, grid, random, applied to the
 // base scenario exactly like `ibvs run BASE --set ...`.
@@ -25,6 +33,8 @@
 #include <string>
 #include <utility>
 #include <vector>
+
+#include "sim/scenario.hpp"
 
 namespace ibvs::batch {
 
@@ -54,10 +64,20 @@ struct Sweep {
   std::vector<std::string> varying_keys;  ///< grid keys then random keys, in file order
   std::vector<SweepKey> keys;             ///< every key of set, grid and random
   std::vector<SweepRun> runs;
+  /// Per random sample: the draws it took (1 = accepted at attempt 0; all 1 without require:).
+  std::vector<int> sample_attempts;
 };
 
+/// Smallest distance, px, of the four board corners (±board_length_m/2, ±board_width_m/2, 0)
+/// in N from the image border (min(col, W−1−col, row, H−1−row), as min_fov_margin_px) at the
+/// scenario's initial pose: camera origin COG + R_NB · camera_offset_body_m, C with B's axes,
+/// ProjectToPixel with the scenario's intrinsics. −inf when a corner is not in front of the
+/// camera. The `require: target_in_image` test is TargetImageMarginPx >= margin_px.
+double TargetImageMarginPx(const Scenario& scenario);
+
 /// Parses a sweep. `source` names it in messages; `base_dir` resolves a relative `base:`.
-/// Checks the sweep's own structure only (SweepError naming source:line and the key).
+/// Checks the sweep's own structure only (SweepError naming source:line and the key); with
+/// `require: target_in_image` it also loads the base scenario with set + each attempted sample.
 Sweep ParseSweep(const std::string& yaml_text, const std::string& source,
                  const std::string& base_dir);
 

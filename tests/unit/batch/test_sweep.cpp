@@ -2,6 +2,8 @@
 // errors for invalid sweeps (file, line, section, key).
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -9,6 +11,7 @@
 #include <sstream>
 
 #include "batch/sweep.hpp"
+#include "sim/scenario.hpp"
 
 namespace ibvs::batch {
 namespace {
@@ -222,6 +225,153 @@ TEST(SweepErrors, InvalidScenarioKeysAndValuesNameTheSweepFileAndKey) {
   EXPECT_EQ(ErrorOf("grid: {camera.width: [240, 320]}\n", true), "");
 }
 
+// ---- require: rejection sampling ----
+
+// The study's envelope at a reduced count, with a camera offset so that it is exercised.
+const char* const kRequireRandom =
+    "set:\n"
+    "  camera: {width: 700, height: 700, pixel_size_m: 5.6e-6, offset_body_m: [0.04, -0.03, "
+    "0.02]}\n"
+    "grid: {controller.type: [nmpc, empc]}\n"
+    "random:\n"
+    "  initial.position_ned: [{uniform: [-2.7, 2.7]}, {uniform: [-2.7, 2.7]}, "
+    "{uniform: [-3.5, -1.5]}]\n"
+    "  initial.euler_rpy: [{uniform: [-0.15, 0.15]}, {uniform: [-0.15, 0.15]}, "
+    "{uniform: [-1.2, 1.2]}]\n"
+    "  initial.velocity_ned: [{uniform: [-1, 1]}, {uniform: [-1, 1]}, {uniform: [-1, 1]}]\n"
+    "count: 40\n"
+    "seed: 11\n";
+const char* const kRequire =
+    "require:\n"
+    "  target_in_image: {margin_px: 10}\n"
+    "  max_norm: {initial.velocity_ned: 1.0}\n";
+
+/// The smallest border distance of the board corners, computed here independently of the
+/// library (ZYX Euler written out, centred pinhole λ = 2.8 mm, 700 px of 5.6 µm, camera offset d
+/// in B — that of kRequireRandom by default —, board 0.8 x 0.6 m centred at the origin).
+double IndependentMarginPx(const std::vector<double>& p, const std::vector<double>& e,
+                           const std::array<double, 3>& d = {0.04, -0.03, 0.02}) {
+  const double cr = std::cos(e[0]), sr = std::sin(e[0]), cp = std::cos(e[1]), sp = std::sin(e[1]),
+               cy = std::cos(e[2]), sy = std::sin(e[2]);
+  // R_NB = Rz(yaw) Ry(pitch) Rx(roll), rows.
+  const double R[3][3] = {{cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr},
+                          {sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr},
+                          {-sp, cp * sr, cp * cr}};
+  double o[3];
+  for (int i = 0; i < 3; ++i) o[i] = p[i] + R[i][0] * d[0] + R[i][1] * d[1] + R[i][2] * d[2];
+  const double f_px = 2.8e-3 / 5.6e-6, c = 0.5 * (700 - 1);
+  double margin = 1e300;
+  for (const double cx : {0.4, -0.4}) {
+    for (const double cyy : {0.3, -0.3}) {
+      const double w[3] = {cx - o[0], cyy - o[1], 0 - o[2]};
+      double q[3];  // R^T w
+      for (int i = 0; i < 3; ++i) q[i] = R[0][i] * w[0] + R[1][i] * w[1] + R[2][i] * w[2];
+      if (q[2] <= 0) return -1e300;
+      const double col = c + f_px * q[0] / q[2], row = c + f_px * q[1] / q[2];
+      margin = std::min({margin, col, 699 - col, row, 699 - row});
+    }
+  }
+  return margin;
+}
+
+TEST(SweepRequire, AcceptedSamplesSatisfyTheConstraintsByAnIndependentProjection) {
+  const Sweep s = Parse(std::string(kRequireRandom) + kRequire);
+  ASSERT_EQ(s.runs.size(), 80u);
+  ASSERT_EQ(s.sample_attempts.size(), 40u);
+  int rejected_some = 0;
+  for (size_t k = 0; k < 40; ++k) {
+    const SweepRun& r = s.runs[k];
+    const std::vector<double> p = Numbers(Override(r, "initial.position_ned"));
+    const std::vector<double> e = Numbers(Override(r, "initial.euler_rpy"));
+    const std::vector<double> v = Numbers(Override(r, "initial.velocity_ned"));
+    ASSERT_EQ(p.size(), 3u);
+    ASSERT_EQ(e.size(), 3u);
+    ASSERT_EQ(v.size(), 3u);
+    EXPECT_GE(IndependentMarginPx(p, e), 10.0 - 1e-6) << r.id;
+    EXPECT_LE(std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]), 1.0) << r.id;
+    // The library's margin agrees with the independent one on the loaded scenario.
+    const Scenario sc = LoadScenarioFile(kBase, r.overrides);
+    EXPECT_NEAR(TargetImageMarginPx(sc), IndependentMarginPx(p, e), 1e-6) << r.id;
+    rejected_some += s.sample_attempts[k] > 1;
+    // Both grid combinations get the same sample.
+    EXPECT_EQ(Override(r, "initial.position_ned"),
+              Override(s.runs[40 + k], "initial.position_ned"));
+    EXPECT_EQ(Override(r, "initial.velocity_ned"),
+              Override(s.runs[40 + k], "initial.velocity_ned"));
+  }
+  // The box is wider than the accepted set: rejection happened (and not for every sample).
+  EXPECT_GT(rejected_some, 0);
+  EXPECT_LT(rejected_some, 40);
+}
+
+TEST(SweepRequire, AttemptZeroIsTheDrawWithoutRequireAndResultsAreDeterministic) {
+  const Sweep plain = Parse(kRequireRandom);
+  const Sweep a = Parse(std::string(kRequireRandom) + kRequire);
+  const Sweep b = Parse(std::string(kRequireRandom) + kRequire);
+  ASSERT_EQ(plain.runs.size(), a.runs.size());
+  for (size_t i = 0; i < a.runs.size(); ++i) EXPECT_EQ(a.runs[i].overrides, b.runs[i].overrides);
+  EXPECT_EQ(a.sample_attempts, b.sample_attempts);
+  for (size_t k = 0; k < 40; ++k) {
+    const SweepRun& r0 = plain.runs[k];
+    const std::vector<double> p = Numbers(Override(r0, "initial.position_ned"));
+    const std::vector<double> e = Numbers(Override(r0, "initial.euler_rpy"));
+    const std::vector<double> v = Numbers(Override(r0, "initial.velocity_ned"));
+    const bool ok = IndependentMarginPx(p, e) >= 10 &&
+                    std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]) <= 1.0;
+    // Attempt 0 accepted exactly when the unconstrained draw meets the requirements, and then
+    // the run is the unconstrained sweep's run.
+    EXPECT_EQ(a.sample_attempts[k] == 1, ok) << "sample " << k;
+    if (ok) {
+      EXPECT_EQ(a.runs[k].overrides, r0.overrides);
+    } else {
+      EXPECT_NE(a.runs[k].overrides, r0.overrides);
+    }
+  }
+  // A requirement every draw meets changes nothing; without require: every attempt count is 1.
+  const Sweep loose =
+      Parse(std::string(kRequireRandom) + "require: {max_norm: {initial.velocity_ned: 2}}\n");
+  for (size_t i = 0; i < plain.runs.size(); ++i)
+    EXPECT_EQ(loose.runs[i].overrides, plain.runs[i].overrides);
+  EXPECT_EQ(plain.sample_attempts, std::vector<int>(40, 1));
+  // Pinned: the accepted texts of the first samples never change (old sweeps stay valid).
+  const Sweep pinned = Parse(
+      "random: {duration_s: {uniform: [0, 1]}}\ncount: 2\nseed: 1\n"
+      "require: {max_norm: {duration_s: 0.2}}\n");
+  EXPECT_EQ(pinned.sample_attempts[1], 1);
+  EXPECT_EQ(Override(pinned.runs[1], "duration_s"), "0.139282");
+  EXPECT_GT(pinned.sample_attempts[0], 1);  // 0.36819 > 0.2: redrawn
+  EXPECT_LE(std::stod(Override(pinned.runs[0], "duration_s")), 0.2);
+}
+
+TEST(SweepRequire, BadRequirementsAreLocated) {
+  const std::string r = "random: {initial.velocity_ned: [{uniform: [-1, 1]}, 0, 0]}\ncount: 2\n";
+  ExpectMentions(ErrorOf(r + "require: {in_image: {margin_px: 1}}\n"),
+                 {"test.yaml:4", "unknown require key 'in_image'", "target_in_image", "max_norm"});
+  ExpectMentions(ErrorOf(r + "require: {target_in_image: {margin_px: -1}}\n"),
+                 {"test.yaml:4", "require 'target_in_image'", "margin_px", ">= 0"});
+  ExpectMentions(ErrorOf(r + "require: {target_in_image: {margin: 1}}\n"),
+                 {"test.yaml:4", "require 'target_in_image'", "{margin_px: M}"});
+  ExpectMentions(ErrorOf(r + "require:\n  max_norm: {initial.position_ned: 1}\n"),
+                 {"test.yaml:5", "require 'max_norm' key 'initial.position_ned'", "random"});
+  ExpectMentions(ErrorOf(r + "require: {max_norm: {initial.velocity_ned: big}}\n"),
+                 {"test.yaml:4", "key 'initial.velocity_ned'", "a number >= 0"});
+  ExpectMentions(ErrorOf(r + "require: []\n"), {"test.yaml:4", "key 'require'", "mapping"});
+  ExpectMentions(ErrorOf("require: {target_in_image: {margin_px: 1}}\n"),
+                 {"key 'require'", "random"});
+  ExpectMentions(ErrorOf("random: {observer.init: {choice: [zero, first_measurement]}}\ncount: 1\n"
+                         "require: {max_norm: {observer.init: 1}}\n"),
+                 {"test.yaml:4", "key 'observer.init'", "not a number"});
+  // A requirement that no draw meets: the file, the line and the requirement after the limit.
+  ExpectMentions(ErrorOf("random: {initial.position_ned: [{uniform: [40, 50]}, 0, -3]}\ncount: 1\n"
+                         "require:\n  target_in_image: {margin_px: 10}\n"),
+                 {"test.yaml:5", "require 'target_in_image'", "random sample 0", "10000 attempts"});
+  // A scenario error while evaluating a requirement names the sweep key.
+  ExpectMentions(ErrorOf("set: {camera.widht: 240}\n"
+                         "random: {initial.position_ned: [{uniform: [-0.1, 0.1]}, 0, -3]}\n"
+                         "count: 1\nrequire: {target_in_image: {margin_px: 10}}\n"),
+                 {"test.yaml:2", "set key 'camera.widht'", "random sample 0", "unknown key"});
+}
+
 TEST(SweepFiles, SmokeSweepExpandsToEightValidShortRuns) {
   const Sweep s = LoadSweepFile(std::string(IBVS_SOURCE_DIR) + "/scenarios/sweeps/smoke.yaml");
   ASSERT_EQ(s.runs.size(), 8u);
@@ -234,6 +384,57 @@ TEST(SweepFiles, SmokeSweepExpandsToEightValidShortRuns) {
   }
   EXPECT_EQ(controllers, (std::set<std::string>{"nmpc", "empc"}));
   EXPECT_TRUE(fs::path(s.base_scenario).is_absolute());
+}
+
+TEST(SweepFiles, RobustnessSweepsArePairedAndMeetTheirRequirements) {
+  // The three robustness sweeps differ only in name, base and duration (so run rNNNN has the
+  // same sample for every controller), and their 1000 samples lie inside the envelope with the
+  // whole board in the image (10 px) and |v0| <= 1 m/s.
+  const std::string dir = std::string(IBVS_SOURCE_DIR) + "/scenarios/sweeps/";
+  std::vector<std::string> bodies, texts;
+  for (const char* name : {"robustness_nmpc", "robustness_nmpc_adaptive", "robustness_empc"}) {
+    std::ifstream in(dir + name + ".yaml");
+    std::string line, body;
+    std::stringstream all;
+    while (std::getline(in, line)) {
+      all << line << "\n";
+      if (line.empty() || line[0] == '#' || line.rfind("name:", 0) == 0 ||
+          line.rfind("base:", 0) == 0 || line.rfind("  duration_s:", 0) == 0) {
+        continue;
+      }
+      body += line + "\n";
+    }
+    bodies.push_back(body);
+    texts.push_back(all.str());
+  }
+  EXPECT_EQ(bodies[0], bodies[1]);
+  EXPECT_EQ(bodies[0], bodies[2]);
+  EXPECT_NE(bodies[0].find("count: 1000\n"), std::string::npos);
+  const Sweep s = ParseSweep(texts[2], "robustness_empc.yaml", dir);
+  ASSERT_EQ(s.runs.size(), 1000u);
+  long draws = 0;
+  for (size_t i = 0; i < s.runs.size(); ++i) {
+    const SweepRun& r = s.runs[i];
+    const std::vector<double> p = Numbers(Override(r, "initial.position_ned"));
+    const std::vector<double> e = Numbers(Override(r, "initial.euler_rpy"));
+    const std::vector<double> v = Numbers(Override(r, "initial.velocity_ned"));
+    ASSERT_EQ(p.size(), 3u);
+    ASSERT_EQ(e.size(), 3u);
+    ASSERT_EQ(v.size(), 3u);
+    EXPECT_LE(std::max(std::abs(p[0]), std::abs(p[1])), 4.0);
+    EXPECT_GE(-p[2], 1.5);
+    EXPECT_LE(-p[2], 3.5);
+    EXPECT_LE(std::max(std::abs(e[0]), std::abs(e[1])), 0.15);
+    EXPECT_LE(std::abs(e[2]), 1.2);
+    EXPECT_LE(std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]), 1.0);
+    // The thesis scenarios have no camera offset.
+    EXPECT_GE(IndependentMarginPx(p, e, {0, 0, 0}), 10.0 - 1e-6) << r.id;
+    draws += s.sample_attempts[i];
+  }
+  RecordProperty("draws", static_cast<int>(draws));
+  // About 17 draws per sample (the sweep files' comments): a change of envelope shows here.
+  EXPECT_GT(draws, 12000) << draws;
+  EXPECT_LT(draws, 22000) << draws;
 }
 
 TEST(SweepFiles, MissingFileIsNamed) {
