@@ -58,9 +58,9 @@ import plot_batch as pb  # noqa: E402
 from ibvs_data import InputError, to_float  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-OUTCOMES = ("converged", "settled", "landed", "not_settled", "target_lost", "crashed", "flyaway",
-            "numerical_error")
-SUCCESS = ("converged", "settled", "landed")
+OUTCOMES = ("converged", "settled", "landed", "no_servoing", "not_settled", "target_lost", "crashed",
+            "flyaway", "numerical_error")
+SUCCESS = ("converged", "settled", "landed", "no_servoing")
 EXTRA = ("failed", "unknown")
 # Gallery rank: lower is worse. Successful runs are never in the gallery.
 GALLERY_RANK = {"crashed": 0, "flyaway": 1, "target_lost": 2, "not_settled": 3,

@@ -79,6 +79,7 @@ const char* MetricsAccumulator::Outcome(const RunSummary& sum, bool converged) c
   if (!sum.numerical_error.empty()) return "numerical_error";
   if (sum.safety.crashes() > 0) return "crashed";
   if (sum.safety.flyaway) return "flyaway";
+  if (!p_.servoing_task) return "no_servoing";
   if (sum.landed) return "landed";
   if (converged) return "converged";
   if (Settled()) return "settled";
@@ -215,7 +216,7 @@ nlohmann::ordered_json MetricsAccumulator::Json(const RunSummary& sum) const {
                       {"pitch_rad", e.pitch_rad}});
   }
   j["outcome"] = o;
-  j["success"] = o == "converged" || o == "settled" || o == "landed";
+  j["success"] = o == "converged" || o == "settled" || o == "landed" || o == "no_servoing";
   j["impacts"] = sum.safety.crashes();
   j["impact_events"] = events;
   j["stop_reason"] =

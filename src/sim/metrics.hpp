@@ -35,6 +35,8 @@
 //   numerical_error  a health check stopped the run (status numerical_error);
 //   crashed          a crash impact or an altitude-floor breach (safety/safety_monitor.hpp);
 //   flyaway          beyond the fly-away distance or the altitude ceiling;
+//   no_servoing      the §3.8.5 inner-loop study (controller.type attitude_square_wave): no
+//                    goal pose to reach;
 //   landed           the §4.4.1 landing reached touchdown (a gentle contact: a touchdown);
 //   converged        as `converged` below (strict feature tolerance at the last step);
 //   settled          ‖p − p*‖ ≤ success_radius_m and |yaw error| ≤ success_yaw_rad at every
@@ -42,7 +44,7 @@
 //   target_lost      the run ends without a valid measurement for more than 0.5 s (lost and
 //                    not re-acquired);
 //   not_settled      anything else;
-//   success          converged, settled or landed.
+//   success          converged, settled, landed or no_servoing.
 //   impacts          crash impacts and floor breaches; impact_events every contact onset
 //                    (kind crash | touchdown | floor, time, surface, COG position, normal and
 //                    tangential speed, roll, pitch); stop_reason why the run ended early (null);
@@ -78,6 +80,7 @@ struct MetricsParams {
   double settle_window_s = 3.0;          ///< … over the last this long, s
   double outer_period_s = 0.03;          ///< Ts: the time one step stands for
   double ground_depth_m = 0.002;         ///< ground plane below z_N = 0 (altitude reference)
+  bool servoing_task = true;             ///< false: the inner-loop study (outcome no_servoing)
 };
 
 class MetricsAccumulator final : public StepObserver {

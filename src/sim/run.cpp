@@ -37,6 +37,7 @@ MetricsParams MetricsParamsOf(const Scenario& s, std::vector<double> gust_ends) 
   m.settle_window_s = s.settle_window_s;
   m.outer_period_s = s.outer_period_s;
   m.ground_depth_m = s.safety.ground_depth_m;
+  m.servoing_task = s.controller_type != ControllerType::kAttitudeSquareWave;
   return m;
 }
 

@@ -104,11 +104,12 @@ TEST(Faults, CameraBlackoutIsCountedAndServoingResumes) {
   }
 }
 
-TEST(Faults, LongBlackoutHoldsThenHovers) {
+TEST(Faults, LongBlackoutHoldsThenHoversWithTheThesisPolicy) {
   // The blackout starts after the fast descent (at 1 s the vehicle still falls so fast that,
   // hovering level without a measurement, it may drift too low to see the whole board again).
-  RunCase("long", {"faults.camera.mode=black", "faults.camera.start_s=3",
-                   "faults.camera.duration_s=2", "duration_s=6"});
+  RunCase("long",
+          {"faults.camera.mode=black", "faults.camera.start_s=3", "faults.camera.duration_s=2",
+           "duration_s=6", "controller.lost_target.policy=thesis"});
   const nlohmann::json m = Metrics(OutDir("long"));
   const std::vector<std::string> seq = m["controller_sequence"];
   EXPECT_EQ(seq, (std::vector<std::string>{"nmpc", "hold", "hover", "nmpc"}));
@@ -118,6 +119,24 @@ TEST(Faults, LongBlackoutHoldsThenHovers) {
   EXPECT_NEAR(t[2] - (t[1] - 0.03), 0.51, 1e-9);
   EXPECT_NEAR(t[3], 5.01, 1e-9);  // the first camera instant after the blackout [3, 5) s
   ExpectFiniteStateAndActuators(OutDir("long"));
+}
+
+TEST(Faults, LongBlackoutHoldsThenBrakesAndClimbsWithTheRecoverLaw) {
+  RunCase("long_recover", {"faults.camera.mode=black", "faults.camera.start_s=3",
+                           "faults.camera.duration_s=2", "duration_s=6"});
+  const nlohmann::json m = Metrics(OutDir("long_recover"));
+  const std::vector<std::string> seq = m["controller_sequence"];
+  ASSERT_GE(seq.size(), 4u);
+  EXPECT_EQ(std::vector<std::string>(seq.begin(), seq.begin() + 3),
+            (std::vector<std::string>{"nmpc", "hold", "brake"}));
+  EXPECT_EQ(seq.back(), "nmpc");
+  const std::vector<double> t = m["controller_switch_times_s"];
+  // Brake from the first camera instant more than hold_s = 0.1 s after the last valid
+  // measurement (one period before the hold began): 0.12 s.
+  EXPECT_NEAR(t[2] - (t[1] - 0.03), 0.12, 1e-9);
+  EXPECT_EQ(m["impacts"], 0);
+  EXPECT_EQ(m["reacquisitions"], 1);
+  ExpectFiniteStateAndActuators(OutDir("long_recover"));
 }
 
 TEST(Faults, ImuNanAndStaleUseTheLastValidSample) {
@@ -140,13 +159,24 @@ TEST(Faults, SolverIterationLimitFallsBack) {
   ExpectFiniteStateAndActuators(OutDir("ipopt"));
 }
 
-TEST(Faults, TargetOutOfViewAtStartHovers) {
-  RunCase("outofview", {"initial.position_ned=[6,6,-3]"});
-  const nlohmann::json m = Metrics(OutDir("outofview"));
-  EXPECT_EQ(m["frames_target_lost"], m["outer_steps"]);
-  EXPECT_EQ(m["controller_sequence"], nlohmann::json::array({"hover"}));
-  EXPECT_LT(m["min_fov_margin_px"].is_null() ? -1.0 : m["min_fov_margin_px"].get<double>(), 0.0);
-  ExpectFiniteStateAndActuators(OutDir("outofview"));
+TEST(Faults, TargetOutOfViewAtStart) {
+  // Thesis policy: hover from the start (nothing to hold). Recover law: hold (hover) for
+  // 0.1 s, brake (already at rest: no step), climb at 0.3 m/s to the 4-m ceiling (3.3 s), hold
+  // there; the target 8.5 m away stays out of the view (footprint ±2.8 m at 4 m).
+  for (const char* policy : {"thesis", "recover"}) {
+    const std::string name = std::string("outofview_") + policy;
+    RunCase(name, {"initial.position_ned=[6,6,-3]",
+                   std::string("controller.lost_target.policy=") + policy});
+    const nlohmann::json m = Metrics(OutDir(name));
+    EXPECT_EQ(m["frames_target_lost"], m["outer_steps"]);
+    EXPECT_EQ(m["controller_sequence"],
+              std::string(policy) == "thesis"
+                  ? nlohmann::json::array({"hover"})
+                  : nlohmann::json::array({"hold", "search_climb", "search_hold"}));
+    EXPECT_LT(m["min_fov_margin_px"].is_null() ? -1.0 : m["min_fov_margin_px"].get<double>(), 0.0);
+    EXPECT_EQ(m["outcome"], "target_lost");
+    ExpectFiniteStateAndActuators(OutDir(name));
+  }
 }
 
 TEST(HealthCheck, InjectedNanStopsTheRunWithALocatedError) {

@@ -157,12 +157,12 @@ class McReport(unittest.TestCase):
                          ["4/7", f"57.1 % [{100 * lo:.1f}, {100 * hi:.1f}]"])
 
     def test_outcome_counts(self):
-        # converged settled landed not_settled target_lost crashed flyaway numerical_error
+        # converged settled landed no_servoing not_settled target_lost crashed flyaway numerical_error
         # failed unknown
         self.assertEqual(self.row("| controller | runs | success", "nmpc")[4:],
-                         ["1", "1", "1", "1", "1", "2", "1", "0", "0", "0"])
+                         ["1", "1", "1", "0", "1", "1", "2", "1", "0", "0", "0"])
         self.assertEqual(self.row("| controller | runs | success", "empc")[4:],
-                         ["3", "1", "0", "1", "0", "1", "0", "0", "1", "1"])
+                         ["3", "1", "0", "0", "1", "0", "1", "0", "0", "1", "1"])
         self.assertIn("**1 run(s) have no outcome**", self.text)
 
     def test_rates_and_times(self):

@@ -22,7 +22,9 @@ const std::vector<std::string> kCamera{"camera.width=700", "camera.height=700",
 
 nlohmann::json RunCase(const std::string& name, const std::string& scenario,
                        std::vector<std::string> overrides) {
-  overrides.insert(overrides.begin(), kCamera.begin(), kCamera.end());
+  // The recovery scenarios are 700 × 700 px already; the others get it here.
+  if (scenario.rfind("recovery/", 0) != 0)
+    overrides.insert(overrides.begin(), kCamera.begin(), kCamera.end());
   const Scenario s = LoadScenarioFile(IBVS_SOURCE_DIR "/scenarios/" + scenario, overrides);
   RunOptions o;
   o.out_dir = std::string(IBVS_TEST_RECOVERY_DIR) + "/" + name;
@@ -64,22 +66,18 @@ void ExpectRecovered(const nlohmann::json& m) {
   EXPECT_TRUE(Sequence(m, "brake")) << m["controller_sequence"];
 }
 
-// The issue's start: the whole board in view, but the first NMPC steps dive and tilt the
-// target out of the image. Before: lost at 0.45 s, fell to the ground at 2.47 m/s.
-const std::vector<std::string> kIssueStart{"initial.position_ned=[0.8,-0.9,-2.5]",
-                                           "initial.euler_rpy=[0,0,0.5]"};
-
+// The issue's start (scenarios/recovery/nmpc_adaptive_edge_start.yaml): the whole board in
+// view, but the first NMPC steps dive and tilt the target out of the image. Before: lost at
+// 0.45 s, fell to the ground at 2.47 m/s.
 TEST(Recovery, TheIssueStartPoseIsRecoveredAndSettlesWithoutImpact) {
-  const nlohmann::json m = RunCase("issue_start", "thesis/nmpc_adaptive.yaml", kIssueStart);
+  const nlohmann::json m = RunCase("issue_start", "recovery/nmpc_adaptive_edge_start.yaml", {});
   ExpectRecovered(m);
   EXPECT_GT(m["min_altitude_m"].get<double>(), 0.9);  // never below the goal height
   EXPECT_LT(m["final_position_error_m"].get<double>(), 0.02);
 }
 
 TEST(Recovery, TheThesisBehaviourCrashesThereAndTheRunSaysSo) {
-  std::vector<std::string> o = kIssueStart;
-  o.insert(o.end(), {"controller.lost_target.policy=thesis", "observer.gap_reset_s=0"});
-  const nlohmann::json m = RunCase("issue_start_thesis", "thesis/nmpc_adaptive.yaml", o);
+  const nlohmann::json m = RunCase("issue_start_thesis", "recovery/thesis_policy_crash.yaml", {});
   EXPECT_EQ(m["outcome"], "crashed");
   EXPECT_FALSE(m["success"].get<bool>());
   ASSERT_EQ(m["impacts"], 1);  // on_crash stop: the run ends at the first impact
@@ -100,23 +98,17 @@ TEST(Recovery, TheThesisBehaviourCrashesThereAndTheRunSaysSo) {
 
 TEST(Recovery, AGustThatPushesTheTargetOutOfTheImage) {
   // 20 m/s for 1.5 s across n2 after the NMPC has converged at 1 m (footprint ±0.7 m).
-  const nlohmann::json m =
-      RunCase("gust", "thesis/nmpc.yaml",
-              {"drag.enabled=true",
-               "wind.gusts=[{amplitude_mps: 20, direction_ned: [0, 1, 0], start_s: 8, "
-               "duration_s: 1.5}]",
-               "duration_s=22"});
+  const nlohmann::json m = RunCase("gust", "recovery/nmpc_gust_out_of_view.yaml", {});
   ExpectRecovered(m);
   EXPECT_TRUE(Sequence(m, "reacquire")) << m["controller_sequence"];
   EXPECT_LT(m["final_position_error_m"].get<double>(), 0.05);
 }
 
 TEST(Recovery, ACameraBlackoutOfTwoSecondsDuringTheDescent) {
-  for (const char* scenario : {"thesis/nmpc.yaml", "thesis/empc.yaml"}) {
-    SCOPED_TRACE(scenario);
-    const nlohmann::json m = RunCase(
-        std::string("blackout_") + (scenario[7] == 'n' ? "nmpc" : "empc"), scenario,
-        {"faults.camera.mode=black", "faults.camera.start_s=1.5", "faults.camera.duration_s=2"});
+  for (const char* c : {"nmpc", "empc"}) {
+    SCOPED_TRACE(c);
+    const std::string name = std::string(c) + "_blackout";
+    const nlohmann::json m = RunCase(name, "recovery/" + name + ".yaml", {});
     ExpectRecovered(m);
     EXPECT_NEAR(m["time_target_lost_s"].get<double>(), 2.0, 0.1);
     // The observer stops predicting after 0.2 s, the velocity sensor stands in, and the

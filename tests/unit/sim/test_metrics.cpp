@@ -277,6 +277,14 @@ TEST(MetricsOutcome, SafetyEventsDecideBeforeConvergence) {
   EXPECT_EQ(j["impacts"], 0);
   EXPECT_TRUE(j["stop_reason"].is_null());
 
+  MetricsParams study = Params();  // the inner-loop study has no goal pose
+  study.servoing_task = false;
+  MetricsAccumulator ms(study);
+  for (const StepRecord& r : Steps(3, 0.5, &f)) ms.OnStep(r);
+  EXPECT_EQ(ms.Json(RunSummary{})["outcome"], "no_servoing");
+  EXPECT_TRUE(ms.Json(RunSummary{})["success"].get<bool>());
+  EXPECT_EQ(ms.Json(crash)["outcome"], "crashed");
+
   RunSummary away;
   away.safety.flyaway = true;
   EXPECT_EQ(Outcome(ok, away)["outcome"], "flyaway");
