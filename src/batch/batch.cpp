@@ -381,6 +381,15 @@ int RunBatchCommand(const BatchOptions& options) {
                selected.size(), finished_here, skipped, failures.size(), wall,
                finished_here > 0 ? 60.0 * finished_here / elapsed() : 0.0, cpu,
                100.0 * cpu / std::max(elapsed(), 1e-9) / cores, cores);
+  // Outcomes of the runs (metrics.json `outcome`; empty: none recorded), in summary.csv order.
+  const std::vector<std::string> header = SummaryHeader(sweep);
+  const auto outcome_col = std::find(header.begin(), header.end(), "outcome") - header.begin();
+  std::map<std::string, int> outcomes;
+  for (const CsvRow& r : rows) ++outcomes[r[outcome_col].empty() ? "none" : r[outcome_col]];
+  std::string tally;
+  for (const auto& [name, n] : outcomes)
+    tally += (tally.empty() ? "" : ", ") + name + " " + std::to_string(n);
+  std::fprintf(stderr, "ibvs batch: outcomes: %s\n", tally.c_str());
   std::printf("ibvs batch: results in %s (summary.csv, timing.csv, runs/)\n",
               fs::absolute(dir).string().c_str());
   if (!failures.empty()) {

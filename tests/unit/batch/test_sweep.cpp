@@ -246,6 +246,17 @@ const char* const kRequire =
     "  target_in_image: {margin_px: 10}\n"
     "  max_norm: {initial.velocity_ned: 1.0}\n";
 
+/// The sampled start of a run: position, Euler angles and velocity (three numbers each).
+void StartOf(const SweepRun& r, std::vector<double>* p, std::vector<double>* e,
+             std::vector<double>* v) {
+  *p = Numbers(Override(r, "initial.position_ned"));
+  *e = Numbers(Override(r, "initial.euler_rpy"));
+  *v = Numbers(Override(r, "initial.velocity_ned"));
+  ASSERT_EQ(p->size(), 3u);
+  ASSERT_EQ(e->size(), 3u);
+  ASSERT_EQ(v->size(), 3u);
+}
+
 /// The smallest border distance of the board corners, computed here independently of the
 /// library (ZYX Euler written out, centred pinhole λ = 2.8 mm, 700 px of 5.6 µm, camera offset d
 /// in B — that of kRequireRandom by default —, board 0.8 x 0.6 m centred at the origin).
@@ -281,12 +292,8 @@ TEST(SweepRequire, AcceptedSamplesSatisfyTheConstraintsByAnIndependentProjection
   int rejected_some = 0;
   for (size_t k = 0; k < 40; ++k) {
     const SweepRun& r = s.runs[k];
-    const std::vector<double> p = Numbers(Override(r, "initial.position_ned"));
-    const std::vector<double> e = Numbers(Override(r, "initial.euler_rpy"));
-    const std::vector<double> v = Numbers(Override(r, "initial.velocity_ned"));
-    ASSERT_EQ(p.size(), 3u);
-    ASSERT_EQ(e.size(), 3u);
-    ASSERT_EQ(v.size(), 3u);
+    std::vector<double> p, e, v;
+    ASSERT_NO_FATAL_FAILURE(StartOf(r, &p, &e, &v));
     EXPECT_GE(IndependentMarginPx(p, e), 10.0 - 1e-6) << r.id;
     EXPECT_LE(std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]), 1.0) << r.id;
     // The library's margin agrees with the independent one on the loaded scenario.
@@ -415,12 +422,8 @@ TEST(SweepFiles, RobustnessSweepsArePairedAndMeetTheirRequirements) {
   long draws = 0;
   for (size_t i = 0; i < s.runs.size(); ++i) {
     const SweepRun& r = s.runs[i];
-    const std::vector<double> p = Numbers(Override(r, "initial.position_ned"));
-    const std::vector<double> e = Numbers(Override(r, "initial.euler_rpy"));
-    const std::vector<double> v = Numbers(Override(r, "initial.velocity_ned"));
-    ASSERT_EQ(p.size(), 3u);
-    ASSERT_EQ(e.size(), 3u);
-    ASSERT_EQ(v.size(), 3u);
+    std::vector<double> p, e, v;
+    ASSERT_NO_FATAL_FAILURE(StartOf(r, &p, &e, &v));
     EXPECT_LE(std::max(std::abs(p[0]), std::abs(p[1])), 4.0);
     EXPECT_GE(-p[2], 1.5);
     EXPECT_LE(-p[2], 3.5);
