@@ -59,7 +59,6 @@ bool LostTargetLaw::Engaged(const OuterLoopInput& in) {
   return true;
 }
 
-void LostTargetLaw::OnServo(const OuterLoopInput&, const OuterCommand& u) { last_u_ = u; }
 
 OuterCommand LostTargetLaw::VelocityHold(const Vec3& v_ref_V, const Vec3& v_meas_V) const {
   OuterCommand u;

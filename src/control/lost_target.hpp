@@ -68,7 +68,8 @@ class LostTargetLaw {
   /// The law's command at an instant where Engaged returned true. Uses in.velocity_sensor and
   /// in.height_above_ground_m.
   OuterCommand Compute(const OuterLoopInput& in);
-  void OnServo(const OuterLoopInput& in, const OuterCommand& u);
+  /// The servoing law's command at an instant where Engaged returned false (what hold repeats).
+  void OnServo(const OuterCommand& u) { last_u_ = u; }
   LostTargetPhase phase() const { return phase_; }
 
  private:

@@ -27,7 +27,7 @@ OuterCommand Supervisor::Compute(const OuterLoopInput& in) {
       return u;
     }
     const OuterCommand u = servo_->Compute(in);
-    if (recover) lost_.OnServo(in, u);
+    if (recover) lost_.OnServo(u);
     diag_ = servo_->diagnostics();
     // §4.4.1 termination: the weighted error of (3.19) below the threshold → land.
     if (params_.termination_weighted_error > 0 && in.features.valid &&

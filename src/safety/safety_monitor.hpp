@@ -42,7 +42,8 @@ struct SafetyParams {
   double touchdown_max_tangential_speed_mps = 0.5;  ///< … its horizontal speed
   double touchdown_max_tilt_rad = 0.3;              ///< … and its tilt (angle of b3 from n3)
   Vec2 target_centre_N = Vec2::Zero();              ///< for the fly-away distance, m
-  double ground_depth_m = 0.002;                    ///< ground plane below z_N = 0, m
+  /// The ground plane below z_N = 0 (models/quadrotor_scene.xml), m: the altitude reference.
+  double ground_depth_m = 0.002;
 };
 
 struct ImpactEvent {

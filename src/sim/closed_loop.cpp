@@ -166,17 +166,8 @@ RunSummary ClosedLoop::Run(StepObserver* observer) {
       ScopedWallTime timer(stage_times_.inner_s);
       RunInnerLoop(r, inner0);
     }
-    if (safety_.stop_requested()) {  // one last row at the next instant, then the end
-      steps_run = k + 1;
-      if (k + 1 < outer_steps) {
-        StepRecord last = Sense(k + 1, StepTime((k + 1) * physics_per_outer));
-        last.outer = OuterLoopDiagnostics{};
-        last.outer.mode = "stopped";
-        last.command = queue_.active();
-        last.setpoint = setpoint_;
-        if (observer) observer->OnStep(last);
-        steps_run = k + 2;
-      }
+    if (safety_.stop_requested()) {
+      steps_run = k + 1 < outer_steps ? LogStoppedRow(k + 1, observer) : k + 1;
       break;
     }
   }
@@ -188,6 +179,17 @@ RunSummary ClosedLoop::Run(StepObserver* observer) {
   summary.safety = safety_.report();
   summary.landed = landed();
   return summary;
+}
+
+long ClosedLoop::LogStoppedRow(long k, StepObserver* observer) {
+  const long physics_per_outer = physics_per_inner_ * inner_per_outer_;
+  StepRecord last = Sense(k, StepTime(k * physics_per_outer));
+  last.outer = OuterLoopDiagnostics{};
+  last.outer.mode = "stopped";
+  last.command = queue_.active();
+  last.setpoint = setpoint_;
+  if (observer) observer->OnStep(last);
+  return k + 1;
 }
 
 StepRecord ClosedLoop::Sense(long k, double t_s) {
@@ -268,7 +270,7 @@ void ClosedLoop::Decide(StepRecord& r) {
   in.velocity = r.velocity;
   in.imu = r.imu;
   in.points = r.points;
-  in.height_above_ground_m = -r.truth.p_NB_N.z() - kGroundDepthM;
+  in.height_above_ground_m = -r.truth.p_NB_N.z() - sc_.safety.ground_depth_m;
   in.velocity_sensor = r.velocity_sensor;
   const auto c0 = Clock::now();
   OuterCommand u = outer_.supervisor->Compute(in);

@@ -77,6 +77,9 @@ class ClosedLoop {
   void Estimate(StepRecord& r);
   /// Supervised outer loop at a controller instant, queued with its computation delay.
   void Decide(StepRecord& r);
+  /// After a safety stop: the row of outer step k (sensed, controller "stopped", no decision)
+  /// to the observer; returns the number of outer steps run.
+  long LogStoppedRow(long k, StepObserver* observer);
   /// The inner loop over one outer period (with the physics), from inner step `inner0`.
   void RunInnerLoop(const StepRecord& r, long inner0);
   /// Set-point of the active command with the measured yaw, checked.
@@ -85,9 +88,6 @@ class ClosedLoop {
   void PhysicsStep(const RotorCommand& rotors);
   /// Simulated time after a number of physics steps.
   double StepTime(long physics_steps) const;
-
-  /// The ground plane lies 2 mm below the target plane (models/quadrotor_scene.xml).
-  static constexpr double kGroundDepthM = 0.002;
 
   Scenario sc_;
   std::unique_ptr<QuadrotorPlant> plant_;

@@ -71,7 +71,7 @@ TEST(LostTargetLaw, PhasesHoldBrakeClimbHoldAtTheCeiling) {
   const ImageMoments s{0.3, -0.4, 1.5, 0.0};
   OuterLoopInput in = WithTarget(pm.Input(0.0), s, 300);
   ASSERT_FALSE(law.Engaged(in));
-  law.OnServo(in, servo);
+  law.OnServo(servo);
   std::vector<LostTargetPhase> seen;
   double t = kTs;
   for (int k = 0; k < 400; ++k, t += kTs) {
