@@ -483,7 +483,7 @@ def write_report(out_md, batches, summaries, groups, figs, args):
     unknown = sum(s["unknown"] for s in summaries)
     lines += ["", "Outcome: metrics.json `outcome` (`failed`: the run left no metrics.json; "
               "`unknown`: metrics.json has no outcome — written before the outcome taxonomy). "
-              "Success = converged, settled or landed; rates over the runs with a known outcome "
+              "Success = converged, settled, landed or no_servoing; rates over the runs with a known outcome "
               "(failed runs count as failures) with a 95 % Wilson score interval. "
               "Crash rate: crashed; never re-acquired: outcome target_lost; re-acquired: runs "
               "with reacquisitions > 0 among those that lost the target (frames_target_lost > 0 "
