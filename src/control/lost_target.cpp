@@ -59,7 +59,6 @@ bool LostTargetLaw::Engaged(const OuterLoopInput& in) {
   return true;
 }
 
-
 OuterCommand LostTargetLaw::VelocityHold(const Vec3& v_ref_V, const Vec3& v_meas_V) const {
   OuterCommand u;
   u.f_V = p_.velocity_gain_per_s * (v_ref_V - v_meas_V);

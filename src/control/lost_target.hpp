@@ -17,9 +17,10 @@
 //   reacquire     the target is measured again but a point is within handover_margin of the
 //                 image border: level flight at centre_speed_mps towards it (direction from
 //                 the latest features), altitude held, until every point is inside the
-//                 margin; lost again for more than hold_s: brake. Handing an edge-of-image target straight to the servoing law makes
-//                 it tilt towards the target, which turns the camera away and loses it again
-//                 (measured: 20-m/s gust, 6 losses in 12 s before this phase existed).
+//                 margin; lost again for more than hold_s: brake. Handing an edge-of-image
+//                 target straight to the servoing law makes it tilt towards the target, which
+//                 turns the camera away and loses it again (measured: 20-m/s gust, 6 losses in
+//                 12 s before this phase existed).
 // The episode ends — the servoing resumes — at the first usable measurement with every point
 // inside the margin (without extracted points, e.g. perception.mode ideal: at the first usable
 // measurement). Every phase is a velocity hold f = k (v_ref − v_meas) in V, ψ̇ = 0 (3.1), the
