@@ -12,6 +12,7 @@
 #include <set>
 #include <sstream>
 
+#include "common/camera_model.hpp"
 #include "common/frames.hpp"
 #include "sim/scenario.hpp"
 
@@ -302,8 +303,7 @@ double TargetImageMarginPx(const Scenario& s) {
        {Vec3(hl, hw, 0), Vec3(-hl, hw, 0), Vec3(-hl, -hw, 0), Vec3(hl, -hw, 0)}) {
     const Vec3 p_C = R_NB.transpose() * (corner_N - p_NC_N);
     if (!(p_C.z() > 0)) return -std::numeric_limits<double>::infinity();
-    const Vec2 px = ProjectToPixel(K, p_C);
-    margin = std::min({margin, px.x(), K.width_px - 1 - px.x(), px.y(), K.height_px - 1 - px.y()});
+    margin = std::min(margin, BorderMarginPx(ProjectToPixel(K, p_C), K.width_px, K.height_px));
   }
   return margin;
 }

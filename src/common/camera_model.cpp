@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace ibvs {
 
@@ -43,6 +44,11 @@ Vec2 ProjectToPixel(const CameraIntrinsics& K, const Vec3& p_C) {
   const Vec2 xn(p_C.x() / p_C.z(), p_C.y() / p_C.z());
   const Vec2 xd = K.has_distortion() ? Distort(K, xn) : xn;
   return PixelFromSensor(K, xd * K.focal_length_m);
+}
+
+double BorderMarginPx(const Vec2& px, int width_px, int height_px) {
+  if (!px.allFinite()) return -std::numeric_limits<double>::infinity();
+  return std::min({px.x(), width_px - 1 - px.x(), px.y(), height_px - 1 - px.y()});
 }
 
 }  // namespace ibvs

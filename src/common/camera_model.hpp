@@ -48,6 +48,9 @@ Vec2 SensorFromPixel(const CameraIntrinsics& K, const Vec2& px);
 Vec2 PixelFromSensor(const CameraIntrinsics& K, const Vec2& uv_m);
 /// (2.16) with distortion: a point p_C (m, in C, p_z > 0) to pixels.
 Vec2 ProjectToPixel(const CameraIntrinsics& K, const Vec3& p_C);
+/// Distance of a pixel to the nearest image border, px (pixel centres 0 … width − 1): negative
+/// outside the image, −∞ for a non-finite point.
+double BorderMarginPx(const Vec2& px, int width_px, int height_px);
 /// Apply / remove the distortion model on normalised coordinates (x/z, y/z).
 Vec2 Distort(const CameraIntrinsics& K, const Vec2& xn);
 Vec2 Undistort(const CameraIntrinsics& K, const Vec2& xd);

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <limits>
 
+#include "common/camera_model.hpp"
+
 namespace ibvs {
 
 const char* ToString(LostTargetPhase p) {
@@ -29,8 +31,7 @@ Vec3 BacktrackDirectionV(const ImageMoments& s) {
 double PointsMarginPx(const TargetPointsPx& points, int width_px, int height_px) {
   double m = std::numeric_limits<double>::infinity();
   if (!points.valid()) return m;
-  const double W = width_px - 1, H = height_px - 1;
-  for (const Vec2& p : points.point_px) m = std::min({m, p.x(), W - p.x(), p.y(), H - p.y()});
+  for (const Vec2& p : points.point_px) m = std::min(m, BorderMarginPx(p, width_px, height_px));
   return m;
 }
 

@@ -3,7 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
-#include <limits>
+
+#include "common/camera_model.hpp"
 
 namespace ibvs {
 
@@ -121,11 +122,8 @@ void MetricsAccumulator::AccumulateCamera(const StepRecord& r) {
   if (r.frame) {
     const bool detected = r.points.valid();
     const auto& pts = detected ? r.points.point_px : r.true_points_px;
-    const double W = p_.image_width_px - 1, H = p_.image_height_px - 1;
     for (const Vec2& p : pts) {
-      const double m = std::isfinite(p.x()) ? std::min({p.x(), W - p.x(), p.y(), H - p.y()})
-                                            : -std::numeric_limits<double>::infinity();
-      min_margin_ = std::min(min_margin_, m);
+      min_margin_ = std::min(min_margin_, BorderMarginPx(p, p_.image_width_px, p_.image_height_px));
     }
     any_point_ = any_point_ || detected;
   }

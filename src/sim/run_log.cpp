@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <opencv2/imgproc.hpp>
 
+#include "common/camera_model.hpp"
 #include "io/csv_row.hpp"
 
 namespace ibvs {
@@ -79,7 +80,7 @@ cv::Mat OverlayImage(const StepRecord& r, const CameraIntrinsics& K) {
       const Vec2& p = r.points.point_px[k];
       cv::circle(bgr, cv::Point(int(std::lround(p.x())), int(std::lround(p.y()))), radius,
                  r.points.measured[k] ? cv::Scalar(0, 200, 0) : cv::Scalar(0, 200, 255), thick);
-      margin = std::min({margin, p.x(), K.width_px - 1 - p.x(), p.y(), K.height_px - 1 - p.y()});
+      margin = std::min(margin, BorderMarginPx(p, K.width_px, K.height_px));
     }
   }
   for (const Vec2& uv : r.feature_detail.uv_V_m) {

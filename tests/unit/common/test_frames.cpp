@@ -1,6 +1,9 @@
 // Frame conventions: (2.1)–(2.3), (2.8)–(2.10) and the W ↔ N conversion.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <limits>
+
 #include "common/camera_model.hpp"
 #include "common/frames.hpp"
 
@@ -121,6 +124,16 @@ TEST(CameraModel, UndistortInvertsDistort) {
       const Vec2 xn(x, y);
       EXPECT_LT((Undistort(K, Distort(K, xn)) - xn).norm(), 1e-10);
     }
+}
+
+// Border margin (the FOV margin of metrics.json, the hand-over test of the lost-target law):
+// pixel centres run 0 … width − 1.
+TEST(CameraModel, BorderMarginPx) {
+  EXPECT_DOUBLE_EQ(BorderMarginPx(Vec2(10, 50), 101, 81), 10.0);
+  EXPECT_DOUBLE_EQ(BorderMarginPx(Vec2(50, 75), 101, 81), 5.0);  // 80 − 75
+  EXPECT_DOUBLE_EQ(BorderMarginPx(Vec2(103, 40), 101, 81), -3.0);
+  EXPECT_EQ(BorderMarginPx(Vec2(std::nan(""), std::nan("")), 101, 81),
+            -std::numeric_limits<double>::infinity());
 }
 
 }  // namespace
