@@ -92,9 +92,12 @@ struct ImageMoments {
 
 /// What the outer loop receives from perception at a camera instant.
 struct FeatureMeasurement {
-  double t_s = 0.0;
+  double t_s = 0.0;    ///< measurement time (mid-exposure of the frame), s
   bool valid = false;  ///< false: target not measured at this instant (s is NaN)
   ImageMoments s;
+  /// s extrapolated from the measurement at t_s to the present by the velocity estimator
+  /// (observer.type high_gain_delay_compensated, ekf); false: s is the measurement itself.
+  bool predicted = false;
 };
 
 // ---- Estimation -----------------------------------------------------------------------------

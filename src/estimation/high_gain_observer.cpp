@@ -1,5 +1,6 @@
 #include "estimation/high_gain_observer.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <unsupported/Eigen/MatrixFunctions>
 
@@ -36,6 +37,26 @@ Eigen::Matrix<double, 3, 6> ObserverDeltaJacobian(double w) {
   J(1, 1) = -2.0 * w;
   J(1, 2) = w * w;
   return J;
+}
+
+Vec6 ObserverPredict(const Vec6& xi_in, double* psi_rate, double dt, const OuterCommand& u,
+                     double z, double max_step_s) {
+  Vec6 xi = xi_in;
+  const double dw = u.psi_rate_d - *psi_rate;
+  xi[1] += xi[2] * dw;
+  xi[3] -= xi[0] * dw;
+  *psi_rate = u.psi_rate_d;
+  if (!(dt > 0.0)) return xi;
+  const int n = std::max(1, static_cast<int>(std::ceil(dt / max_step_s - 1e-9)));
+  const double h = dt / n;
+  for (int k = 0; k < n; ++k) {
+    const Vec3 d = ObserverDelta(xi, u, z);
+    for (int i = 0; i < 3; ++i) {
+      xi[2 * i] += h * xi[2 * i + 1] + 0.5 * h * h * d[i];
+      xi[2 * i + 1] += h * d[i];
+    }
+  }
+  return xi;
 }
 
 HighGainObserver::HighGainObserver(const HighGainObserverParams& params) : params_(params) {
@@ -177,6 +198,18 @@ Mat6 HighGainObserver::ErrorTransition(double dt, double psi_rate) {
   Mat6 T = Mat6::Identity();
   for (int k = 0; k < params_.substeps; ++k) T = step * T;
   return T;
+}
+
+void HighGainEstimator::OnMeasurement(double dt_s, double t_meas_s, const Vec3& y) {
+  observer_.Update(dt_s, y, u_);
+  if (y.allFinite()) t_meas_s_ = t_meas_s;
+}
+
+FeatureVelocityEstimate HighGainEstimator::Estimate(double) {
+  FeatureVelocityEstimate e;
+  e.v_V = observer_.estimate().v_V;
+  e.measurement_t_s = t_meas_s_;
+  return e;
 }
 
 }  // namespace ibvs

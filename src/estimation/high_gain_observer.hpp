@@ -56,6 +56,7 @@
 #include <Eigen/Core>
 
 #include "common/signals.hpp"
+#include "estimation/velocity_estimator.hpp"
 
 namespace ibvs {
 
@@ -92,6 +93,11 @@ Vec3 ObserverDelta(const Vec6& xi, const OuterCommand& u, double z_star_m);
 Vec6 ObserverTransformedDynamics(const Vec6& xi, const OuterCommand& u, double z_star_m);
 /// ∂Δ/∂ξ (3x6) for a given ψ̇ (Δ is affine in ξ).
 Eigen::Matrix<double, 3, 6> ObserverDeltaJacobian(double psi_rate);
+/// Open-loop prediction of ξ over dt with u applied (the observer's model, H = 0): ξ is first
+/// re-expressed from the coordinates of ψ̇ = *psi_rate to those of u.psi_rate_d (v and s kept,
+/// *psi_rate updated), then integrated in steps of at most max_step_s with Δ0(ξ, u) held.
+Vec6 ObserverPredict(const Vec6& xi, double* psi_rate, double dt, const OuterCommand& u,
+                     double z_star_m, double max_step_s = 0.003);
 
 class HighGainObserver {
  public:
@@ -117,6 +123,8 @@ class HighGainObserver {
   /// Re-initialisations after gaps so far.
   long reinitialisations() const { return reinitialisations_; }
   Vec6 xi() const { return xi_; }
+  /// ψ̇ of the coordinates ξ̂ is expressed in (the last applied command's).
+  double psi_rate() const { return last_psi_rate_; }
   bool initialised() const { return initialised_; }
   const HighGainObserverParams& params() const { return params_; }
 
@@ -141,6 +149,27 @@ class HighGainObserver {
   double h_ = -1.0;
   Eigen::Matrix2d phi_[3];
   Eigen::Matrix<double, 2, 3> gamma_[3];
+};
+
+/// observer.type high_gain: the thesis's observer behind the estimator interface. Each camera
+/// instant is one Update over dt_s with the command of the last inner sample, and the
+/// measurement is used as if it were taken now (its time stamp is not used: with latency, this
+/// is the thesis loop's flaw that the delay-compensated form removes).
+class HighGainEstimator final : public VelocityEstimator {
+ public:
+  explicit HighGainEstimator(const HighGainObserverParams& params) : observer_(params) {}
+  const char* name() const override { return "high_gain"; }
+  void OnInnerSample(const ImuReading&, const OuterCommand& u) override { u_ = u; }
+  void OnMeasurement(double dt_s, double t_meas_s, const Vec3& y) override;
+  FeatureVelocityEstimate Estimate(double) override;
+  bool stale() const override { return observer_.stale(); }
+  void SetVelocityHint(const Vec3& v_V) override { observer_.SetVelocityHint(v_V); }
+  long reinitialisations() const override { return observer_.reinitialisations(); }
+
+ private:
+  HighGainObserver observer_;
+  OuterCommand u_;  ///< the command applied over the last inner step
+  double t_meas_s_ = kNaN;
 };
 
 }  // namespace ibvs

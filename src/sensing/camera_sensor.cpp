@@ -51,11 +51,13 @@ void CameraSensor::RenderBlurred(const mjData* d, long k, double t_s) {
 const CameraFrame* CameraSensor::Capture(const mjData* d, long k, double t_s) {
   // 1. Render the true pose (it also stamps the frame with the pose and the time).
   const CameraFrame& rendered = renderer_->Render(d);
-  const CameraFrame* frame = &rendered;
+  // Times on the loop's clock (t_s, not the accumulated mjData time): the exposure ends at the
+  // capture instant and, without latency, the frame is delivered then.
+  out_ = rendered;  // pose and times; a shallow copy of the image, replaced below by effects
+  out_.t_s = out_.exposure_end_s = out_.t_delivery_s = t_s;
+  out_.exposure_start_s = t_s - (blur_data_ ? params_.effects.exposure_time_s : 0.0);
+  const CameraFrame* frame = &out_;
   if (effects_ || delay_line_) {
-    out_ = rendered;  // pose and time; the image is replaced below
-    out_.exposure_start_s = t_s - (blur_data_ ? params_.effects.exposure_time_s : 0.0);
-    out_.exposure_end_s = t_s;
     // 2. Blur sub-frames, exposure and noise.
     if (blur_data_) {
       RenderBlurred(d, k, t_s);
@@ -63,7 +65,6 @@ const CameraFrame* CameraSensor::Capture(const mjData* d, long k, double t_s) {
       out_.gray = rendered.gray.clone();  // the renderer owns its buffer
       effects_->Apply(out_.gray, k, t_s);
     }
-    frame = &out_;
     // 3. Latency and drops: the frame delivered now was captured latency_frames periods ago.
     // Push copies its input; the delivered image stays valid until the next Push.
     if (delay_line_) {

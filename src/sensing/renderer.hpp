@@ -56,6 +56,10 @@ struct CameraFrame {
   double t_s = 0.0;  ///< capture time (end of the exposure), s
   /// Exposure window, s (start = end without motion blur); set by the CameraSensor.
   double exposure_start_s = 0.0, exposure_end_s = 0.0;
+  double t_delivery_s = 0.0;  ///< when the frame reaches the perception (≥ t_s), s
+  /// The time the image's content refers to: mid-exposure (a blurred centroid is the mean
+  /// over the exposure), s.
+  double measurement_time_s() const { return 0.5 * (exposure_start_s + exposure_end_s); }
   cv::Mat gray;  ///< CV_8UC1, height × width; owned by the renderer until the next frame
   Vec3 p_NC_N = Vec3::Zero();    ///< camera origin in N, m
   Mat3 R_NC = Mat3::Identity();  ///< camera orientation in N

@@ -4,6 +4,10 @@
 #include <chrono>
 #include <cmath>
 
+#include "estimation/delay_compensated_hgo.hpp"
+#include "estimation/feature_ekf.hpp"
+#include "estimation/high_gain_observer.hpp"
+
 namespace ibvs {
 namespace {
 
@@ -83,6 +87,24 @@ MixerParams MixerParamsOf(const Scenario& s) {
   return m;
 }
 
+std::unique_ptr<VelocityEstimator> MakeEstimator(const Scenario& s) {
+  switch (s.observer_type) {
+    case ObserverType::kHighGainDelayCompensated:
+      return std::make_unique<DelayCompensatedHgo>(s.observer);
+    case ObserverType::kEkf:
+      return std::make_unique<FeatureEkf>(s.ekf);
+    case ObserverType::kHighGain:
+      break;
+  }
+  return std::make_unique<HighGainEstimator>(s.observer);
+}
+
+/// What the IMU history must span: the oldest measurement time a delivered frame can have.
+double ImuHistorySpan(const Scenario& s) {
+  return (s.camera_effects.latency_frames + 2) * s.outer_period_s +
+         s.camera_effects.exposure_time_s + 0.1;
+}
+
 }  // namespace
 
 PlantParams PlantParamsFromScenario(const Scenario& s) {
@@ -112,7 +134,8 @@ ClosedLoop::ClosedLoop(const Scenario& scenario)
       safety_(sc_.safety),
       tracker_(std::make_unique<vision::BlobTracker>(TrackerParamsOf(sc_))),
       features_(FeatureParamsOf(sc_)),
-      observer_(sc_.observer),
+      imu_history_(ImuHistorySpan(sc_)),
+      estimator_(MakeEstimator(sc_)),
       outer_(MakeOuterLoop(sc_)),
       queue_(QueueParamsOf(sc_)),
       inject_(sc_.inject_nan),
@@ -204,6 +227,7 @@ StepRecord ClosedLoop::Sense(long k, double t_s) {
                 "plant state", t_s);
   r.v_V_true = Rz(EulerFromRotation(r.truth.R_NB).yaw_rad).transpose() * r.truth.v_NB_N;
   r.imu = imu_.Measure(r.truth);
+  imu_history_.Push(r.imu);
   r.velocity_sensor = velocity_sensor_.Measure(r.truth);
   r.wind_N = air_.wind_N();
   if (camera_) {
@@ -231,13 +255,19 @@ void ClosedLoop::Perceive(StepRecord& r) {
   if (sc_.perception_mode == PerceptionMode::kIdeal) {
     r.features.s = MomentsFromPose(p_NC_N, R_NC, features_.target_N, features_);
     r.features.valid = r.features.s.finite();
+    r.features.t_s = r.t_s;
   } else if (r.frame) {
+    // The image shows the scene at its measurement time: project it with the attitude then.
+    const double t_m = r.frame->measurement_time_s();
     r.points = tracker_->Update(r.frame->gray);
-    const FeatureResult fr = ComputeFeaturesDetailed(r.points, r.imu.euler, features_);
+    const FeatureResult fr =
+        ComputeFeaturesDetailed(r.points, imu_history_.AttitudeAt(t_m), features_);
     r.features = fr.measurement;
     r.feature_detail = fr.intermediates;
+    r.features.t_s = t_m;
+  } else {
+    r.features.t_s = r.t_s;
   }
-  r.features.t_s = r.t_s;
 }
 
 void ClosedLoop::Estimate(StepRecord& r) {
@@ -245,14 +275,32 @@ void ClosedLoop::Estimate(StepRecord& r) {
   // effect over that period); in ideal mode it runs at the inner rate (RunInnerLoop).
   const Vec3 y = r.features.valid ? Vec3(r.features.s.s1, r.features.s.s2, r.features.s.s3)
                                   : Vec3::Constant(kNaN);
-  if (r.step == 0 || sc_.perception_mode != PerceptionMode::kIdeal) {
+  FeatureVelocityEstimate e;
+  {
     ScopedWallTime timer(stage_times_.observer_s);
-    if (r.velocity_sensor.valid) observer_.SetVelocityHint(r.velocity_sensor.v_V);
-    observer_.Update(sc_.outer_period_s, y, queue_.active());
+    if (r.step == 0 || sc_.perception_mode != PerceptionMode::kIdeal) {
+      if (r.velocity_sensor.valid) estimator_->SetVelocityHint(r.velocity_sensor.v_V);
+      estimator_->OnMeasurement(sc_.outer_period_s, r.features.t_s, y);
+    }
+    e = estimator_->Estimate(r.t_s);
   }
-  r.velocity = observer_.estimate();
-  // After a long gap the observer is frozen: the onboard velocity sensor stands in.
-  if (observer_.stale() && r.velocity_sensor.valid) r.velocity.v_V = r.velocity_sensor.v_V;
+  r.velocity.v_V = e.v_V;
+  // After a long gap the estimator is stale: the onboard velocity sensor stands in.
+  if (estimator_->stale() && r.velocity_sensor.valid) r.velocity.v_V = r.velocity_sensor.v_V;
+  // What the controller sees: the measurement (with its time), or the estimator's prediction
+  // of s1..s3 to now with s4 from the last valid one and the yaw turned since (ṡ4 = −ψ̇).
+  r.features_used = r.features;
+  if (r.features.valid) {
+    last_s4_ = r.features.s.s4;
+    last_s4_yaw_rad_ = imu_history_.AttitudeAt(r.features.t_s).yaw_rad;
+  }
+  if (e.s123.allFinite() && !estimator_->stale() && std::isfinite(last_s4_)) {
+    r.features_used.valid = true;
+    r.features_used.predicted = true;
+    r.features_used.t_s = e.measurement_t_s;
+    r.features_used.s = {e.s123.x(), e.s123.y(), e.s123.z(),
+                         last_s4_ - WrapAngle(r.imu.euler.yaw_rad - last_s4_yaw_rad_)};
+  }
   if (sc_.velocity_source == VelocitySource::kTrue) r.velocity.v_V = r.v_V_true;
   if (inject_.Fire(NanInjectionStage::kEstimate, r.t_s)) r.velocity.v_V.y() = kNaN;
   RequireFinite(r.velocity.v_V.allFinite(), "velocity estimate", r.t_s);
@@ -266,7 +314,7 @@ void ClosedLoop::Decide(StepRecord& r) {
   }
   OuterLoopInput in;
   in.t_s = r.t_s;
-  in.features = r.features;
+  in.features = r.features_used;
   in.velocity = r.velocity;
   in.imu = r.imu;
   in.points = r.points;
@@ -295,6 +343,8 @@ void ClosedLoop::RunInnerLoop(const StepRecord& r, long inner0) {
     // A delayed command takes effect at the first inner step at or after its due time.
     const ImuReading imu = i == 0 ? r.imu : imu_.Measure(plant_->state());
     if (i > 0 && queue_.Activate(inner0 + i)) UpdateSetpoint(imu.euler.yaw_rad, r.t_s);
+    if (i > 0) imu_history_.Push(imu);
+    estimator_->OnInnerSample(imu, queue_.active());
     BodyWrenchCommand w;
     w.thrust_N = setpoint_.thrust_N;
     w.tau_B = AttitudePdTorque(pd_, setpoint_, imu);
@@ -309,7 +359,7 @@ void ClosedLoop::RunInnerLoop(const StepRecord& r, long inner0) {
       const PlantState x = plant_->state();
       const ImageMoments s = MomentsFromPose(x.p_NB_N + x.R_NB * sc_.camera_offset_body_m, x.R_NB,
                                              features_.target_N, features_);
-      observer_.Update(sc_.inner_period_s, Vec3(s.s1, s.s2, s.s3), queue_.active());
+      estimator_->OnMeasurement(sc_.inner_period_s, x.t_s, Vec3(s.s1, s.s2, s.s3));
     }
   }
 }

@@ -4,13 +4,17 @@
 //
 //   every outer period Ts (camera instant, outer step k)
 //     Sense     truth → IMU (sensing/imu) → camera frame (sensing/camera_sensor)
-//     Perceive  blob extraction (vision/blob_extractor) → features s (features/); or the
-//               ideal features of the true pose (perception.mode: ideal)
-//     Estimate  high-gain observer (estimation/) → v̂ (or the true v: velocity_source true)
+//     Perceive  blob extraction (vision/blob_extractor) → features s (features/) with the
+//               attitude at the frame's measurement time (sensing/imu_history) and that time;
+//               or the ideal features of the true pose (perception.mode: ideal)
+//     Estimate  velocity estimator (estimation/, observer.type) → v̂ (or the true v:
+//               velocity_source true); estimators that predict to the present also give the
+//               controller the features predicted to now
 //     Decide    supervised outer loop (control/supervisor over NMPC | EMPC | hover) → u,
 //               queued with its computation delay (sim/command_queue)
 //   every inner period Ti = Ts/10
-//     the due command becomes active → set-point (3.23)–(3.24) → attitude PD (3.41) → mixer
+//     the due command becomes active → IMU sample and command to the estimator and the IMU
+//     history → set-point (3.23)–(3.24) → attitude PD (3.41) → mixer
 //     (2.14) → rotor commands, held over the physics steps
 //   every physics step
 //     air (disturbance/air: drag of the wind) → plant step (plant/) → wind step → safety
@@ -31,12 +35,13 @@
 #include "control/attitude_pd.hpp"
 #include "control/mixer.hpp"
 #include "disturbance/air.hpp"
-#include "estimation/high_gain_observer.hpp"
+#include "estimation/velocity_estimator.hpp"
 #include "features/feature_pipeline.hpp"
 #include "plant/plant.hpp"
 #include "safety/safety_monitor.hpp"
 #include "sensing/camera_sensor.hpp"
 #include "sensing/imu.hpp"
+#include "sensing/imu_history.hpp"
 #include "sensing/velocity_sensor.hpp"
 #include "sim/command_queue.hpp"
 #include "sim/fault_injection.hpp"
@@ -99,7 +104,11 @@ class ClosedLoop {
   std::vector<VehicleContact> contacts_;  ///< scratch: the vehicle's contacts of a step
   std::unique_ptr<vision::BlobTracker> tracker_;
   FeatureParams features_;
-  HighGainObserver observer_;
+  ImuHistory imu_history_;  ///< attitude at a frame's measurement time
+  std::unique_ptr<VelocityEstimator> estimator_;
+  /// The last valid s4 and the measured yaw at its time: s4 predicted to the present by
+  /// ṡ4 = −ψ̇ (2.28) for estimators that predict the features.
+  double last_s4_ = kNaN, last_s4_yaw_rad_ = kNaN;
   OuterLoop outer_;
   CommandQueue queue_;
   NanInjector inject_;

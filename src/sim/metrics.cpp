@@ -112,6 +112,12 @@ void MetricsAccumulator::AccumulateCommands(const StepRecord& r) {
     obs_err_max_ = std::max(obs_err_max_, e);
     ++obs_n_;
   }
+  if (r.features_used.valid) {
+    const double age = r.t_s - r.features_used.t_s;
+    age_sum_s_ += age;
+    age_max_s_ = std::max(age_max_s_, age);
+    ++age_n_;
+  }
 }
 
 void MetricsAccumulator::AccumulateCamera(const StepRecord& r) {
@@ -201,6 +207,8 @@ nlohmann::ordered_json MetricsAccumulator::Json(const RunSummary& sum) const {
   j["gust_recovery_s"] = rec;
   j["observer_error_rms_mps"] = obs_n_ ? std::sqrt(obs_err_sq_ / obs_n_) : 0.0;
   j["observer_error_max_mps"] = obs_err_max_;
+  j["measurement_age_mean_s"] = age_n_ ? nlohmann::json(age_sum_s_ / age_n_) : nlohmann::json();
+  j["measurement_age_max_s"] = age_n_ ? nlohmann::json(age_max_s_) : nlohmann::json();
   const std::string o = Outcome(sum, converged);
   ordered_json events = ordered_json::array();
   for (const ImpactEvent& e : sum.safety.events) {

@@ -27,6 +27,9 @@
 //                        |e|∞ < tol (null: never recovered);
 //   observer_error_rms_mps, observer_error_max_mps  ‖v̂ − v‖ (V frame) over t ≥ 1 s (after the
 //                        observer's transient), while servoing;
+//   measurement_age_mean_s, measurement_age_max_s  age t − t_meas of the measurement the
+//                        controller used (log.csv meas_age), over the servoing steps that had
+//                        one (null: none);
 //   controller_sequence, controller_switch_times_s  the active outer-loop laws in order
 //                        (nmpc, empc, yaw, hold, hover, landing, …) and when each started;
 //   landing_position_error_m (horizontal, at the end; only after a termination)
@@ -119,6 +122,8 @@ class MetricsAccumulator final : public StepObserver {
   double last_change_t_ = 0.0, att_settled_max_ = 0.0;
   double obs_err_sq_ = 0.0, obs_err_max_ = 0.0;
   long obs_n_ = 0;
+  double age_sum_s_ = 0.0, age_max_s_ = 0.0;
+  long age_n_ = 0;
   double landing_t_ = 0.0;
   std::array<double, 4> last_error_{};
   long frames_lost_ = 0, frames_dropped_ = 0, solver_failures_ = 0, empc_outside_ = 0;

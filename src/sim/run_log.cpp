@@ -18,7 +18,7 @@ std::string LogCsvHeader() {
          "rotor1,rotor2,rotor3,rotor4,wind_n,wind_e,wind_d,"
          "pt1_col,pt1_row,pt2_col,pt2_row,pt3_col,pt3_row,pt4_col,pt4_row,"
          "vp1_u,vp1_n,vp2_u,vp2_n,vp3_u,vp3_n,vp4_u,vp4_n,"
-         "vsens1,vsens2,vsens3,acc_b1,acc_b2,acc_b3";
+         "vsens1,vsens2,vsens3,acc_b1,acc_b2,acc_b3,t_meas,meas_age";
 }
 
 std::string LogCsvRow(const StepRecord& r) {
@@ -66,6 +66,10 @@ std::string LogCsvRow(const StepRecord& r) {
   // Onboard velocity sensor (V, m/s; NaN when absent) and accelerometer (B, m/s²).
   for (int i = 0; i < 3; ++i) l << (r.velocity_sensor.valid ? r.velocity_sensor.v_V[i] : kNaN);
   for (int i = 0; i < 3; ++i) l << r.imu.specific_force_B[i];
+  // The measurement the controller used: its time and its age now (NaN: none).
+  const double t_meas = r.features_used.valid ? r.features_used.t_s : kNaN;
+  l << t_meas;
+  l << r.t_s - t_meas;
   return l.str();
 }
 

@@ -143,6 +143,13 @@ void VisitObserver(Scenario& s, V& v) {
   v.Enum("observer.init", s.observer.init);
   v.Enum("observer.velocity_source", s.velocity_source);
   v.Num("observer.gap_reset_s", s.observer.gap_reset_s, NonNegative);
+  v.Enum("observer.type", s.observer_type);
+  v.Num("observer.ekf.accel_noise_std_mps2", s.ekf.accel_noise_std_mps2, Positive);
+  v.Num("observer.ekf.accel_bias_walk_std", s.ekf.accel_bias_walk_std, Positive);
+  v.Num("observer.ekf.feature_noise_std", s.ekf.feature_noise_std, Positive);
+  v.Num("observer.ekf.initial_velocity_std_mps", s.ekf.initial_velocity_std_mps, Positive);
+  v.Num("observer.ekf.initial_bias_std_mps2", s.ekf.initial_bias_std_mps2, Positive);
+  v.Num("observer.ekf.history_s", s.ekf.history_s, Positive);
 }
 
 template <class V>
@@ -898,6 +905,13 @@ const EnumNames<VelocitySource>& Names(VelocitySource) {
                                            {"true", VelocitySource::kTrue}};
   return n;
 }
+const EnumNames<ObserverType>& Names(ObserverType) {
+  static const EnumNames<ObserverType> n{
+      {"high_gain", ObserverType::kHighGain},
+      {"high_gain_delay_compensated", ObserverType::kHighGainDelayCompensated},
+      {"ekf", ObserverType::kEkf}};
+  return n;
+}
 const EnumNames<OffsetCompensation>& Names(OffsetCompensation) {
   static const EnumNames<OffsetCompensation> n{{"none", OffsetCompensation::kNone},
                                                {"exact", OffsetCompensation::kExact},
@@ -964,6 +978,7 @@ Scenario ParseScenario(const std::string& yaml_text, const std::string& source,
   for (const std::string& o : overrides) ApplyOverride(root, o, set_by);
 
   Scenario s;
+  s.ekf.accel_noise_std_mps2 = kNaN;  // unless set: derived from the IMU keys below
   Loader loader(root, source, set_by);
   KeyCollector keys;
   VisitScenario(s, keys);
@@ -985,6 +1000,17 @@ Scenario ParseScenario(const std::string& yaml_text, const std::string& source,
   s.empc.z_star_m = s.z_star_m;
   s.empc_loop.lost_hold_s = s.lost_hold_s;
   s.observer.z_star_m = s.z_star_m;
+  s.ekf.z_star_m = s.z_star_m;
+  s.ekf.gravity_mps2 = s.gravity_mps2;
+  s.ekf.gap_reset_s = s.observer.gap_reset_s;
+  // The accelerometer's per-sample noise and the attitude noise that rotates f_B (g σ_η per
+  // axis), both white at the inner rate, as a density, plus 0.2 m/s²/√Hz for what the model
+  // leaves out (the ZOH of the IMU over the inner step, vibration).
+  if (std::isnan(s.ekf.accel_noise_std_mps2)) {
+    const double white =
+        std::hypot(s.imu.accel_noise_std_mps2, s.gravity_mps2 * s.imu.attitude_noise_std_rad);
+    s.ekf.accel_noise_std_mps2 = std::sqrt(white * white * s.inner_period_s + 0.04);
+  }
   s.imu.gravity_mps2 = s.gravity_mps2;
   s.safety.target_centre_N = s.target.centroid_N();
   s.inner_loop.inertia_B = s.inertia_diag_kgm2.asDiagonal();

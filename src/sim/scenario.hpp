@@ -24,6 +24,7 @@
 #include "control/nmpc/nmpc_outer_loop.hpp"
 #include "disturbance/drag.hpp"
 #include "disturbance/wind.hpp"
+#include "estimation/feature_ekf.hpp"
 #include "estimation/high_gain_observer.hpp"
 #include "features/feature_params.hpp"
 #include "safety/safety_monitor.hpp"
@@ -48,6 +49,10 @@ enum class PerceptionMode { kRendered, kIdeal };
 /// Velocity the controller uses: the high-gain observer's, or the true v in V (the Bebop
 /// experiment of §4.4, where the observer was not deployed, used the drone's own).
 enum class VelocitySource { kHighGain, kTrue };
+/// observer.type: the velocity estimator (src/estimation/velocity_estimator.hpp): the thesis's
+/// high-gain observer, the same run at the measurement time with a predictor over the delay,
+/// or the IMU-aided Kalman filter.
+enum class ObserverType { kHighGain, kHighGainDelayCompensated, kEkf };
 
 /// The scenario spelling of every enum value (the YAML names; one table per enum).
 template <class E>
@@ -60,6 +65,7 @@ using EnumNames = std::vector<EnumName<E>>;
 const EnumNames<ControllerType>& Names(ControllerType);
 const EnumNames<PerceptionMode>& Names(PerceptionMode);
 const EnumNames<VelocitySource>& Names(VelocitySource);
+const EnumNames<ObserverType>& Names(ObserverType);
 const EnumNames<OffsetCompensation>& Names(OffsetCompensation);
 const EnumNames<HighGainObserverParams::Init>& Names(HighGainObserverParams::Init);
 const EnumNames<DelayMode>& Names(DelayMode);
@@ -129,6 +135,10 @@ struct Scenario {
   /// controller.z_star_m (copied in by the loader).
   HighGainObserverParams observer;
   VelocitySource velocity_source = VelocitySource::kHighGain;
+  ObserverType observer_type = ObserverType::kHighGain;
+  /// observer.ekf.*; Z*, g and the gap limit are copied in by the loader, and the
+  /// accelerometer noise, unless set, is derived from the IMU keys.
+  FeatureEkfParams ekf;
 
   // ---- Wind and aerodynamic drag (§3.6, §4.4: wind gusts) ----
   /// Drag acts on the velocity relative to the air; off by default (the thesis model has none),

@@ -24,11 +24,13 @@ struct StepRecord {
   std::array<Vec2, kNumTargetPoints> true_points_px{};  ///< (2.15)–(2.16) of the disc centres
   FeatureIntermediates feature_detail;  ///< metric and virtual-plane points, raw moments
   FeatureMeasurement features;          ///< measured s (valid == false when not measured)
-  VelocityEstimate velocity;            ///< velocity the controller uses (observer or truth)
-  OuterCommand command;                 ///< u in effect over the next period
-  AttitudeSetpoint setpoint;            ///< (3.23)–(3.24) in effect over the next period
-  OuterLoopDiagnostics outer;           ///< active law, solver status, roll/pitch bounds
-  double controller_solve_ms = 0.0;     ///< wall time of the outer-loop computation
+  /// What the controller receives: `features`, or the estimator's prediction to now.
+  FeatureMeasurement features_used;
+  VelocityEstimate velocity;         ///< velocity the controller uses (observer or truth)
+  OuterCommand command;              ///< u in effect over the next period
+  AttitudeSetpoint setpoint;         ///< (3.23)–(3.24) in effect over the next period
+  OuterLoopDiagnostics outer;        ///< active law, solver status, roll/pitch bounds
+  double controller_solve_ms = 0.0;  ///< wall time of the outer-loop computation
 };
 
 class StepObserver {

@@ -2,3 +2,13 @@ ibvs_add_test(test_estimation
   SOURCES test_high_gain_observer.cpp
   LIBS ibvs_estimation ibvs_control
   LABELS unit)
+
+ibvs_add_test(test_feature_ekf
+  SOURCES test_feature_ekf.cpp
+  LIBS ibvs_estimation
+  LABELS unit)
+
+ibvs_add_test(test_delay_compensated_hgo
+  SOURCES test_delay_compensated_hgo.cpp
+  LIBS ibvs_estimation
+  LABELS unit)

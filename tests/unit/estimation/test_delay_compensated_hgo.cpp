@@ -1,0 +1,172 @@
+// Delay-compensated high-gain observer: against the thesis observer without delay, and with a
+// known constant latency, drops and a long gap on a simulated (2.28)+(3.2) trajectory where the
+// command changes at the inner rate.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <deque>
+#include <random>
+
+#include "estimation/delay_compensated_hgo.hpp"
+#include "estimation/high_gain_observer.hpp"
+
+namespace ibvs {
+namespace {
+
+constexpr double kZ = 1.0;     // Z*
+constexpr double kTi = 0.003;  // inner period (command and IMU samples)
+constexpr double kTs = 0.03;   // camera period
+constexpr double kH = 0.0005;  // truth integration step
+using Vec6d = Eigen::Matrix<double, 6, 1>;
+
+Vec6d TrueDynamics(const Vec6d& x, const OuterCommand& u) {
+  const double w = u.psi_rate_d;
+  Vec6d dx;
+  dx << -x[3] / kZ + x[1] * w, -x[4] / kZ - x[0] * w, -x[5] / kZ,  //
+      w * x[4] + u.f_V.x(), -w * x[3] + u.f_V.y(), u.f_V.z();
+  return dx;
+}
+
+void Rk4(Vec6d& x, const OuterCommand& u, double h) {
+  const Vec6d k1 = TrueDynamics(x, u), k2 = TrueDynamics(x + h / 2 * k1, u);
+  const Vec6d k3 = TrueDynamics(x + h / 2 * k2, u), k4 = TrueDynamics(x + h * k3, u);
+  x += h / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
+}
+
+// Command held per inner step (it changes inside a camera period, as a delayed command does).
+OuterCommand Command(long inner_step) {
+  const double t = inner_step * kTi;
+  OuterCommand u;
+  u.psi_rate_d = 0.3 * std::sin(2.0 * t) + 0.1;
+  u.f_V = Vec3(0.5 * std::sin(3.0 * t), 0.4 * std::cos(2.0 * t), 0.2 * std::sin(t));
+  return u;
+}
+
+struct Stats {
+  double rms_v = 0.0, max_v = 0.0, rms_s = 0.0;
+  Vec3 mean_v = Vec3::Zero();
+  long stale_frames = 0;
+};
+
+// The loop of ClosedLoop in miniature: inner samples every Ti, a camera instant every Ts whose
+// measurement was taken `latency` periods earlier (dropped where `dropped(i)` for capture i),
+// then Estimate(now). Errors are collected over [t_from, t_end].
+template <typename Dropped>
+Stats Simulate(VelocityEstimator& est, int latency, Dropped dropped, double t_end = 4.0,
+               double t_from = 1.0) {
+  Vec6d x;
+  x << 0.881, 0.764, 3.0, 0.5, -0.3, 0.2;
+  std::deque<std::pair<double, Vec3>> captured;  // (capture time, s) of the last frames
+  Stats st;
+  long n = 0;
+  const long inner_per_cam = std::lround(kTs / kTi), sub = std::lround(kTi / kH);
+  const long cams = std::lround(t_end / kTs);
+  long inner = 0;
+  for (long k = 0; k <= cams; ++k) {
+    const double t = k * kTs;
+    captured.emplace_back(t, x.head<3>());
+    Vec3 y = Vec3::Constant(kNaN);
+    double t_m = t;
+    if (k >= latency) {
+      const auto& c = captured[captured.size() - 1 - latency];
+      if (!dropped(k - latency)) {
+        y = c.second;
+        t_m = c.first;
+      }
+    }
+    while (static_cast<int>(captured.size()) > latency + 1) captured.pop_front();
+    est.OnMeasurement(kTs, t_m, y);
+    const FeatureVelocityEstimate e = est.Estimate(t);
+    if (est.stale()) ++st.stale_frames;
+    if (t >= t_from - 1e-9) {
+      const Vec3 ev = e.v_V - x.tail<3>();
+      st.rms_v += ev.squaredNorm();
+      st.max_v = std::max(st.max_v, ev.cwiseAbs().maxCoeff());
+      st.mean_v += ev;
+      if (e.s123.allFinite()) st.rms_s += (e.s123 - x.head<3>()).squaredNorm();
+      ++n;
+    }
+    for (long i = 0; i < inner_per_cam; ++i, ++inner) {
+      ImuReading imu;
+      imu.t_s = inner * kTi;
+      const OuterCommand u = Command(inner);
+      est.OnInnerSample(imu, u);
+      for (long j = 0; j < sub; ++j) Rk4(x, u, kH);
+    }
+  }
+  st.rms_v = std::sqrt(st.rms_v / (3.0 * n));
+  st.rms_s = std::sqrt(st.rms_s / (3.0 * n));
+  st.mean_v /= static_cast<double>(n);
+  return st;
+}
+
+auto kNoDrops = [](long) { return false; };
+
+// Without latency the compensated observer is the thesis observer (its Δ0 is held per inner
+// step instead of per camera period, which helps here where the command changes inside the
+// period: measured 3.4e-3 m/s RMS against the thesis observer's 6.3e-3).
+TEST(DelayCompensatedHgo, MatchesTheThesisObserverWithoutDelay) {
+  HighGainEstimator plain{HighGainObserverParams{}};
+  DelayCompensatedHgo comp{HighGainObserverParams{}};
+  const Stats a = Simulate(plain, 0, kNoDrops), b = Simulate(comp, 0, kNoDrops);
+  std::printf("no latency: plain rms %.2e max %.2e, compensated rms %.2e max %.2e\n", a.rms_v,
+              a.max_v, b.rms_v, b.max_v);
+  EXPECT_LT(b.rms_v, 2.0 * a.rms_v + 1e-4);
+  EXPECT_LT(b.max_v, 0.02);
+}
+
+// Three frames (90 ms) late: the thesis observer fed the old measurement as if current is off
+// by the velocity change over the delay (measured 5.3e-2 m/s RMS); the compensated one is
+// unbiased and as accurate as without delay (3.4e-3 m/s, mean ≤ 2e-3 per axis).
+TEST(DelayCompensatedHgo, ConstantLatencyIsCompensated) {
+  HighGainEstimator plain{HighGainObserverParams{}};
+  DelayCompensatedHgo comp{HighGainObserverParams{}}, ref{HighGainObserverParams{}};
+  const Stats p = Simulate(plain, 3, kNoDrops), c = Simulate(comp, 3, kNoDrops),
+              r = Simulate(ref, 0, kNoDrops);
+  std::printf(
+      "3 frames: plain rms %.3e, compensated rms %.3e (mean %.1e %.1e %.1e), s rms %.2e;"
+      " no-latency rms %.3e\n",
+      p.rms_v, c.rms_v, c.mean_v.x(), c.mean_v.y(), c.mean_v.z(), c.rms_s, r.rms_v);
+  EXPECT_GT(p.rms_v, 10.0 * c.rms_v);
+  EXPECT_LT(c.rms_v, 1.5 * r.rms_v + 1e-3);
+  EXPECT_LT(c.mean_v.cwiseAbs().maxCoeff(), 5e-3);
+  EXPECT_LT(c.rms_s, 1e-3);  // the features predicted to now
+}
+
+// 20 % random drops at 3 frames of latency (measured 7.5e-3 m/s RMS; the thesis observer with
+// the same drops and no latency: 0.24 m/s, its held output after a missing frame).
+TEST(DelayCompensatedHgo, DropsAreMissingUpdates) {
+  DelayCompensatedHgo comp{HighGainObserverParams{}};
+  HighGainEstimator plain{HighGainObserverParams{}};
+  std::mt19937_64 rng(7);
+  std::vector<bool> drop(400);
+  for (size_t i = 0; i < drop.size(); ++i)
+    drop[i] = std::uniform_real_distribution<>(0, 1)(rng) < 0.2;
+  auto dropped = [&](long i) { return drop[static_cast<size_t>(i)]; };
+  const Stats c = Simulate(comp, 3, dropped), p = Simulate(plain, 0, dropped);
+  std::printf(
+      "20%% drops: compensated (3 frames) rms %.3e max %.3e, stale frames %ld; plain (no"
+      " latency) rms %.3e\n",
+      c.rms_v, c.max_v, c.stale_frames, p.rms_v);
+  EXPECT_LT(c.rms_v, 1.5e-2);
+  EXPECT_LT(c.rms_v, 0.2 * p.rms_v);
+  EXPECT_EQ(c.stale_frames, 0);
+}
+
+// A 0.6-s gap (longer than gap_reset_s = 0.2): stale during it, one re-initialisation, and the
+// estimate converges again.
+TEST(DelayCompensatedHgo, LongGapIsStaleThenReinitialised) {
+  DelayCompensatedHgo comp{HighGainObserverParams{}};
+  const Stats c = Simulate(
+      comp, 2, [](long i) { return i >= 40 && i < 60; }, 4.0, 3.0);
+  std::printf("gap: stale frames %ld, reinit %ld, rms after %.3e\n", c.stale_frames,
+              comp.reinitialisations(), c.rms_v);
+  EXPECT_GE(c.stale_frames, 10);
+  EXPECT_LE(c.stale_frames, 16);
+  EXPECT_EQ(comp.reinitialisations(), 1);
+  EXPECT_LT(c.rms_v, 5e-3);
+}
+
+}  // namespace
+}  // namespace ibvs
