@@ -9,9 +9,11 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <map>
 #include <set>
 #include <sstream>
 
+#include "batch/summary.hpp"
 #include "common/camera_model.hpp"
 #include "common/frames.hpp"
 #include "sim/scenario.hpp"
@@ -20,8 +22,8 @@ namespace ibvs::batch {
 namespace {
 namespace fs = std::filesystem;
 
-const char* const kTopKeys[] = {"name",  "base", "set",    "grid",   "random",
-                                "count", "seed", "digits", "require"};
+const char* const kTopKeys[] = {"name",   "base",  "set",  "grid",   "cases",
+                                "random", "count", "seed", "digits", "require"};
 constexpr long kMaxRuns = 1000000;
 constexpr long kMaxSampleAttempts = 10000;  ///< rejection-sampling attempts per random sample
 
@@ -132,20 +134,94 @@ std::string Draw(const ElementSpec& e, std::uint64_t& state, int digits) {
   return e.fixed;
 }
 
-/// Flattens nested mappings of `set:` into dotted keys (leaves keep their YAML value).
+/// Flattens nested mappings of `set:` (or of a case level's `set:`; `section` names it) into
+/// dotted keys (leaves keep their YAML value).
 void Flatten(const YAML::Node& n, const std::string& prefix, const std::string& source,
-             std::vector<std::pair<SweepKey, std::string>>& out) {
+             std::vector<std::pair<SweepKey, std::string>>& out,
+             const std::string& section = "set") {
   for (const auto& kv : n) {
     if (!kv.first.IsScalar()) {
-      throw SweepError(Where(source, kv.first) + ": set: expected scalar keys");
+      throw SweepError(Where(source, kv.first) + ": " + section + ": expected scalar keys");
     }
     const std::string key = prefix + kv.first.Scalar();
     if (kv.second.IsMap() && kv.second.size() > 0) {
-      Flatten(kv.second, key + ".", source, out);
+      Flatten(kv.second, key + ".", source, out, section);
     } else {
-      out.push_back({SweepKey{"set", key, LineOf(kv.first)}, FlowText(kv.second)});
+      out.push_back({SweepKey{section, key, LineOf(kv.first), ""}, FlowText(kv.second)});
     }
   }
+}
+
+/// One factor of `cases:`: a name and its levels, each a name and a group of overrides.
+struct CaseLevel {
+  std::string name;
+  std::vector<std::pair<SweepKey, std::string>> overrides;  ///< in the level's order
+};
+struct CaseFactor {
+  std::string name;
+  int line = 0;
+  std::vector<CaseLevel> levels;
+};
+
+/// The `cases:` section: factor name -> list of {name: LEVEL, set: {key: value, ...}}.
+std::vector<CaseFactor> ParseCases(const YAML::Node& c, const std::string& source) {
+  const std::string form =
+      "a mapping FACTOR -> list of {name: LEVEL, set: {key: value, ...}}, got ";
+  if (!c.IsMap() || c.size() == 0) {
+    throw SweepError(Where(source, c) + ": key 'cases': expected " + form + FlowText(c));
+  }
+  std::vector<CaseFactor> factors;
+  for (const auto& kv : c) {
+    CaseFactor f;
+    f.name = kv.first.IsScalar() ? kv.first.Scalar() : FlowText(kv.first);
+    f.line = LineOf(kv.first);
+    const std::string at = Where(source, kv.first) + ": cases factor '" + f.name + "': ";
+    if (!kv.first.IsScalar() || f.name.empty()) {
+      throw SweepError(Where(source, kv.first) + ": key 'cases': a factor name must be a text");
+    }
+    if (!kv.second.IsSequence() || kv.second.size() == 0) {
+      throw SweepError(at + "expected a non-empty list of levels {name: LEVEL, set: {...}}, got " +
+                       FlowText(kv.second));
+    }
+    std::set<std::string> names;
+    for (const YAML::Node& lv : kv.second) {
+      const std::string where = Where(source, lv) + ": cases factor '" + f.name + "': ";
+      if (!lv.IsMap()) {
+        throw SweepError(where + "expected a level {name: LEVEL, set: {key: value, ...}}, got " +
+                         FlowText(lv));
+      }
+      for (const auto& e : lv) {
+        const std::string k = e.first.IsScalar() ? e.first.Scalar() : FlowText(e.first);
+        if (k != "name" && k != "set") {
+          throw SweepError(Where(source, e.first) + ": cases factor '" + f.name +
+                           "': unknown level key '" + k + "' (expected name, set)");
+        }
+      }
+      const YAML::Node name = lv["name"];
+      if (!name || !name.IsScalar() || name.Scalar().empty()) {
+        throw SweepError(where +
+                         "a level lacks its name (expected {name: LEVEL, set: {...}}), got " +
+                         FlowText(lv));
+      }
+      CaseLevel level;
+      level.name = name.Scalar();
+      if (!names.insert(level.name).second) {
+        throw SweepError(Where(source, name) + ": cases factor '" + f.name + "': level name '" +
+                         level.name + "' is given more than once");
+      }
+      const std::string section = "cases '" + f.name + "' level '" + level.name + "'";
+      if (const YAML::Node set = lv["set"]) {
+        if (!set.IsMap()) {
+          throw SweepError(Where(source, set) + ": " + section +
+                           ": key 'set': expected a mapping key -> value, got " + FlowText(set));
+        }
+        Flatten(set, "", source, level.overrides, section);
+      }
+      f.levels.push_back(level);
+    }
+    factors.push_back(f);
+  }
+  return factors;
 }
 
 /// The `require:` section: acceptance constraints on each random sample (rejection sampling).
@@ -312,6 +388,14 @@ namespace {
 /// A scenario loader error of run/sample `what` as a SweepError naming the sweep key it is about.
 SweepError LocatedScenarioError(const std::string& file, const std::vector<SweepKey>& keys,
                                 const std::string& what, const std::string& msg) {
+  // A key of a case level (which may also be a set: key, or a key of another level of the
+  // factor) is located by its value too: the message starts with the override that failed.
+  for (const SweepKey& k : keys) {
+    if (!k.value.empty() && msg.rfind("--set " + k.key + "=" + k.value + ":", 0) == 0) {
+      return SweepError(file + ":" + std::to_string(k.line) + ": " + k.section + " key '" + k.key +
+                        "' (" + what + "): " + msg);
+    }
+  }
   for (const SweepKey& k : keys) {
     if (msg.rfind("--set " + k.key + "=", 0) == 0) {
       return SweepError(file + ":" + std::to_string(k.line) + ": " + k.section + " key '" + k.key +
@@ -390,9 +474,13 @@ Sweep ParseSweep(const std::string& yaml_text, const std::string& source,
       GridKey gk{key, {}};
       for (const YAML::Node& v : kv.second) gk.values.push_back(FlowText(v));
       grid.push_back(gk);
-      sweep.keys.push_back({"grid", key, LineOf(kv.first)});
+      sweep.keys.push_back({"grid", key, LineOf(kv.first), ""});
     }
   }
+
+  // ---- cases: one more grid dimension per factor, after the grid keys ----
+  std::vector<CaseFactor> cases;
+  if (const YAML::Node c = root["cases"]) cases = ParseCases(c, source);
 
   // ---- random, count, seed, digits ----
   std::vector<RandomKey> random;
@@ -423,7 +511,7 @@ Sweep ParseSweep(const std::string& yaml_text, const std::string& source,
         rk.elements.push_back(ParseElement(kv.second, source, rk.key));
       }
       random.push_back(rk);
-      sweep.keys.push_back({"random", rk.key, LineOf(kv.first)});
+      sweep.keys.push_back({"random", rk.key, LineOf(kv.first), ""});
     }
   }
   long count = 1;
@@ -455,7 +543,56 @@ Sweep ParseSweep(const std::string& yaml_text, const std::string& source,
                        "' is given more than once (in set, grid or random)");
     }
   }
+  // ---- cases: factor names are summary columns; level keys may refine set: only ----
+  std::set<std::string> grid_random;
+  for (const GridKey& g : grid) grid_random.insert(g.key);
+  for (const RandomKey& r : random) grid_random.insert(r.key);
+  std::set<std::string> reserved{"id", "status"};
+  for (const std::string& m : SummaryMetricKeys()) reserved.insert(m);
+  std::map<std::string, std::string> key_factor;  // level key -> the factor that sets it
+  std::set<std::string> factor_names;
+  for (const CaseFactor& f : cases) {
+    const std::string at =
+        source + ":" + std::to_string(f.line) + ": cases factor '" + f.name + "': ";
+    if (seen.count(f.name)) {
+      throw SweepError(at +
+                       "the name is also a set, grid or random key (the factor's column in "
+                       "summary.csv would be ambiguous)");
+    }
+    if (reserved.count(f.name)) {
+      throw SweepError(at + "the name is a column of summary.csv (id, status, the metrics)");
+    }
+    if (!factor_names.insert(f.name).second) {
+      throw SweepError(at + "is given more than once");
+    }
+    for (const CaseLevel& level : f.levels) {
+      for (const auto& o : level.overrides) {
+        const SweepKey& k = o.first;
+        const std::string kat =
+            source + ":" + std::to_string(k.line) + ": " + k.section + " key '" + k.key + "': ";
+        if (grid_random.count(k.key)) {
+          throw SweepError(kat +
+                           "is also a grid or random key (that value would replace the level's)");
+        }
+        const auto it = key_factor.emplace(k.key, f.name).first;
+        if (it->second != f.name) {
+          throw SweepError(kat + "is also set by cases factor '" + it->second +
+                           "' (one key belongs to one factor)");
+        }
+      }
+    }
+  }
+  for (const CaseFactor& f : cases) {
+    for (const CaseLevel& level : f.levels) {
+      for (const auto& o : level.overrides) {
+        SweepKey k = o.first;
+        k.value = o.second;
+        sweep.keys.push_back(k);
+      }
+    }
+  }
   for (const GridKey& g : grid) sweep.varying_keys.push_back(g.key);
+  for (const CaseFactor& f : cases) sweep.varying_keys.push_back(f.name);
   for (const RandomKey& r : random) sweep.varying_keys.push_back(r.key);
 
   // ---- require ----
@@ -471,6 +608,10 @@ Sweep ParseSweep(const std::string& yaml_text, const std::string& source,
   long combos = 1;
   for (const GridKey& g : grid) {
     combos *= static_cast<long>(g.values.size());
+    if (combos * count > kMaxRuns) throw SweepError(source + ": more than 1000000 runs");
+  }
+  for (const CaseFactor& f : cases) {
+    combos *= static_cast<long>(f.levels.size());
     if (combos * count > kMaxRuns) throw SweepError(source + ": more than 1000000 runs");
   }
   if (combos * count > kMaxRuns) throw SweepError(source + ": more than 1000000 runs");
@@ -563,7 +704,7 @@ Sweep ParseSweep(const std::string& yaml_text, const std::string& source,
     }
   }
 
-  // ---- Runs: grid combination g (first key slowest) x random sample k ----
+  // ---- Runs: combination g (grid keys then cases factors, the first slowest) x sample k ----
   const int total = static_cast<int>(combos * count);
   for (int index = 0; index < total; ++index) {
     SweepRun run;
@@ -571,15 +712,29 @@ Sweep ParseSweep(const std::string& yaml_text, const std::string& source,
     run.id = RunId(index, total);
     for (const auto& f : fixed) run.overrides.push_back(f.first.key + "=" + f.second);
     long g = index / count;
+    std::vector<size_t> level_of(cases.size());
+    for (size_t i = cases.size(); i-- > 0;) {
+      const long n = static_cast<long>(cases[i].levels.size());
+      level_of[i] = static_cast<size_t>(g % n);
+      g /= n;
+    }
     std::vector<std::string> grid_values(grid.size());
     for (size_t i = grid.size(); i-- > 0;) {
       const long n = static_cast<long>(grid[i].values.size());
       grid_values[i] = grid[i].values[static_cast<size_t>(g % n)];
       g /= n;
     }
+    for (size_t i = 0; i < cases.size(); ++i) {
+      for (const auto& o : cases[i].levels[level_of[i]].overrides) {
+        run.overrides.push_back(o.first.key + "=" + o.second);
+      }
+    }
     for (size_t i = 0; i < grid.size(); ++i) {
       run.varying.push_back({grid[i].key, grid_values[i]});
       run.overrides.push_back(grid[i].key + "=" + grid_values[i]);
+    }
+    for (size_t i = 0; i < cases.size(); ++i) {
+      run.varying.push_back({cases[i].name, cases[i].levels[level_of[i]].name});
     }
     const auto& sample = samples[static_cast<size_t>(index % count)];
     for (size_t i = 0; i < random.size(); ++i) {

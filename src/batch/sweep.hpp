@@ -4,6 +4,10 @@
 //   set: {duration_s: 2, camera.width: 240}   # fixed overrides of every run (nested maps allowed)
 //   grid:                              # Cartesian product; key -> list of YAML values
 //     controller.type: [nmpc, empc]
+//   cases:                             # factor -> levels, each a named group of overrides
+//     estimator:
+//       - {name: high_gain, set: {observer.type: high_gain}}
+//       - {name: true_velocity, set: {observer.type: high_gain, observer.velocity_source: "true"}}
 //   random:                            # key -> {uniform: [lo, hi]} | {choice: [v, ...]},
 //     initial.position_ned:            #   or a list of those (and plain values) per element
 //       - {uniform: [-1.2, 1.2]}
@@ -17,16 +21,27 @@
 //     max_norm: {initial.velocity_ned: 1.0}   # Euclidean norm of a random key's value <= max
 //
 // Runs: index = g * count + k, with g the grid combination (nested loops over the grid keys in
-// file order, the first key slowest) and k the random sample; sample k's values depend only on
-// (seed, k), so every grid combination sees the same random samples (paired comparisons).
+// file order, then the cases factors in file order, the first slowest) and k the random sample;
+// sample k's values depend only on (seed, k), so every grid combination sees the same random
+// samples (paired comparisons). A sweep without cases: expands exactly as before.
+// cases: each factor is one more grid dimension whose values are its levels (in list order); a
+// level's `set:` (nested maps = dotted keys, like set:; optional: a level without it keeps the
+// sweep's set-up) is applied after the sweep's set: — a level may refine a set: key — and
+// before grid and random, which may not touch a level's keys (their value would silently
+// replace the level's: SweepError); a key belongs to at most one factor. The run's varying value
+// of the factor (its summary.csv column, named after the factor) is the level's name. Errors
+// (SweepError naming the file, the line and the factor): an empty cases: or level list, a level
+// that is not a mapping, without a name, with another key than name/set, a duplicate level name,
+// a non-mapping set:, a factor name that is a set/grid/random key or a summary.csv column.
 // With require:, sample k is drawn by rejection: attempt a = 0, 1, ... draws from a splitmix64
 // state seeded from (seed, k, a) — attempt 0 is the draw of the same sweep without require: —
 // until every requirement holds (SweepError after 10000 attempts, naming the requirement).
-// The requirements are evaluated on the scenario base + set + the sample, never the grid, so
-// every grid combination still gets the same samples.
+// The requirements are evaluated on the scenario base + set + the sample, never the grid or the
+// cases, so every grid combination and case level still gets the same samples.
 // Ids are "r" + the index zero-padded to max(4, digits of the last index): r0000, r0001, ...
-// Each run's overrides are `key=value` strings in the order set, grid, random, applied to the
-// base scenario exactly like `ibvs run BASE --set ...`.
+// Each run's overrides are `key=value` strings in the order set, cases (factors in file order),
+// grid, random, applied to the base scenario exactly like `ibvs run BASE --set ...` (the last
+// value of a key wins).
 #pragma once
 
 #include <stdexcept>
@@ -45,24 +60,27 @@ struct SweepError : std::runtime_error {
 struct SweepRun {
   int index = 0;
   std::string id;  ///< r0000, ...
-  /// The swept (grid, random) keys and this run's YAML value text, in Sweep::varying_keys order.
+  /// The swept (grid, cases, random) keys and this run's YAML value text (a cases factor: the
+  /// level's name), in Sweep::varying_keys order.
   std::vector<std::pair<std::string, std::string>> varying;
-  /// Every override ("key=value", value in YAML flow form): set, then grid, then random.
+  /// Every override ("key=value", value in YAML flow form): set, cases, grid, then random.
   std::vector<std::string> overrides;
 };
 
 /// Where a key of the sweep was declared (for messages).
 struct SweepKey {
-  std::string section;  ///< set | grid | random
+  std::string section;  ///< set | grid | random | cases 'FACTOR' level 'LEVEL'
   std::string key;      ///< dotted scenario key
   int line = 0;         ///< 1-based line in the sweep file (0: unknown)
+  std::string value;    ///< a case level's value text (which level a loader error is about)
 };
 
 struct Sweep {
-  std::string file;                       ///< the sweep file as given
-  std::string base_scenario;              ///< absolute path of the base scenario
-  std::vector<std::string> varying_keys;  ///< grid keys then random keys, in file order
-  std::vector<SweepKey> keys;             ///< every key of set, grid and random
+  std::string file;           ///< the sweep file as given
+  std::string base_scenario;  ///< absolute path of the base scenario
+  /// Grid keys, cases factor names, then random keys, each in file order.
+  std::vector<std::string> varying_keys;
+  std::vector<SweepKey> keys;  ///< every key of grid, random, set and the case levels
   std::vector<SweepRun> runs;
   /// Per random sample: the draws it took (1 = accepted at attempt 0; all 1 without require:).
   std::vector<int> sample_attempts;

@@ -11,3 +11,9 @@ set_tests_properties(plot_batch PROPERTIES LABELS integration)
 add_test(NAME mc_report COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_mc_report.py
                                 ${CMAKE_CURRENT_BINARY_DIR}/work_mc_report)
 set_tests_properties(mc_report PROPERTIES LABELS integration)
+
+# scripts/latency_report.py on fabricated batch folders (no simulation): factor detection and
+# order, success counts with Wilson intervals, settle quantiles, tolerable values, outcomes.
+add_test(NAME latency_report COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_latency_report.py
+                                     ${CMAKE_CURRENT_BINARY_DIR}/work_latency_report)
+set_tests_properties(latency_report PROPERTIES LABELS integration)

@@ -1,5 +1,5 @@
-// Sweep expansion: grid product order, random sampling determinism, run ids, and located
-// errors for invalid sweeps (file, line, section, key).
+// Sweep expansion: grid product order, cases (named override groups), random sampling
+// determinism, run ids, and located errors for invalid sweeps (file, line, section, key).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -10,6 +10,7 @@
 #include <set>
 #include <sstream>
 
+#include "batch/summary.hpp"
 #include "batch/sweep.hpp"
 #include "sim/scenario.hpp"
 
@@ -225,6 +226,184 @@ TEST(SweepErrors, InvalidScenarioKeysAndValuesNameTheSweepFileAndKey) {
   EXPECT_EQ(ErrorOf("grid: {camera.width: [240, 320]}\n", true), "");
 }
 
+// ---- cases: named override groups, one more grid dimension per factor ----
+
+const char* const kCases =
+    "set:\n"
+    "  duration_s: 2\n"
+    "  observer: {init: zero}\n"
+    "grid:\n"
+    "  controller.type: [nmpc, empc]\n"
+    "  camera.latency_frames: [0, 3]\n"
+    "cases:\n"
+    "  estimator:\n"
+    "    - {name: high_gain, set: {observer.velocity_source: high_gain}}\n"
+    "    - {name: true_velocity, set: {observer: {velocity_source: \"true\", init: "
+    "first_measurement}}}\n"
+    "    - {name: baseline}\n"
+    "random: {initial.position_ned: [{uniform: [-1, 1]}, 0, -3]}\n"
+    "count: 2\n"
+    "seed: 3\n";
+
+std::string Varying(const SweepRun& r, const std::string& key) {
+  for (const auto& kv : r.varying) {
+    if (kv.first == key) return kv.second;
+  }
+  return "<absent>";
+}
+
+TEST(SweepCases, EachFactorIsOneMoreGridDimensionAfterTheGridKeys) {
+  const Sweep s = Parse(kCases);
+  // 2 controllers x 2 latencies x 3 levels x 2 samples.
+  ASSERT_EQ(s.runs.size(), 24u);
+  EXPECT_EQ(s.varying_keys, (std::vector<std::string>{"controller.type", "camera.latency_frames",
+                                                      "estimator", "initial.position_ned"}));
+  const std::vector<std::string> levels{"high_gain", "true_velocity", "baseline"};
+  for (size_t i = 0; i < s.runs.size(); ++i) {
+    const SweepRun& r = s.runs[i];
+    // index = ((controller * 2 + latency) * 3 + level) * count + k.
+    const size_t k = i % 2, level = (i / 2) % 3, latency = (i / 6) % 2, controller = i / 12;
+    EXPECT_EQ(r.id, RunId(static_cast<int>(i), 24));
+    EXPECT_EQ(Varying(r, "controller.type"), controller ? "empc" : "nmpc") << r.id;
+    EXPECT_EQ(Varying(r, "camera.latency_frames"), latency ? "3" : "0") << r.id;
+    EXPECT_EQ(Varying(r, "estimator"), levels[level]) << r.id;
+    // Every combination and level gets the same sample k (paired).
+    EXPECT_EQ(Override(r, "initial.position_ned"), Override(s.runs[k], "initial.position_ned"));
+    ASSERT_EQ(r.varying.size(), 4u);
+    EXPECT_EQ(r.varying[2].first, "estimator");
+  }
+  EXPECT_NE(Override(s.runs[0], "initial.position_ned"),
+            Override(s.runs[1], "initial.position_ned"));
+  std::set<std::vector<std::string>> distinct;
+  for (const SweepRun& r : s.runs) distinct.insert(r.overrides);
+  EXPECT_EQ(distinct.size(), 24u);
+}
+
+TEST(SweepCases, LevelOverridesComeAfterSetAndBeforeGridAndRandom) {
+  const Sweep s = Parse(kCases);
+  // r0002: nmpc, latency 0, true_velocity, sample 0.
+  const SweepRun& r = s.runs[2];
+  ASSERT_EQ(Varying(r, "estimator"), "true_velocity");
+  EXPECT_EQ(
+      r.overrides,
+      (std::vector<std::string>{
+          "duration_s=2", "observer.init=zero", "observer.velocity_source=true",
+          "observer.init=first_measurement", "controller.type=nmpc", "camera.latency_frames=0",
+          "initial.position_ned=" + Override(s.runs[0], "initial.position_ned")}));
+  // The level refines set: (the last value wins in the loader); a level without set: keeps the
+  // sweep's set-up.
+  const Scenario tv = LoadScenarioFile(kBase, r.overrides);
+  EXPECT_EQ(tv.velocity_source, VelocitySource::kTrue);
+  EXPECT_EQ(tv.observer.init, HighGainObserverParams::Init::kFirstMeasurement);
+  const SweepRun& hg = s.runs[0];
+  EXPECT_EQ(hg.overrides[2], "observer.velocity_source=high_gain");
+  EXPECT_EQ(LoadScenarioFile(kBase, hg.overrides).observer.init,
+            HighGainObserverParams::Init::kZero);
+  const SweepRun& base = s.runs[4];
+  ASSERT_EQ(Varying(base, "estimator"), "baseline");
+  EXPECT_EQ(base.overrides.size(), 5u);
+  EXPECT_EQ(base.overrides[2], "controller.type=nmpc");
+  EXPECT_EQ(LoadScenarioFile(kBase, base.overrides).velocity_source, VelocitySource::kHighGain);
+  // Two factors: the first slowest, overrides in factor order.
+  const Sweep two = Parse(
+      "cases:\n"
+      "  a: [{name: a1, set: {duration_s: 1}}, {name: a2, set: {duration_s: 2}}]\n"
+      "  b: [{name: b1, set: {seed: 5}}, {name: b2, set: {seed: 6}}, {name: b3, set: {seed: "
+      "7}}]\n");
+  ASSERT_EQ(two.runs.size(), 6u);
+  EXPECT_EQ(two.varying_keys, (std::vector<std::string>{"a", "b"}));
+  EXPECT_EQ(two.runs[4].overrides, (std::vector<std::string>{"duration_s=2", "seed=6"}));
+  EXPECT_EQ(Varying(two.runs[4], "a"), "a2");
+  EXPECT_EQ(Varying(two.runs[4], "b"), "b2");
+  EXPECT_EQ(ErrorOf(kCases, true), "");  // every run loads
+}
+
+TEST(SweepCases, SummaryHasAColumnNamedAfterTheFactorWithTheLevelName) {
+  const Sweep s = Parse(kCases);
+  const CsvRow header = SummaryHeader(s);
+  ASSERT_GE(header.size(), 6u);
+  EXPECT_EQ((CsvRow{header.begin(), header.begin() + 6}),
+            (CsvRow{"id", "controller.type", "camera.latency_frames", "estimator",
+                    "initial.position_ned", "status"}));
+  const CsvRow row = SummaryRow(s.runs[15], R"({"status": "completed", "converged": true})");
+  ASSERT_EQ(row.size(), header.size());
+  EXPECT_EQ(row[0], "r0015");
+  EXPECT_EQ(row[1], "empc");  // 15 = ((1 * 2 + 0) * 3 + 1) * 2 + 1
+  EXPECT_EQ(row[2], "0");
+  EXPECT_EQ(row[3], "true_velocity");
+  EXPECT_EQ(row[5], "completed");
+  EXPECT_EQ(SummaryRow(s.runs[4], "")[3], "baseline");  // a failed run keeps its level
+  EXPECT_NE(ManifestJson(s, 0, 1).find("\"estimator\""), std::string::npos);
+}
+
+TEST(SweepCases, WithoutCasesTheExpansionIsUnchanged) {
+  // A single factor with one empty level adds a column and nothing else: the grid, random and
+  // override order of the sweep without cases: are kept (and the pinned tests above hold).
+  const Sweep plain = Parse(kRandom);
+  const Sweep with = Parse(std::string(kRandom) + "cases: {none: [{name: only}]}\n");
+  ASSERT_EQ(plain.runs.size(), 10u);
+  ASSERT_EQ(with.runs.size(), plain.runs.size());
+  for (size_t i = 0; i < plain.runs.size(); ++i) {
+    EXPECT_EQ(with.runs[i].overrides, plain.runs[i].overrides);
+    EXPECT_EQ(with.runs[i].id, plain.runs[i].id);
+    EXPECT_EQ(with.runs[i].varying.size(), plain.runs[i].varying.size() + 1);
+  }
+  EXPECT_EQ(plain.varying_keys,
+            (std::vector<std::string>{"controller.type", "initial.position_ned",
+                                      "initial.euler_rpy", "observer.init", "duration_s"}));
+  for (const SweepKey& k : plain.keys) EXPECT_TRUE(k.value.empty()) << k.key;
+}
+
+TEST(SweepCases, StructureErrorsAreLocated) {
+  ExpectMentions(ErrorOf("cases:\n  estimator:\n    - {set: {observer.init: zero}}\n"),
+                 {"test.yaml:4", "cases factor 'estimator'", "lacks its name"});
+  ExpectMentions(ErrorOf("cases:\n  estimator:\n    - {name: a, set: {observer.init: zero}}\n"
+                         "    - {name: a, set: {observer.init: first_measurement}}\n"),
+                 {"test.yaml:5", "cases factor 'estimator'", "level name 'a'", "more than once"});
+  ExpectMentions(ErrorOf("cases:\n  estimator: []\n"),
+                 {"test.yaml:3", "cases factor 'estimator'", "non-empty list"});
+  ExpectMentions(ErrorOf("cases:\n  estimator: {name: a}\n"),
+                 {"test.yaml:3", "cases factor 'estimator'", "non-empty list"});
+  ExpectMentions(ErrorOf("cases:\n  estimator:\n    - {name: a, set: [observer.init, zero]}\n"),
+                 {"test.yaml:4", "cases 'estimator' level 'a'", "key 'set'", "mapping"});
+  ExpectMentions(ErrorOf("cases:\n  estimator:\n    - {name: a, set: zero}\n"),
+                 {"test.yaml:4", "cases 'estimator' level 'a'", "key 'set'", "mapping"});
+  ExpectMentions(ErrorOf("grid: {controller.type: [nmpc]}\n"
+                         "cases:\n  controller.type: [{name: a}]\n"),
+                 {"test.yaml:4", "cases factor 'controller.type'", "grid"});
+  ExpectMentions(ErrorOf("random: {duration_s: {uniform: [1, 2]}}\ncount: 1\n"
+                         "cases:\n  duration_s: [{name: a}]\n"),
+                 {"test.yaml:5", "cases factor 'duration_s'", "random key"});
+  ExpectMentions(ErrorOf("cases:\n  success: [{name: a}]\n"),
+                 {"test.yaml:3", "cases factor 'success'", "column of summary.csv"});
+  ExpectMentions(ErrorOf("cases: []\n"), {"test.yaml:2", "key 'cases'", "FACTOR"});
+  ExpectMentions(ErrorOf("cases:\n  estimator: [high_gain]\n"),
+                 {"test.yaml:3", "cases factor 'estimator'", "expected a level"});
+  ExpectMentions(ErrorOf("cases:\n  estimator: [{name: a, sett: {seed: 2}}]\n"),
+                 {"test.yaml:3", "unknown level key 'sett'"});
+  // A level's key that grid or random also sets, or that another factor sets.
+  ExpectMentions(ErrorOf("grid: {controller.type: [nmpc, empc]}\n"
+                         "cases:\n  c:\n    - {name: a, set: {controller.type: nmpc}}\n"),
+                 {"test.yaml:5", "cases 'c' level 'a' key 'controller.type'", "grid or random"});
+  ExpectMentions(ErrorOf("cases:\n  a: [{name: x, set: {seed: 2}}]\n"
+                         "  b: [{name: y, set: {seed: 3}}]\n"),
+                 {"test.yaml:4", "cases 'b' level 'y' key 'seed'", "also set by cases factor 'a'"});
+}
+
+TEST(SweepCases, InvalidLevelValuesNameTheLevel) {
+  // The loader's error is located at the level whose value failed (not at set:, nor at another
+  // level setting the same key).
+  ExpectMentions(ErrorOf("set: {observer.velocity_source: high_gain}\n"
+                         "cases:\n  estimator:\n"
+                         "    - {name: ok, set: {observer.velocity_source: \"true\"}}\n"
+                         "    - {name: bad, set: {observer.velocity_source: truth}}\n",
+                         true),
+                 {"test.yaml:6", "cases 'estimator' level 'bad' key 'observer.velocity_source'",
+                  "run r0001", "expected one of"});
+  ExpectMentions(ErrorOf("cases:\n  e:\n    - {name: a, set: {observer.widht: 2}}\n", true),
+                 {"test.yaml:4", "cases 'e' level 'a' key 'observer.widht'", "unknown key"});
+}
+
 // ---- require: rejection sampling ----
 
 // The study's envelope at a reduced count, with a camera offset so that it is exercised.
@@ -438,6 +617,79 @@ TEST(SweepFiles, RobustnessSweepsArePairedAndMeetTheirRequirements) {
   // About 17 draws per sample (the sweep files' comments): a change of envelope shows here.
   EXPECT_GT(draws, 12000) << draws;
   EXPECT_LT(draws, 22000) << draws;
+}
+
+TEST(SweepFiles, LatencyStudySweepsArePairedAndValid) {
+  // scenarios/sweeps/latency/: three factors x controller (grid) x estimator (cases) x the same
+  // 20 starts and turbulence seeds; every run loads (LoadSweepFile validates each one).
+  const std::string dir = std::string(IBVS_SOURCE_DIR) + "/scenarios/sweeps/latency/";
+  struct File {
+    const char* name;
+    const char* factor;
+    size_t levels;
+  };
+  const File files[] = {{"latency", "camera.latency_frames", 7},
+                        {"drops", "camera.drop_probability", 4},
+                        {"rate", "controller.delay.loop_rate_hz", 4}};
+  std::vector<std::string> first_sample;  // sample k's start and seed, from latency.yaml
+  for (const File& f : files) {
+    const Sweep s = LoadSweepFile(dir + f.name + ".yaml");
+    ASSERT_EQ(s.runs.size(), f.levels * 2 * 4 * 20) << f.name;
+    EXPECT_EQ(s.varying_keys,
+              (std::vector<std::string>{f.factor, "controller.type", "estimator",
+                                        "initial.position_ned", "initial.euler_rpy", "seed"}));
+    EXPECT_EQ(s.base_scenario,
+              fs::path(std::string(IBVS_SOURCE_DIR) + "/scenarios/thesis/nmpc.yaml")
+                  .lexically_normal()
+                  .string());
+    // r0000..r0019: the first factor level, nmpc, high_gain; then delay_compensated, ...
+    EXPECT_EQ(Varying(s.runs[20], "estimator"), "delay_compensated");
+    EXPECT_EQ(Varying(s.runs[60], "estimator"), "true_velocity");
+    EXPECT_EQ(Override(s.runs[60], "observer.velocity_source"), "true");
+    EXPECT_EQ(Override(s.runs[60], "observer.type"), "high_gain");
+    EXPECT_EQ(Varying(s.runs[80], "controller.type"), "empc");
+    EXPECT_EQ(Varying(s.runs[160], "controller.type"), "nmpc");
+    EXPECT_NE(Varying(s.runs[160], f.factor), Varying(s.runs[0], f.factor));
+    for (size_t i = 0; i < s.runs.size(); ++i) {
+      const SweepRun& r = s.runs[i];
+      const std::string sample = Override(r, "initial.position_ned") + " " +
+                                 Override(r, "initial.euler_rpy") + " " + Override(r, "seed");
+      if (first_sample.size() < 20) {
+        first_sample.push_back(sample);
+        std::vector<double> p = Numbers(Override(r, "initial.position_ned"));
+        std::vector<double> e = Numbers(Override(r, "initial.euler_rpy"));
+        ASSERT_EQ(p.size(), 3u);
+        ASSERT_EQ(e.size(), 3u);
+        EXPECT_LE(std::max(std::abs(p[0]), std::abs(p[1])), 1.0);
+        EXPECT_GE(-p[2], 2.0);
+        EXPECT_LE(-p[2], 3.0);
+        EXPECT_LE(std::max(std::abs(e[0]), std::abs(e[1])), 0.05);
+        EXPECT_LE(std::abs(e[2]), 0.5);
+        EXPECT_GE(IndependentMarginPx(p, e, {0, 0, 0}), 20.0 - 1e-6) << r.id;
+      }
+      EXPECT_EQ(sample, first_sample[i % 20]) << f.name << " " << r.id;  // paired
+      EXPECT_EQ(Override(r, "duration_s"), "20");
+      EXPECT_EQ(Override(r, "camera.width"), "700");
+      EXPECT_EQ(Override(r, "initial.velocity_ned"), "[0, 0, 0]");
+      EXPECT_EQ(Override(r, "wind.dryden.enabled"), "true");
+    }
+    if (std::string(f.name) != "latency") {
+      EXPECT_EQ(Override(s.runs[0], "camera.latency_frames"), "2") << f.name;
+    }
+  }
+  const Sweep rate = ParseSweep(
+      [&] {
+        std::ifstream in(dir + "rate.yaml");
+        std::stringstream t;
+        t << in.rdbuf();
+        return t.str();
+      }(),
+      "rate.yaml", dir);
+  EXPECT_EQ(Override(rate.runs[0], "controller.delay.mode"), "rate");
+  const Scenario fastest = LoadScenarioFile(rate.base_scenario, rate.runs[0].overrides);
+  EXPECT_EQ(fastest.delay_mode, DelayMode::kRate);
+  EXPECT_EQ(fastest.loop_rate_hz, 33.0);
+  EXPECT_EQ(fastest.camera_effects.latency_frames, 2);
 }
 
 TEST(SweepFiles, MissingFileIsNamed) {
