@@ -2,6 +2,8 @@
 // the expectation in the message, before anything runs.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "sim/scenario.hpp"
 
 namespace ibvs {
@@ -103,6 +105,12 @@ TEST(Scenario, ImpossibleValuesAreRejected) {
                  {"controller.type", "one of: nmpc, empc, hover, attitude_square_wave", "lqr"});
   ExpectMentions(ErrorOf("controller: {nmpc: {max_solve_time_s: -1}}\n"),
                  {"controller.nmpc.max_solve_time_s", ">= 0"});
+  ExpectMentions(
+      ErrorOf("observer: {type: kalman}\n"),
+      {"observer.type", "one of: high_gain, high_gain_delay_compensated, ekf", "kalman"});
+  ExpectMentions(ErrorOf("observer: {ekf: {feature_noise_std: -0.001}}\n"),
+                 {"observer.ekf.feature_noise_std", "> 0"});
+  ExpectMentions(ErrorOf("observer: {ekf: {history: 1}}\n"), {"observer.ekf.history"});
 }
 
 // Every string choice is parsed once into its enum, and written back with the same name.
@@ -142,6 +150,26 @@ TEST(Scenario, SharedValuesReachTheModuleParams) {
   EXPECT_DOUBLE_EQ(s.empc.z_star_m, 1.35);
   EXPECT_DOUBLE_EQ(s.inner_loop.inertia_B(1, 1), 0.02);
   EXPECT_DOUBLE_EQ(s.inner_loop.inertia_B(0, 1), 0.0);
+  EXPECT_DOUBLE_EQ(s.ekf.z_star_m, 1.35);
+  EXPECT_DOUBLE_EQ(s.ekf.gap_reset_s, s.observer.gap_reset_s);
+}
+
+// The Kalman filter's accelerometer density defaults to the IMU keys: per-sample white noise
+// σ_a and g σ_η at the inner rate, as a density, plus 0.2 m/s²/√Hz; a set value stays.
+TEST(Scenario, EkfAccelerometerNoiseIsDerivedFromTheImuKeys) {
+  const Scenario ideal = ParseScenario("observer: {type: ekf}\n", "t.yaml");
+  EXPECT_EQ(ideal.observer_type, ObserverType::kEkf);
+  EXPECT_DOUBLE_EQ(ideal.ekf.accel_noise_std_mps2, 0.2);
+  const Scenario noisy =
+      ParseScenario("imu: {accel_noise_std_mps2: 0.3, attitude_noise_std_rad: 0.001}\n", "t.yaml");
+  const double white2 = 0.3 * 0.3 + (9.8 * 0.001) * (9.8 * 0.001);
+  EXPECT_NEAR(noisy.ekf.accel_noise_std_mps2, std::sqrt(white2 * 0.003 + 0.04), 1e-12);
+  const Scenario set = ParseScenario(
+      "imu: {accel_noise_std_mps2: 0.3}\nobserver: {ekf: {accel_noise_std_mps2: 0.05}}\n",
+      "t.yaml");
+  EXPECT_DOUBLE_EQ(set.ekf.accel_noise_std_mps2, 0.05);
+  // The resolved YAML carries the derived value and loads to the same scenario.
+  EXPECT_EQ(ScenarioToYaml(ParseScenario(ScenarioToYaml(noisy), "r.yaml")), ScenarioToYaml(noisy));
 }
 
 // The resolved YAML is not tied to one machine: the default model is written as "" and
