@@ -8,7 +8,10 @@ namespace ibvs {
 
 struct OuterLoopInput {
   double t_s = 0.0;
-  FeatureMeasurement features;  ///< latest measurement (valid == false when the target is lost)
+  /// Latest measurement (valid == false when the target is lost); features.t_s is its
+  /// measurement time, so its age is t_s − features.t_s. With a delay-aware estimator
+  /// (observer.type) s is predicted to t_s (features.predicted).
+  FeatureMeasurement features;
   VelocityEstimate velocity;    ///< observer output, V frame
   ImuReading imu;
   TargetPointsPx points;  ///< real-image points (used by the FOV adjustment law)

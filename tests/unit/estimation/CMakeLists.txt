@@ -8,7 +8,7 @@ ibvs_add_test(test_feature_ekf
   LIBS ibvs_estimation
   LABELS unit)
 
-ibvs_add_test(test_delay_compensated_hgo
-  SOURCES test_delay_compensated_hgo.cpp
+ibvs_add_test(test_velocity_estimators
+  SOURCES test_velocity_estimators.cpp
   LIBS ibvs_estimation
   LABELS unit)

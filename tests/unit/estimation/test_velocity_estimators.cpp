@@ -1,14 +1,19 @@
-// Delay-compensated high-gain observer: against the thesis observer without delay, and with a
-// known constant latency, drops and a long gap on a simulated (2.28)+(3.2) trajectory where the
-// command changes at the inner rate.
+// The velocity estimators behind one interface (observer.type), on a simulated (2.28)+(3.2)
+// trajectory where the command changes at the inner rate: the same tests for the delay-aware
+// ones (convergence from both initialisations, a known constant latency, drops), and the
+// delay-compensated high-gain observer against the thesis observer. The IMU of the harness is
+// level (R_VB = I) with the specific force f_B = a_V − g e3 and ψ̇ of the command, so the
+// Kalman filter's accelerometer model and the observer's commanded model see the same motion.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdio>
 #include <deque>
+#include <memory>
 #include <random>
 
 #include "estimation/delay_compensated_hgo.hpp"
+#include "estimation/feature_ekf.hpp"
 #include "estimation/high_gain_observer.hpp"
 
 namespace ibvs {
@@ -91,6 +96,8 @@ Stats Simulate(VelocityEstimator& est, int latency, Dropped dropped, double t_en
       ImuReading imu;
       imu.t_s = inner * kTi;
       const OuterCommand u = Command(inner);
+      imu.euler_rate = Vec3(0.0, 0.0, u.psi_rate_d);
+      imu.specific_force_B = u.f_V - Vec3(0.0, 0.0, 9.8);
       est.OnInnerSample(imu, u);
       for (long j = 0; j < sub; ++j) Rk4(x, u, kH);
     }
@@ -103,6 +110,67 @@ Stats Simulate(VelocityEstimator& est, int latency, Dropped dropped, double t_en
 
 auto kNoDrops = [](long) { return false; };
 
+// ---- The same tests for both delay-aware estimators ------------------------------------------
+enum class Kind { kDelayCompensated, kEkf };
+struct Case {
+  Kind kind;
+  bool alternative_init;  ///< HGO: ξ̂(0) = 0 instead of the first measurement; EKF: the true v0
+  const char* label;
+};
+
+std::unique_ptr<VelocityEstimator> Make(const Case& c) {
+  if (c.kind == Kind::kEkf) {
+    auto ekf = std::make_unique<FeatureEkf>(FeatureEkfParams{});
+    if (c.alternative_init) ekf->SetVelocityHint(Vec3(0.5, -0.3, 0.2));
+    return ekf;
+  }
+  HighGainObserverParams p;
+  if (c.alternative_init) p.init = HighGainObserverParams::Init::kZero;
+  return std::make_unique<DelayCompensatedHgo>(p);
+}
+
+class DelayAware : public ::testing::TestWithParam<Case> {};
+
+// Converges after 1 s without latency, and is unbiased with 3 frames (90 ms) of latency and as
+// accurate as without (measured RMS: delay-compensated 3.4e-3 / 3.4e-3 m/s, zero init the same;
+// EKF 4e-5 / 1.2e-4 — its model is exact here, the noise-free accelerometer reads the truth —
+// and 1e-14 from the true initial velocity).
+TEST_P(DelayAware, UnbiasedUnderAKnownConstantLatency) {
+  auto on_time = Make(GetParam()), late = Make(GetParam());
+  const Stats a = Simulate(*on_time, 0, kNoDrops), b = Simulate(*late, 3, kNoDrops);
+  std::printf("%s: on time rms %.2e, 3 frames late rms %.2e mean (%.1e %.1e %.1e), s rms %.1e\n",
+              GetParam().label, a.rms_v, b.rms_v, b.mean_v.x(), b.mean_v.y(), b.mean_v.z(),
+              b.rms_s);
+  EXPECT_LT(a.rms_v, 1e-2);
+  EXPECT_LT(b.rms_v, 1.5 * a.rms_v + 1e-3);
+  EXPECT_LT(b.mean_v.cwiseAbs().maxCoeff(), 5e-3);
+  EXPECT_LT(b.rms_s, 1e-3);
+}
+
+// 30 % random drops at 3 frames of latency (measured: delay-compensated 7.7e-3 m/s RMS, EKF
+// 1.5e-4).
+TEST_P(DelayAware, DropsAreMissingUpdates) {
+  auto est = Make(GetParam());
+  std::mt19937_64 rng(11);
+  std::vector<bool> drop(400);
+  for (size_t i = 0; i < drop.size(); ++i)
+    drop[i] = std::uniform_real_distribution<>(0, 1)(rng) < 0.3;
+  const Stats c = Simulate(*est, 3, [&](long i) { return drop[static_cast<size_t>(i)]; });
+  std::printf("%s: 30%% drops, 3 frames: rms %.2e max %.2e, stale frames %ld\n", GetParam().label,
+              c.rms_v, c.max_v, c.stale_frames);
+  EXPECT_LT(c.rms_v, 2e-2);
+  EXPECT_EQ(c.stale_frames, 0);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Estimators, DelayAware,
+    ::testing::Values(Case{Kind::kDelayCompensated, false, "hgo_dc_first_measurement"},
+                      Case{Kind::kDelayCompensated, true, "hgo_dc_zero"},
+                      Case{Kind::kEkf, false, "ekf_zero_hint"},
+                      Case{Kind::kEkf, true, "ekf_true_hint"}),
+    [](const ::testing::TestParamInfo<Case>& i) { return std::string(i.param.label); });
+
+// ---- The delay-compensated observer against the thesis observer ------------------------------
 // Without latency the compensated observer is the thesis observer (its Δ0 is held per inner
 // step instead of per camera period, which helps here where the command changes inside the
 // period: measured 3.4e-3 m/s RMS against the thesis observer's 6.3e-3).
