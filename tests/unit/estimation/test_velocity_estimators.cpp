@@ -15,29 +15,19 @@
 #include "estimation/delay_compensated_hgo.hpp"
 #include "estimation/feature_ekf.hpp"
 #include "estimation/high_gain_observer.hpp"
+#include "feature_truth.hpp"
 
 namespace ibvs {
 namespace {
 
-constexpr double kZ = 1.0;     // Z*
+using test::kZ;
 constexpr double kTi = 0.003;  // inner period (command and IMU samples)
 constexpr double kTs = 0.03;   // camera period
 constexpr double kH = 0.0005;  // truth integration step
-using Vec6d = Eigen::Matrix<double, 6, 1>;
+using test::Vec6d;
 
-Vec6d TrueDynamics(const Vec6d& x, const OuterCommand& u) {
-  const double w = u.psi_rate_d;
-  Vec6d dx;
-  dx << -x[3] / kZ + x[1] * w, -x[4] / kZ - x[0] * w, -x[5] / kZ,  //
-      w * x[4] + u.f_V.x(), -w * x[3] + u.f_V.y(), u.f_V.z();
-  return dx;
-}
-
-void Rk4(Vec6d& x, const OuterCommand& u, double h) {
-  const Vec6d k1 = TrueDynamics(x, u), k2 = TrueDynamics(x + h / 2 * k1, u);
-  const Vec6d k3 = TrueDynamics(x + h / 2 * k2, u), k4 = TrueDynamics(x + h * k3, u);
-  x += h / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
-}
+using test::Rk4;
+using test::TrueDynamics;
 
 // Command held per inner step (it changes inside a camera period, as a delayed command does).
 OuterCommand Command(long inner_step) {
