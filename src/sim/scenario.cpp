@@ -823,6 +823,15 @@ void ValidateSensorsAndFiles(const Scenario& s, const std::string& source) {
   if (s.perception_mode == PerceptionMode::kRendered && !s.camera_enabled) {
     fail("perception.mode", "expected 'ideal' when camera.enabled is false");
   }
+  // The Kalman filter rejects measurements older than its history: every frame would be.
+  const double oldest_measurement_s =
+      s.camera_effects.latency_frames * s.outer_period_s + 0.5 * s.camera_effects.exposure_time_s;
+  if (s.observer_type == ObserverType::kEkf && s.ekf.history_s <= oldest_measurement_s) {
+    fail("observer.ekf.history_s",
+         "expected more than the age of a delivered measurement, camera.latency_frames x "
+         "rates.outer_period_s + half the exposure = " +
+             FormatDouble(oldest_measurement_s) + " s");
+  }
   if (!std::filesystem::is_regular_file(s.model)) {
     fail("model", "expected an existing MJCF file, got '" + s.model + "'");
   }

@@ -111,6 +111,10 @@ TEST(Scenario, ImpossibleValuesAreRejected) {
   ExpectMentions(ErrorOf("observer: {ekf: {feature_noise_std: -0.001}}\n"),
                  {"observer.ekf.feature_noise_std", "> 0"});
   ExpectMentions(ErrorOf("observer: {ekf: {history: 1}}\n"), {"observer.ekf.history"});
+  ExpectMentions(ErrorOf("observer: {type: ekf}\ncamera: {latency_frames: 20}\n"),
+                 {"observer.ekf.history_s", "camera.latency_frames", "0.6 s"});
+  EXPECT_EQ(ErrorOf("observer: {type: ekf, ekf: {history_s: 1}}\ncamera: {latency_frames: 20}\n"),
+            "");
 }
 
 // Every string choice is parsed once into its enum, and written back with the same name.
