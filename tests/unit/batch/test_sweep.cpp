@@ -690,6 +690,18 @@ TEST(SweepFiles, LatencyStudySweepsArePairedAndValid) {
   EXPECT_EQ(fastest.delay_mode, DelayMode::kRate);
   EXPECT_EQ(fastest.loop_rate_hz, 33.0);
   EXPECT_EQ(fastest.camera_effects.latency_frames, 2);
+  // latency_long.yaml carries the NMPC cells on to 16 frames with the same starts.
+  const Sweep longer = LoadSweepFile(dir + "latency_long.yaml");
+  ASSERT_EQ(longer.runs.size(), 4u * 1 * 4 * 20);
+  for (size_t i = 0; i < longer.runs.size(); ++i) {
+    const SweepRun& r = longer.runs[i];
+    EXPECT_EQ(Override(r, "initial.position_ned") + " " + Override(r, "initial.euler_rpy") + " " +
+                  Override(r, "seed"),
+              first_sample[i % 20])
+        << r.id;
+    EXPECT_EQ(Varying(r, "controller.type"), "nmpc");
+  }
+  EXPECT_EQ(Varying(longer.runs.back(), "camera.latency_frames"), "16");
 }
 
 TEST(SweepFiles, MissingFileIsNamed) {
