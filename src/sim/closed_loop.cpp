@@ -252,10 +252,10 @@ void ClosedLoop::Perceive(StepRecord& r) {
     const Vec3 p_C = R_NC.transpose() * (features_.target_N[k] - p_NC_N);
     r.true_points_px[k] = p_C.z() > 0 ? ProjectToPixel(sc_.camera, p_C) : Vec2(kNaN, kNaN);
   }
+  r.features.t_s = r.t_s;  // ideal features, or no frame
   if (sc_.perception_mode == PerceptionMode::kIdeal) {
     r.features.s = MomentsFromPose(p_NC_N, R_NC, features_.target_N, features_);
     r.features.valid = r.features.s.finite();
-    r.features.t_s = r.t_s;
   } else if (r.frame) {
     // The image shows the scene at its measurement time: project it with the attitude then.
     const double t_m = r.frame->measurement_time_s();
@@ -265,8 +265,6 @@ void ClosedLoop::Perceive(StepRecord& r) {
     r.features = fr.measurement;
     r.feature_detail = fr.intermediates;
     r.features.t_s = t_m;
-  } else {
-    r.features.t_s = r.t_s;
   }
 }
 
