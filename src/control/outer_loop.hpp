@@ -12,7 +12,7 @@ struct OuterLoopInput {
   /// measurement time, so its age is t_s − features.t_s. With a delay-aware estimator
   /// (observer.type) s is predicted to t_s (features.predicted).
   FeatureMeasurement features;
-  VelocityEstimate velocity;    ///< observer output, V frame
+  VelocityEstimate velocity;  ///< observer output, V frame
   ImuReading imu;
   TargetPointsPx points;  ///< real-image points (used by the FOV adjustment law)
   /// COG height above the ground, m (touchdown sensing of the landing phase, the lost-target
