@@ -259,12 +259,16 @@ void ClosedLoop::Perceive(StepRecord& r) {
   } else if (r.frame) {
     // The image shows the scene at its measurement time: project it with the attitude then.
     const double t_m = r.frame->measurement_time_s();
+    const EulerRPY eta_m = imu_history_.AttitudeAt(t_m);
     r.points = tracker_->Update(r.frame->gray);
-    const FeatureResult fr =
-        ComputeFeaturesDetailed(r.points, imu_history_.AttitudeAt(t_m), features_);
+    const FeatureResult fr = ComputeFeaturesDetailed(r.points, eta_m, features_);
     r.features = fr.measurement;
     r.feature_detail = fr.intermediates;
     r.features.t_s = t_m;
+    if (r.features.valid) {  // for the features predicted to now (Estimate)
+      last_s4_ = r.features.s.s4;
+      last_s4_yaw_rad_ = eta_m.yaw_rad;
+    }
   }
 }
 
@@ -288,10 +292,6 @@ void ClosedLoop::Estimate(StepRecord& r) {
   // What the controller sees: the measurement (with its time), or the estimator's prediction
   // of s1..s3 to now with s4 from the last valid one and the yaw turned since (ṡ4 = −ψ̇).
   r.features_used = r.features;
-  if (r.features.valid) {
-    last_s4_ = r.features.s.s4;
-    last_s4_yaw_rad_ = imu_history_.AttitudeAt(r.features.t_s).yaw_rad;
-  }
   if (e.s123.allFinite() && !estimator_->stale() && std::isfinite(last_s4_)) {
     r.features_used.valid = true;
     r.features_used.predicted = true;

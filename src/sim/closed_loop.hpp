@@ -106,8 +106,9 @@ class ClosedLoop {
   FeatureParams features_;
   ImuHistory imu_history_;  ///< attitude at a frame's measurement time
   std::unique_ptr<VelocityEstimator> estimator_;
-  /// The last valid s4 and the measured yaw at its time: s4 predicted to the present by
-  /// ṡ4 = −ψ̇ (2.28) for estimators that predict the features.
+  /// The last valid s4 of a rendered frame and the measured yaw at its time: s4 predicted to
+  /// the present by ṡ4 = −ψ̇ (2.28) for estimators that predict the features (in ideal mode the
+  /// measurement is current and is used as it is).
   double last_s4_ = kNaN, last_s4_yaw_rad_ = kNaN;
   OuterLoop outer_;
   CommandQueue queue_;

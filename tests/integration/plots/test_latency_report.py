@@ -29,7 +29,6 @@ unknown outcome -> values ordered 33, 10, 1.8 (a lower rate is harsher), tolerab
 import json
 import os
 import shutil
-import struct
 import subprocess
 import sys
 import unittest
@@ -38,6 +37,7 @@ ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", "..", "..")
 SCRIPTS = os.path.join(ROOT, "scripts")
 sys.path.insert(0, SCRIPTS)
 import plot_batch  # noqa: E402
+from report_test_util import is_png  # noqa: E402
 
 WORK = None
 METRICS = ["status", "converged", "convergence_time_s", "final_position_error_m",
@@ -127,12 +127,6 @@ def rate_rows():
 def run_report(out_md, *args):
     return subprocess.run([sys.executable, os.path.join(SCRIPTS, "latency_report.py"), out_md,
                            *args], capture_output=True, text=True)
-
-
-def is_png(path):
-    with open(path, "rb") as f:
-        head = f.read(24)
-    return head[:8] == b"\x89PNG\r\n\x1a\n" and struct.unpack(">II", head[16:24])[0] > 100
 
 
 class LatencyReport(unittest.TestCase):

@@ -29,7 +29,6 @@ empc: r0004 unknown is left out, r0003 (failed) counts as a failure: k = 4 of n 
 import json
 import os
 import shutil
-import struct
 import subprocess
 import sys
 import unittest
@@ -38,6 +37,7 @@ ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", "..", "..")
 SCRIPTS = os.path.join(ROOT, "scripts")
 sys.path.insert(0, SCRIPTS)
 import plot_batch  # noqa: E402
+from report_test_util import is_png  # noqa: E402
 
 WORK = None
 HEADER = ["id", "initial.position_ned", "seed", "status", "converged", "convergence_time_s",
@@ -101,12 +101,6 @@ def write_batch(path, rows, base):
 def run_report(out_md, *dirs):
     return subprocess.run([sys.executable, os.path.join(SCRIPTS, "mc_report.py"), out_md, *dirs],
                           capture_output=True, text=True)
-
-
-def is_png(path):
-    with open(path, "rb") as f:
-        head = f.read(24)
-    return head[:8] == b"\x89PNG\r\n\x1a\n" and struct.unpack(">II", head[16:24])[0] > 100
 
 
 class McReport(unittest.TestCase):
