@@ -4,6 +4,7 @@
 //   ibvs resolve [SCENARIO.yaml] [--set key=value]...
 //   ibvs batch SWEEP.yaml --out DIR [--jobs N] [--shard i/n]
 //   ibvs merge DIR... --out DIR
+//   ibvs worker                      (internal: a batch's worker process, batch/worker.hpp)
 //   ibvs regress GOLDEN.json... [--update] [--out DIR]
 //   ibvs empc build CONFIG.yaml -o FILE [--set key=value]...
 //   ibvs calibrate [SCENARIO.yaml] [--set key=value]... [--views N] [--seed S] [--json FILE]
@@ -23,6 +24,7 @@
 
 #include "batch/batch.hpp"
 #include "batch/batch_cli.hpp"
+#include "batch/worker.hpp"
 #include "calibration/calibration.hpp"
 #include "io/output_dir.hpp"
 #include "plant/mujoco_support.hpp"
@@ -44,6 +46,28 @@ constexpr int kExitSimulationError = 3;
 void ConfigureProcessForOneRun() {
   cv::setNumThreads(1);
   mallopt(M_TRIM_THRESHOLD, 256 << 20);
+}
+
+/// Prints the exception being handled as `ibvs` reports it and returns the exit code.
+int ExitCodeOfCurrentException() {
+  try {
+    throw;
+  } catch (const ibvs::ScenarioError& e) {
+    std::fprintf(stderr, "ibvs: invalid scenario: %s\n", e.what());
+    return kExitInvalidInput;
+  } catch (const ibvs::regress::GoldenError& e) {
+    std::fprintf(stderr, "ibvs: invalid golden file: %s\n", e.what());
+    return kExitInvalidInput;
+  } catch (const ibvs::OutputError& e) {
+    std::fprintf(stderr, "ibvs: output error: %s\n", e.what());
+    return kExitInvalidInput;
+  } catch (const ibvs::MujocoError& e) {
+    std::fprintf(stderr, "ibvs: simulation error: %s\n", e.what());
+    return kExitSimulationError;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "ibvs: error: %s\n", e.what());
+    return kExitSimulationError;
+  }
 }
 
 /// The repeatable `--set key=value` option of every subcommand that loads a scenario.
@@ -159,7 +183,21 @@ int main(int argc, char** argv) {
   CLI::App* batch_cmd = ibvs::batch::AddBatchSubcommand(app, batch_opts);
   CLI::App* merge_cmd = ibvs::batch::AddMergeSubcommand(app, merge_opts);
 
+  // Internal: the batch's worker process (batch/worker.hpp); not listed in --help.
+  CLI::App* worker = app.add_subcommand("worker", "Serve batch runs from stdin (internal)");
+  worker->group("");
+
   CLI11_PARSE(app, argc, argv);
+
+  if (*worker) {
+    return ibvs::batch::ServeRuns([](const ibvs::batch::RunRequest& r) {
+      try {
+        return RunCommand(r.scenario, r.out_dir, r.sets, false, false, false);
+      } catch (...) {
+        return ExitCodeOfCurrentException();
+      }
+    });
+  }
 
   try {
     if (*run) return RunCommand(scenario, out, sets, frames, video, overlay);
@@ -221,21 +259,8 @@ int main(int argc, char** argv) {
       std::fputs(ibvs::ScenarioToYaml(s, dir).c_str(), stdout);
       return 0;
     }
-  } catch (const ibvs::ScenarioError& e) {
-    std::fprintf(stderr, "ibvs: invalid scenario: %s\n", e.what());
-    return kExitInvalidInput;
-  } catch (const ibvs::regress::GoldenError& e) {
-    std::fprintf(stderr, "ibvs: invalid golden file: %s\n", e.what());
-    return kExitInvalidInput;
-  } catch (const ibvs::OutputError& e) {
-    std::fprintf(stderr, "ibvs: output error: %s\n", e.what());
-    return kExitInvalidInput;
-  } catch (const ibvs::MujocoError& e) {
-    std::fprintf(stderr, "ibvs: simulation error: %s\n", e.what());
-    return kExitSimulationError;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "ibvs: error: %s\n", e.what());
-    return kExitSimulationError;
+  } catch (...) {
+    return ExitCodeOfCurrentException();
   }
   return 0;
 }

@@ -1,6 +1,7 @@
 #include "batch/batch.hpp"
 
 #include <fcntl.h>
+#include <poll.h>
 #include <signal.h>
 #include <sys/prctl.h>
 #include <sys/resource.h>
@@ -14,6 +15,7 @@
 #include <cstring>
 #include <filesystem>
 #include <map>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <stdexcept>
@@ -21,6 +23,7 @@
 
 #include "batch/summary.hpp"
 #include "batch/sweep.hpp"
+#include "batch/worker.hpp"
 
 namespace ibvs::batch {
 namespace {
@@ -34,8 +37,8 @@ constexpr int kExitInterrupted = 130;
 volatile sig_atomic_t g_stop_signal = 0;
 void OnStopSignal(int sig) { g_stop_signal = sig; }
 
-/// Installs SIGINT/SIGTERM handlers (no SA_RESTART, so waitpid returns EINTR) and restores
-/// the previous ones on destruction.
+/// Installs SIGINT/SIGTERM handlers (no SA_RESTART, so waitpid and poll return EINTR), ignores
+/// SIGPIPE, and restores the previous actions on destruction.
 class StopSignals {
  public:
   StopSignals() {
@@ -45,10 +48,15 @@ class StopSignals {
     sigemptyset(&sa.sa_mask);
     sigaction(SIGINT, &sa, &old_int_);
     sigaction(SIGTERM, &sa, &old_term_);
+    // A worker that died leaves a closed pipe: writing to it must fail (EPIPE), not kill us.
+    struct sigaction ign {};
+    ign.sa_handler = SIG_IGN;
+    sigaction(SIGPIPE, &ign, &old_pipe_);
   }
   ~StopSignals() {
     sigaction(SIGINT, &old_int_, nullptr);
     sigaction(SIGTERM, &old_term_, nullptr);
+    sigaction(SIGPIPE, &old_pipe_, nullptr);
   }
   StopSignals(const StopSignals&) = delete;
   StopSignals& operator=(const StopSignals&) = delete;
@@ -56,6 +64,7 @@ class StopSignals {
  private:
   struct sigaction old_int_ {};
   struct sigaction old_term_ {};
+  struct sigaction old_pipe_ {};
 };
 
 std::string SelfExecutable() {
@@ -102,40 +111,23 @@ class Progress {
   bool tty_;
 };
 
-struct Child {
-  size_t run = 0;  ///< index into the selected runs
-};
-
-/// Starts `exe run BASE --set ... --out RUN_DIR` with stdout/stderr into RUN_DIR/ibvs.log.
-pid_t Spawn(const std::string& exe, const Sweep& sweep, const SweepRun& run,
-            const fs::path& run_dir) {
-  std::vector<std::string> args{exe, "run", sweep.base_scenario};
-  for (const std::string& o : run.overrides) {
-    args.push_back("--set");
-    args.push_back(o);
-  }
-  args.push_back("--out");
-  args.push_back(run_dir.string());
-  std::vector<char*> argv;
-  for (std::string& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  const std::string log = (run_dir / "ibvs.log").string();
-
-  const pid_t parent = ::getpid();
-  const pid_t pid = ::fork();
-  if (pid != 0) return pid;  // parent (or -1)
-  // Child: only async-signal-safe calls until exec.
+/// Child-process set-up after fork, before exec: only async-signal-safe calls. The child dies
+/// with the batch (PR_SET_PDEATHSIG) and gets the default SIGINT/SIGTERM/SIGPIPE actions (an
+/// ignored signal would stay ignored across exec).
+void PrepareChild(pid_t parent) {
   ::prctl(PR_SET_PDEATHSIG, SIGKILL);
   if (::getppid() != parent) ::_exit(126);  // the batch died before prctl
   struct sigaction dfl {};
   dfl.sa_handler = SIG_DFL;
   ::sigaction(SIGINT, &dfl, nullptr);
   ::sigaction(SIGTERM, &dfl, nullptr);
-  const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd >= 0) {
-    ::dup2(fd, STDOUT_FILENO);
-    ::dup2(fd, STDERR_FILENO);
-  }
+  ::sigaction(SIGPIPE, &dfl, nullptr);
+}
+
+[[noreturn]] void Exec(const std::string& exe, std::vector<std::string> args) {
+  std::vector<char*> argv;
+  for (std::string& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
   ::execv(exe.c_str(), argv.data());
   const char msg[] = "ibvs batch: cannot execute the ibvs binary\n";
   (void)!::write(STDERR_FILENO, msg, sizeof msg - 1);
@@ -147,6 +139,244 @@ std::string ExitText(int status) {
   if (WIFSIGNALED(status)) return std::string("signal ") + ::strsignal(WTERMSIG(status));
   return "status " + std::to_string(status);
 }
+
+/// A run that ended: its index into the selected runs and, when its process did not exit 0,
+/// why ("exit 3", "signal Segmentation fault (worker)").
+struct Ended {
+  size_t run = 0;
+  std::string failure;
+};
+
+/// Runs the runs, at most `jobs` at a time. Two ways: a new `ibvs run` process per run, or a
+/// pool of `ibvs worker` processes that run many each (batch/worker.hpp).
+class Executor {
+ public:
+  virtual ~Executor() = default;
+  /// Starts run `i` of the selected runs; false (with `error`) when it cannot be started.
+  virtual bool Start(size_t i, const RunRequest& request, std::string* error) = 0;
+  virtual int busy() const = 0;
+  /// Waits for the next run to end; false when interrupted by a signal (EINTR) or on an error
+  /// (then `error` is set).
+  virtual bool WaitOne(Ended* ended, std::string* error) = 0;
+  /// Stops every process (SIGTERM) and reaps it.
+  virtual void StopAll() = 0;
+};
+
+/// The previous behaviour: `EXE run BASE --set ... --out RUN_DIR`, stdout/stderr into the log.
+class ProcessPerRun final : public Executor {
+ public:
+  explicit ProcessPerRun(std::string exe) : exe_(std::move(exe)) {}
+  bool Start(size_t i, const RunRequest& r, std::string* error) override {
+    std::vector<std::string> args{exe_, "run", r.scenario};
+    for (const std::string& o : r.sets) {
+      args.push_back("--set");
+      args.push_back(o);
+    }
+    args.push_back("--out");
+    args.push_back(r.out_dir);
+    const pid_t parent = ::getpid();
+    const pid_t pid = ::fork();
+    if (pid < 0) {
+      *error = std::string("fork failed: ") + std::strerror(errno);
+      return false;
+    }
+    if (pid == 0) {
+      PrepareChild(parent);
+      const int fd = ::open(r.log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+      if (fd >= 0) {
+        ::dup2(fd, STDOUT_FILENO);
+        ::dup2(fd, STDERR_FILENO);
+      }
+      Exec(exe_, std::move(args));
+    }
+    running_[pid] = i;
+    return true;
+  }
+  int busy() const override { return static_cast<int>(running_.size()); }
+  bool WaitOne(Ended* ended, std::string* error) override {
+    int status = 0;
+    const pid_t pid = ::waitpid(-1, &status, 0);
+    if (pid < 0) {
+      if (errno != EINTR) *error = std::string("waitpid: ") + std::strerror(errno);
+      return false;
+    }
+    const auto it = running_.find(pid);
+    if (it == running_.end()) return WaitOne(ended, error);
+    ended->run = it->second;
+    ended->failure =
+        WIFEXITED(status) && WEXITSTATUS(status) == 0 ? std::string() : ExitText(status);
+    running_.erase(it);
+    return true;
+  }
+  void StopAll() override {
+    for (const auto& kv : running_) ::kill(kv.first, SIGTERM);
+    for (const auto& kv : running_) {
+      int status = 0;
+      while (::waitpid(kv.first, &status, 0) < 0 && errno == EINTR) {
+      }
+    }
+    running_.clear();
+  }
+
+ private:
+  std::string exe_;
+  std::map<pid_t, size_t> running_;
+};
+
+/// `jobs` long-lived `EXE worker` processes; each gets one run at a time on its stdin and
+/// answers "done RC" on its stdout. A worker that dies fails its current run only; the next
+/// run starts a new worker.
+class WorkerPool final : public Executor {
+ public:
+  WorkerPool(std::string exe, int jobs) : exe_(std::move(exe)), jobs_(jobs) {}
+  ~WorkerPool() override {
+    for (Worker& w : workers_) Retire(w);
+  }
+  bool Start(size_t i, const RunRequest& r, std::string* error) override {
+    Worker* w = Idle();
+    if (w == nullptr && !Spawn(error)) return false;
+    if (w == nullptr) w = &workers_.back();
+    const std::string line = ToRequestLine(r);
+    if (::write(w->to, line.data(), line.size()) != static_cast<ssize_t>(line.size())) {
+      // The worker is gone (it died between runs): reap it and try a fresh one once.
+      Retire(*w);
+      Sweep();
+      if (!Spawn(error)) return false;
+      w = &workers_.back();
+      if (::write(w->to, line.data(), line.size()) != static_cast<ssize_t>(line.size())) {
+        *error = std::string("cannot write to a new worker: ") + std::strerror(errno);
+        return false;
+      }
+    }
+    w->run = static_cast<long>(i);
+    return true;
+  }
+  int busy() const override {
+    int n = 0;
+    for (const Worker& w : workers_) n += w.run >= 0 ? 1 : 0;
+    return n;
+  }
+  bool WaitOne(Ended* ended, std::string* error) override {
+    for (;;) {
+      // A complete reply already read?
+      for (Worker& w : workers_) {
+        const size_t nl = w.pending.find('\n');
+        if (nl == std::string::npos || w.run < 0) continue;
+        const std::string reply = w.pending.substr(0, nl);
+        w.pending.erase(0, nl + 1);
+        ended->run = static_cast<size_t>(w.run);
+        w.run = -1;
+        ended->failure = reply == "done 0"              ? std::string()
+                         : reply.rfind("done ", 0) == 0 ? "exit " + reply.substr(5)
+                                                        : "worker replied '" + reply + "'";
+        return true;
+      }
+      std::vector<pollfd> fds;
+      for (const Worker& w : workers_) {
+        if (w.run >= 0) fds.push_back({w.from, POLLIN, 0});
+      }
+      if (fds.empty()) {
+        *error = "no run is in progress";
+        return false;
+      }
+      if (::poll(fds.data(), fds.size(), -1) < 0) {
+        if (errno != EINTR) *error = std::string("poll: ") + std::strerror(errno);
+        return false;
+      }
+      for (const pollfd& p : fds) {
+        if (p.revents == 0) continue;
+        Worker& w = *std::find_if(workers_.begin(), workers_.end(),
+                                  [&](const Worker& x) { return x.from == p.fd; });
+        char buf[256];
+        const ssize_t n = ::read(w.from, buf, sizeof buf);
+        if (n > 0) {
+          w.pending.append(buf, static_cast<size_t>(n));
+          continue;
+        }
+        if (n < 0 && errno == EINTR) return false;
+        // End of file: the worker died during its run.
+        ended->run = static_cast<size_t>(w.run);
+        w.run = -1;
+        ended->failure = Retire(w) + " (the worker process died during this run)";
+        Sweep();
+        return true;
+      }
+    }
+  }
+  void StopAll() override {
+    for (const Worker& w : workers_) ::kill(w.pid, SIGTERM);
+    for (Worker& w : workers_) Retire(w);
+    workers_.clear();
+  }
+
+ private:
+  struct Worker {
+    pid_t pid = -1;
+    int to = -1, from = -1;  // its stdin, its stdout
+    long run = -1;           // the run it is executing, −1 idle
+    std::string pending;     // reply bytes read so far
+  };
+
+  Worker* Idle() {
+    for (Worker& w : workers_) {
+      if (w.run < 0 && w.pid > 0) return &w;
+    }
+    return nullptr;
+  }
+  bool Spawn(std::string* error) {
+    if (static_cast<int>(workers_.size()) >= jobs_) {
+      *error = "every worker is busy";
+      return false;
+    }
+    int in[2], out[2];
+    if (::pipe2(in, O_CLOEXEC) != 0 || ::pipe2(out, O_CLOEXEC) != 0) {
+      *error = std::string("pipe: ") + std::strerror(errno);
+      return false;
+    }
+    const pid_t parent = ::getpid();
+    const pid_t pid = ::fork();
+    if (pid < 0) {
+      *error = std::string("fork failed: ") + std::strerror(errno);
+      for (int fd : {in[0], in[1], out[0], out[1]}) ::close(fd);
+      return false;
+    }
+    if (pid == 0) {
+      PrepareChild(parent);
+      ::dup2(in[0], STDIN_FILENO);
+      ::dup2(out[1], STDOUT_FILENO);
+      Exec(exe_, {exe_, "worker"});
+    }
+    ::close(in[0]);
+    ::close(out[1]);
+    Worker w;
+    w.pid = pid;
+    w.to = in[1];
+    w.from = out[0];
+    workers_.push_back(w);
+    return true;
+  }
+  /// Closes a worker's pipes (it exits at the end of its stdin) and reaps it; returns how it
+  /// ended.
+  static std::string Retire(Worker& w) {
+    if (w.pid <= 0) return "";
+    ::close(w.to);
+    ::close(w.from);
+    int status = 0;
+    while (::waitpid(w.pid, &status, 0) < 0 && errno == EINTR) {
+    }
+    w.pid = -1;
+    return ExitText(status);
+  }
+  void Sweep() {
+    workers_.erase(std::remove_if(workers_.begin(), workers_.end(),
+                                  [](const Worker& w) { return w.pid <= 0; }),
+                   workers_.end());
+  }
+
+  std::string exe_;
+  int jobs_;
+  std::vector<Worker> workers_;
+};
 
 /// The text of DIR/runs/<id>/metrics.json, or "" when the run is not complete.
 std::string CompletedMetrics(const fs::path& run_dir) {
@@ -270,53 +500,58 @@ int RunBatchCommand(const BatchOptions& options) {
   // ---- Run them, at most `jobs` at a time ----
   StopSignals stop_signals;
   Progress progress(static_cast<int>(selected.size()));
-  std::map<pid_t, Child> running;
+  std::unique_ptr<Executor> executor;
+  if (options.process_per_run) {
+    executor = std::make_unique<ProcessPerRun>(exe);
+  } else {
+    executor = std::make_unique<WorkerPool>(exe, jobs);
+  }
   std::map<size_t, std::string> failures;  // selected index -> reason
   size_t next = 0;
   int finished_here = 0;
   const double cpu0 = ChildrenCpuSeconds();
   const auto tr = Clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - tr).count(); };
+  auto log_of = [&](size_t i) { return (runs_dir / selected[i]->id / "ibvs.log").string(); };
   bool report = !queue.empty();
-  while ((next < queue.size() || !running.empty()) && g_stop_signal == 0) {
-    while (next < queue.size() && static_cast<int>(running.size()) < jobs && g_stop_signal == 0) {
+  while ((next < queue.size() || executor->busy() > 0) && g_stop_signal == 0) {
+    while (next < queue.size() && executor->busy() < jobs && g_stop_signal == 0) {
       const size_t i = queue[next++];
       const fs::path run_dir = runs_dir / selected[i]->id;
       std::error_code ec;
       fs::create_directories(run_dir, ec);
-      const pid_t pid = ec ? -1 : Spawn(exe, sweep, *selected[i], run_dir);
-      if (pid < 0) {
-        failures[i] = ec ? "cannot create " + run_dir.string() + ": " + ec.message()
-                         : std::string("fork failed: ") + std::strerror(errno);
-        ++done;
+      std::string error;
+      if (ec) {
+        failures[i] = "cannot create " + run_dir.string() + ": " + ec.message();
+      } else if (!executor->Start(
+                     i, {sweep.base_scenario, selected[i]->overrides, run_dir.string(), log_of(i)},
+                     &error)) {
+        failures[i] = error;
+      } else {
         continue;
       }
-      running[pid] = Child{i};
+      ++done;
     }
     if (report) {
-      progress.Update(done, static_cast<int>(failures.size()), static_cast<int>(running.size()),
-                      finished_here, elapsed());
+      progress.Update(done, static_cast<int>(failures.size()), executor->busy(), finished_here,
+                      elapsed());
       report = false;
     }
-    if (running.empty()) continue;
-    int status = 0;
-    const pid_t pid = ::waitpid(-1, &status, 0);
-    if (pid < 0) {
-      if (errno == EINTR) continue;
-      std::fprintf(stderr, "ibvs batch: waitpid: %s\n", std::strerror(errno));
+    if (executor->busy() == 0) continue;
+    Ended ended;
+    std::string error;
+    if (!executor->WaitOne(&ended, &error)) {
+      if (error.empty()) continue;  // a signal: the loop condition decides
+      std::fprintf(stderr, "ibvs batch: %s\n", error.c_str());
       break;
     }
-    const auto it = running.find(pid);
-    if (it == running.end()) continue;
-    const size_t i = it->second.run;
-    running.erase(it);
     ++done;
     ++finished_here;
-    const fs::path run_dir = runs_dir / selected[i]->id;
-    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
-      failures[i] = ExitText(status) + ", see " + (run_dir / "ibvs.log").string();
-    } else if (CompletedMetrics(run_dir).empty()) {
-      failures[i] = "exit 0 but no metrics.json, see " + (run_dir / "ibvs.log").string();
+    const size_t i = ended.run;
+    if (!ended.failure.empty()) {
+      failures[i] = ended.failure + ", see " + log_of(i);
+    } else if (CompletedMetrics(runs_dir / selected[i]->id).empty()) {
+      failures[i] = "exit 0 but no metrics.json, see " + log_of(i);
     }
     report = true;
   }
@@ -326,12 +561,7 @@ int RunBatchCommand(const BatchOptions& options) {
 
   // ---- Interrupted: stop the runs, leave the summary unwritten ----
   if (g_stop_signal != 0) {
-    for (const auto& kv : running) ::kill(kv.first, SIGTERM);
-    for (const auto& kv : running) {
-      int status = 0;
-      while (::waitpid(kv.first, &status, 0) < 0 && errno == EINTR) {
-      }
-    }
+    executor->StopAll();
     progress.End();
     std::fprintf(stderr,
                  "ibvs batch: interrupted (%s); %d of %zu runs finished; rerun the same command "
@@ -339,6 +569,7 @@ int RunBatchCommand(const BatchOptions& options) {
                  ::strsignal(g_stop_signal), done, selected.size());
     return kExitInterrupted;
   }
+  executor.reset();  // the workers exit at the end of their input; reaped here (CPU below)
   if (!queue.empty()) progress.End();
 
   // ---- summary.csv and timing.csv, from the files alone (so a resumed batch writes the same):

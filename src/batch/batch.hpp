@@ -1,7 +1,9 @@
-// Batch runner: every run of a sweep as its own `ibvs run` process (OSMesa contexts belong to a
-// process), at most `jobs` at a time, resumable, shardable; and the merge of shard outputs.
+// Batch runner: the runs of a sweep, at most `jobs` at a time, in `jobs` long-lived worker
+// processes that run many runs each (batch/worker.hpp; OSMesa contexts belong to a process, so
+// parallel runs are separate processes), or one `ibvs run` process per run with
+// --process-per-run; resumable, shardable; and the merge of shard outputs.
 //
-//   ibvs batch SWEEP.yaml --out DIR [--jobs N] [--shard i/n]
+//   ibvs batch SWEEP.yaml --out DIR [--jobs N] [--shard i/n] [--process-per-run]
 //   ibvs merge DIR... --out DIR
 //
 // Layout of DIR: batch.json (manifest: base scenario, shard, every run's id and overrides),
@@ -17,7 +19,8 @@
 // A rerun must use the same sweep and shard as the manifest in DIR (else exit 2).
 // Shards: --shard i/n runs the runs with index % n == i; merge combines shard folders.
 // The children get PR_SET_PDEATHSIG = SIGKILL, so killing the batch kills its runs; SIGINT or
-// SIGTERM stop the runs, leave the summary unwritten and exit 130.
+// SIGTERM stop the runs, leave the summary unwritten and exit 130. A worker that dies during a
+// run fails that run only (reported with the signal; resumable like any failed run).
 //
 // Exit codes: 0 every run completed; 1 some runs did not (listed on stderr; summary status
 // `failed` or `numerical_error`) or, for merge, runs are missing; 2 invalid input (sweep file,
@@ -35,7 +38,10 @@ struct BatchOptions {
   int jobs = 0;            ///< parallel runs; 0 = DefaultJobs()
   int shard_index = 0;     ///< --shard i/n: runs with index % shard_count == shard_index
   int shard_count = 1;
-  std::string ibvs_executable;  ///< binary spawned as `EXE run ...`; empty = /proc/self/exe
+  std::string ibvs_executable;  ///< binary spawned as `EXE worker` / `EXE run ...`; empty = self
+  /// One `EXE run` process per run (the behaviour before worker processes; for an ibvs binary
+  /// without the `worker` subcommand, or to rule the reuse out when debugging).
+  bool process_per_run = false;
 };
 
 /// Parallel runs by default (measured on the 2-core machines: scenarios/sweeps/README.md).

@@ -23,7 +23,7 @@ struct MergeOptions {
 inline CLI::App* AddBatchSubcommand(CLI::App& app, BatchOptions& o) {
   CLI::App* b = app.add_subcommand(
       "batch",
-      "Run every run of a sweep file, each as its own `ibvs run` process; resumable "
+      "Run every run of a sweep file in worker processes (outputs as `ibvs run`'s); resumable "
       "(runs with metrics.json are skipped); writes DIR/runs/<id>/, DIR/summary.csv, "
       "DIR/timing.csv. Exit 1 when a run failed");
   b->add_option("sweep", o.sweep_path, "Sweep YAML file (scenarios/sweeps/README.md)")->required();
@@ -32,6 +32,9 @@ inline CLI::App* AddBatchSubcommand(CLI::App& app, BatchOptions& o) {
        "--jobs", o.jobs,
        "Runs at a time (default " + std::to_string(DefaultJobs()) + ", from the core count)")
       ->check(CLI::Range(1, 1024));
+  b->add_flag("--process-per-run", o.process_per_run,
+              "Start one `ibvs run` process per run instead of reusing worker processes "
+              "(slower start-up; for an ibvs binary without the worker subcommand)");
   b->add_option("--shard", "i/n: run only the runs with index % n == i (0 <= i < n)")
       ->each([&o](const std::string& text) {
         std::string error;

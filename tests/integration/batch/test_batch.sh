@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Batch runner end to end on the smoke sweep (8 runs): outputs and summary, kill half-way +
-# resume giving the same summary byte for byte, two shards + merge giving it too.
+# resume giving the same summary byte for byte, two shards + merge giving it too, worker
+# processes giving the outputs of stand-alone runs, and a worker killed inside a run.
 # Usage: test_batch.sh WORK_DIR SWEEP.yaml CMD...   (CMD: the prefix of `batch`/`merge`,
 # e.g. `build/ibvs` or `ibvs_batch_driver --ibvs build/ibvs`)
 set -uo pipefail
@@ -148,6 +149,57 @@ err=$("${CMD[@]}" batch "$WORK/bad.yaml" --out "$WORK/bad" 2>&1 >/dev/null); rc=
 err=$("${CMD[@]}" batch "$SWEEP" --out "$WORK/full" --shard 0/2 2>&1 >/dev/null); rc=$?
 [[ $rc -eq 2 ]] && grep -q "batch.json differs" <<<"$err" && pass "other shard into the same folder refused" \
   || fail "shard mismatch: rc=$rc $err"
+
+# 6. Worker processes give the outputs of stand-alone runs: `ibvs run` with a run's overrides
+#    (from batch.json) writes the same log.csv, and a --process-per-run batch the same summary
+#    and logs as the worker batch of section 1.
+IBVS="${CMD[-1]}"
+SWEEP_BASE=$(/usr/bin/python3 -c 'import json, sys; print(json.load(open(sys.argv[1]))["base"])' "$WORK/full/batch.json")
+for id in r0002 r0005; do
+  mapfile -t sets < <(/usr/bin/python3 -c 'import json, sys
+m = json.load(open(sys.argv[1]))
+for r in m["runs"]:
+    if r["id"] == sys.argv[2]:
+        for o in r["overrides"]: print("--set=" + o)' "$WORK/full/batch.json" "$id")
+  "$IBVS" run "$SWEEP_BASE" "${sets[@]}" --out "$WORK/alone_$id" >/dev/null 2>&1 || fail "stand-alone $id rc"
+  cmp -s "$WORK/alone_$id/log.csv" "$WORK/full/runs/$id/log.csv" && pass "$id: worker log.csv = stand-alone run's" \
+    || fail "$id: worker log.csv differs from a stand-alone run's"
+done
+"${CMD[@]}" batch "$SWEEP" --out "$WORK/ppr" --jobs 2 --process-per-run >/dev/null 2>"$WORK/ppr.err" || fail "process-per-run rc"
+cmp -s "$WORK/ppr/summary.csv" "$S" && pass "process-per-run summary identical" || fail "process-per-run summary differs"
+same=0
+for d in "$WORK"/full/runs/*/; do cmp -s "$d/log.csv" "$WORK/ppr/runs/$(basename "$d")/log.csv" && same=$((same + 1)); done
+[[ $same -eq 8 ]] && pass "process-per-run logs identical (8)" || fail "process-per-run: $same of 8 logs identical"
+
+# 7. A worker that dies during a run loses that run only: freeze the worker, and once it is
+#    inside a run (the run's log has begun, no metrics.json yet) kill it. The batch reports the
+#    run failed with the signal, a new worker runs the rest, and a resume completes the sweep.
+K="$WORK/crash"
+"${CMD[@]}" batch "$SWEEP" --out "$K" --jobs 1 >/dev/null 2>"$WORK/crash.err" &
+pid=$!
+read -r _ pid_start <<<"$(pstat "$pid")"
+victim=""
+while [[ -z $victim ]] && alive "$pid" "$pid_start"; do
+  w=$(children "$pid" | head -1)
+  if [[ -n $w ]] && kill -STOP "$w" 2>/dev/null; then
+    until frozen "$w"; do sleep 0.01; done
+    for d in "$K"/runs/*/; do
+      [[ -e "$d/metrics.json" ]] && continue
+      grep -q "ibvs run: scenario" "$d/ibvs.log" 2>/dev/null && victim=$(basename "$d")
+    done
+    if [[ -n $victim && $(count_done "$K") -ge 2 ]]; then kill -9 "$w"; else victim=""; kill -CONT "$w"; fi
+  fi
+  sleep 0.05
+done
+wait "$pid"; rc=$?
+[[ -n $victim ]] || fail "no worker was caught inside a run (test inconclusive)"
+[[ $rc -eq 1 ]] && pass "batch with a killed worker exits 1" || fail "batch with a killed worker: rc=$rc"
+grep -q "$victim: signal Killed (the worker process died during this run)" "$WORK/crash.err" \
+  && pass "the killed run ($victim) is reported with the signal" || fail "crash report: $(tail -3 "$WORK/crash.err")"
+[[ $(grep -c ',failed,' "$K/summary.csv") -eq 1 && $(grep -c ',completed,' "$K/summary.csv") -eq 7 ]] \
+  && pass "one run failed, the other 7 completed" || fail "after the crash: $(cut -d, -f1-2 "$K/summary.csv" | tr '\n' ' ')"
+"${CMD[@]}" batch "$SWEEP" --out "$K" --jobs 1 >/dev/null 2>&1 && cmp -s "$K/summary.csv" "$S" \
+  && pass "resume after the crash: summary identical" || fail "resume after the crash"
 
 if [[ $failures -gt 0 ]]; then echo "$failures check(s) failed"; exit 1; fi
 echo "all batch checks passed"
