@@ -30,6 +30,8 @@ using ModelPtr = std::unique_ptr<mjModel, ModelDeleter>;
 using DataPtr = std::unique_ptr<mjData, DataDeleter>;
 
 /// Load an MJCF file; throws MujocoError naming the file and MuJoCo's message on failure.
+/// A file loaded before in this process (same path and text) is not compiled again: the result
+/// is a copy of the model compiled then (files it includes are not part of that key).
 ModelPtr LoadModel(const std::string& path);
 
 /// Id of a named object; throws MujocoError naming the object when the model lacks it.

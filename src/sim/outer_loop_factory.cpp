@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <chrono>
+#include <deque>
 #include <filesystem>
+#include <mutex>
 
 #include "control/empc/empc_outer_loop.hpp"
 #include "control/nmpc/nmpc_outer_loop.hpp"
@@ -59,6 +61,34 @@ NmpcOuterLoopParams NmpcLoopParams(const Scenario& s) {
   return np;
 }
 
+/// The explicit controller for a run, shared with the earlier runs of this process that asked
+/// for the same one (a batch worker runs many: building takes seconds, loading a file tens of
+/// milliseconds). ExplicitController is immutable after construction (Evaluate is const and
+/// keeps no state), so sharing it cannot couple runs. The key is everything the controller
+/// depends on: the settings, the form and, for a file, its path, size and modification time
+/// (a file rebuilt between runs is loaded again).
+std::shared_ptr<const empc::ExplicitController> SharedEmpcController(const Scenario& s) {
+  std::string key = s.empc.ToText() + "\nform " + NameOf(s.empc_form) + "\nfile " + s.empc_file;
+  std::error_code ec;
+  if (!s.empc_file.empty() && std::filesystem::is_regular_file(s.empc_file, ec)) {
+    key += " " + std::to_string(std::filesystem::file_size(s.empc_file, ec)) + " " +
+           std::to_string(
+               std::filesystem::last_write_time(s.empc_file, ec).time_since_epoch().count());
+  }
+  static std::mutex mutex;
+  static std::deque<std::pair<std::string, std::shared_ptr<const empc::ExplicitController>>>
+      cache;  // most recent first; a few entries (a joint controller can be large)
+  constexpr size_t kCapacity = 3;
+  std::lock_guard<std::mutex> lock(mutex);
+  for (const auto& [k, controller] : cache) {
+    if (k == key) return controller;
+  }
+  std::shared_ptr<const empc::ExplicitController> controller = ProvideEmpcController(s).controller;
+  cache.emplace_front(key, controller);
+  if (cache.size() > kCapacity) cache.pop_back();
+  return controller;
+}
+
 }  // namespace
 
 OuterLoop MakeOuterLoop(const Scenario& s) {
@@ -69,9 +99,9 @@ OuterLoop MakeOuterLoop(const Scenario& s) {
       servo = std::make_unique<NmpcOuterLoop>(NmpcLoopParams(s));
       break;
     case ControllerType::kEmpc: {
-      EmpcProvision e = ProvideEmpcController(s);
-      loop.empc_regions = e.controller->region_count();
-      servo = std::make_unique<EmpcOuterLoop>(e.controller, s.empc_loop);
+      std::shared_ptr<const empc::ExplicitController> controller = SharedEmpcController(s);
+      loop.empc_regions = controller->region_count();
+      servo = std::make_unique<EmpcOuterLoop>(controller, s.empc_loop);
       break;
     }
     case ControllerType::kHover:

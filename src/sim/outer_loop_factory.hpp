@@ -29,7 +29,9 @@ struct OuterLoop {
   long long empc_regions = 0;  ///< regions of the explicit controller (0 unless EMPC)
 };
 
-/// The supervised outer loop of the scenario. Throws ScenarioError for a bad EMPC file.
+/// The supervised outer loop of the scenario. Throws ScenarioError for a bad EMPC file. The
+/// explicit controller is built or loaded once per process for the same settings and file
+/// (shared, immutable) and reused by later runs, e.g. in a batch worker.
 OuterLoop MakeOuterLoop(const Scenario& s);
 
 }  // namespace ibvs

@@ -172,7 +172,7 @@ for d in "$WORK"/full/runs/*/; do cmp -s "$d/log.csv" "$WORK/ppr/runs/$(basename
 [[ $same -eq 8 ]] && pass "process-per-run logs identical (8)" || fail "process-per-run: $same of 8 logs identical"
 
 # 7. A worker that dies during a run loses that run only: freeze the worker, and once it is
-#    inside a run (the run's log has begun, no metrics.json yet) kill it. The batch reports the
+#    inside a run (the run's ibvs.log exists, its metrics.json does not yet) kill it. The batch reports the
 #    run failed with the signal, a new worker runs the rest, and a resume completes the sweep.
 K="$WORK/crash"
 "${CMD[@]}" batch "$SWEEP" --out "$K" --jobs 1 >/dev/null 2>"$WORK/crash.err" &
@@ -185,7 +185,7 @@ while [[ -z $victim ]] && alive "$pid" "$pid_start"; do
     until frozen "$w"; do sleep 0.01; done
     for d in "$K"/runs/*/; do
       [[ -e "$d/metrics.json" ]] && continue
-      grep -q "ibvs run: scenario" "$d/ibvs.log" 2>/dev/null && victim=$(basename "$d")
+      [[ -e "$d/ibvs.log" ]] && victim=$(basename "$d")  # the worker opens it when the run starts
     done
     if [[ -n $victim && $(count_done "$K") -ge 2 ]]; then kill -9 "$w"; else victim=""; kill -CONT "$w"; fi
   fi
