@@ -24,6 +24,10 @@ endif()
 # ---- Dependencies (all Debian packages; see scripts/bootstrap) ------------------------------
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d videoio)
+# What the libraries link: imgcodecs and videoio (with ≈ 200 libraries behind them) only reach
+# the media module that src/io loads on first use (src/io/media.hpp).
+set(IBVS_OPENCV_LIBS opencv_core opencv_imgproc opencv_calib3d)
+set(IBVS_OPENCV_MEDIA_LIBS opencv_core opencv_imgcodecs opencv_videoio)
 find_package(mujoco REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)

@@ -7,12 +7,12 @@
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <opencv2/calib3d.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <random>
 #include <sstream>
 #include <stdexcept>
 
+#include "io/media.hpp"
 #include "plant/mujoco_support.hpp"
 
 namespace ibvs {
@@ -324,7 +324,7 @@ CalibrationReport RunCalibration(const CalibrationOptions& o) {
     if (!o.save_views_dir.empty()) {
       char name[64];
       std::snprintf(name, sizeof(name), "view_%02d.png", static_cast<int>(rep.views.size()));
-      cv::imwrite((std::filesystem::path(o.save_views_dir) / name).string(), frame.gray);
+      media::WriteImage((std::filesystem::path(o.save_views_dir) / name).string(), frame.gray);
     }
 
     std::vector<cv::Point2f> corners;

@@ -2,5 +2,5 @@
 # shot noise, exposure (gain/offset over time), motion blur by sub-frame averaging, frame latency
 # and dropped frames. Pure image/signal operations: nothing of MuJoCo, YAML or logging.
 add_library(ibvs_camera_effects camera_effects.cpp frame_delay_line.cpp)
-target_link_libraries(ibvs_camera_effects PUBLIC ibvs_common ${OpenCV_LIBS})
+target_link_libraries(ibvs_camera_effects PUBLIC ibvs_common ${IBVS_OPENCV_LIBS})
 target_include_directories(ibvs_camera_effects SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})

@@ -1,11 +1,13 @@
 // Camera images to files: a PNG sequence (frames/NNNNNN.png) and/or an MP4 video (OpenCV
-// VideoWriter, mp4v), both under the output folder's temporary names until it commits.
+// VideoWriter, mp4v), both under the output folder's temporary names until it commits. Both go
+// through the media module (io/media.hpp), loaded only when a sink is enabled.
 #pragma once
 
 #include <filesystem>
+#include <memory>
 #include <opencv2/core.hpp>
-#include <opencv2/videoio.hpp>
 
+#include "io/media.hpp"
 #include "io/output_dir.hpp"
 
 namespace ibvs {
@@ -21,14 +23,14 @@ class FrameSink {
  public:
   /// Throws OutputError when the video writer cannot be opened.
   FrameSink(OutputDir& dir, const FrameSinkOptions& options);
-  bool enabled() const { return !frames_dir_.empty() || video_.isOpened(); }
+  bool enabled() const { return !frames_dir_.empty() || video_ != nullptr; }
   /// Writes image number `n` (grey or BGR); throws OutputError naming the file on failure.
   void Write(long n, const cv::Mat& image);
   void Close();
 
  private:
   std::filesystem::path frames_dir_;
-  cv::VideoWriter video_;
+  std::unique_ptr<media::VideoWriter> video_;
 };
 
 }  // namespace ibvs

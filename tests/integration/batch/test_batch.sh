@@ -201,5 +201,22 @@ grep -q "$victim: signal Killed (the worker process died during this run)" "$WOR
 "${CMD[@]}" batch "$SWEEP" --out "$K" --jobs 1 >/dev/null 2>&1 && cmp -s "$K/summary.csv" "$S" \
   && pass "resume after the crash: summary identical" || fail "resume after the crash"
 
+# 8. A run that stops with an error inside a worker (a numerical-health stop, exit 3) is reported
+#    like a stand-alone one, and the runs after it in the same worker are unaffected: the same
+#    summary and logs as one process per run.
+printf 'base: %s\nset:\n  duration_s: 0.3\n  camera: {width: 160, height: 160, pixel_size_m: 2.45e-5}\n  faults.inject_nan.stage: command\ngrid:\n  faults.inject_nan.at_s: [0.1, 100, 0.1, 100]\n' \
+  "$SWEEP_BASE" >"$WORK/nan.yaml"
+for mode in worker ppr; do
+  extra=(); [[ $mode == ppr ]] && extra=(--process-per-run)
+  "${CMD[@]}" batch "$WORK/nan.yaml" --out "$WORK/nan_$mode" --jobs 1 "${extra[@]}" >/dev/null 2>"$WORK/nan_$mode.err"
+  [[ $? -eq 1 ]] && grep -q "r0002: exit 3" "$WORK/nan_$mode.err" && pass "$mode: the stopped runs are reported (exit 3)" \
+    || fail "$mode: $(tail -3 "$WORK/nan_$mode.err")"
+done
+cmp -s "$WORK/nan_worker/summary.csv" "$WORK/nan_ppr/summary.csv" && pass "summary after stops: worker = process per run" \
+  || fail "summary after stops differs"
+for id in r0000 r0001 r0002 r0003; do
+  cmp -s "$WORK/nan_worker/runs/$id/log.csv" "$WORK/nan_ppr/runs/$id/log.csv" || fail "$id: log.csv differs after a stop"
+done
+
 if [[ $failures -gt 0 ]]; then echo "$failures check(s) failed"; exit 1; fi
 echo "all batch checks passed"

@@ -56,6 +56,18 @@ ls -a "$WORK/a" | grep -q partial && fail "partial files left" || pass "no parti
 [[ $(od -An -tu1 -j25 -N1 "$WORK/v/frames/000000.png" | tr -d ' ') -eq 2 ]] && pass "overlay frames in colour" || fail "overlay colour"
 [[ $(od -An -tu1 -j25 -N1 "$WORK/a/frames/000000.png" | tr -d ' ') -eq 0 ]] && pass "plain frames grey" || fail "plain frames grey"
 ls -a "$WORK/v" | grep -q partial && fail "partial files left (video)" || pass "no partial files (video)"
+# 3d. Images and video go through the media module (src/io/media.hpp): without it a run asked
+#     for frames fails at once (exit 2, naming the module), and one without frames does not
+#     need it; the binary itself does not load OpenCV's codec libraries.
+err=$(IBVS_MEDIA_MODULE="$WORK/no_such_media.so" "$IBVS" run "${SMALL[@]}" --frames --out "$WORK/nomedia" 2>&1 >/dev/null); rc=$?
+[[ $rc -eq 2 ]] && grep -q "cannot load the media module '$WORK/no_such_media.so'" <<<"$err" \
+  && pass "missing media module: exit 2 naming it" || fail "missing media module: rc=$rc $err"
+[[ -e "$WORK/nomedia/log.csv" || -e "$WORK/nomedia/metrics.json" ]] && fail "missing media module: outputs written" \
+  || pass "missing media module: nothing looks complete"
+IBVS_MEDIA_MODULE="$WORK/no_such_media.so" "$IBVS" run "${SMALL[@]}" --out "$WORK/nomedia2" >/dev/null 2>&1 \
+  && pass "a run without frames needs no media module" || fail "a run without frames needed the media module"
+ldd "$IBVS" | grep -qE "libopencv_(imgcodecs|videoio)" && fail "ibvs links OpenCV's codec libraries" \
+  || pass "ibvs does not link imgcodecs/videoio"
 
 # 4. Determinism: same scenario and seed → byte-identical log.csv and frames.
 "$IBVS" run "${SMALL[@]}" --frames --out "$WORK/b" >/dev/null || fail "run b"

@@ -197,6 +197,7 @@ TEST(Runner, RunsResumesReportsFailuresAndShards) {
   o.out_dir = (w / "out").string();
   o.jobs = 2;
   o.ibvs_executable = exe.string();
+  o.process_per_run = true;  // the stand-in speaks `run`, not the worker protocol
 
   // Failing runs: exit 1; status failed (no metrics.json) or numerical_error in their rows.
   Write(w / "fail_empc", "");
