@@ -3,63 +3,16 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <random>
 #include <stdexcept>
 #include <string>
+
+#include "camera_effects/pixel_noise.hpp"
 
 namespace ibvs {
 
 namespace {
 
 constexpr double kTwoPi = 6.283185307179586476925286766559;
-constexpr std::uint64_t kPixelNoiseStream = 0x70697865'6c6e6f69ULL;  // "pixelnoi"
-
-/// Uniforms, normals and Poisson counts from the raw output of std::mt19937_64 (bit-exact by the
-/// standard), so a seed gives the same noise with every standard library.
-class NoiseRng {
- public:
-  explicit NoiseRng(std::uint64_t seed) : engine_(seed) {}
-
-  /// Uniform in [0, 1) from the top 53 bits.
-  double Uniform() { return static_cast<double>(engine_() >> 11) * 0x1.0p-53; }
-
-  /// N(0, 1), Marsaglia's polar method; the second sample of each pair is kept.
-  double Normal() {
-    if (has_spare_) {
-      has_spare_ = false;
-      return spare_;
-    }
-    double u, v, s;
-    do {
-      u = 2.0 * Uniform() - 1.0;
-      v = 2.0 * Uniform() - 1.0;
-      s = u * u + v * v;
-    } while (s >= 1.0 || s == 0.0);
-    const double m = std::sqrt(-2.0 * std::log(s) / s);
-    spare_ = v * m;
-    has_spare_ = true;
-    return u * m;
-  }
-
-  /// Poisson(λ) by inversion of its CDF with one uniform; p0 = e^−λ. Expected λ + 1 steps, so
-  /// for small λ only.
-  int Poisson(double lambda, double p0) {
-    const double u = Uniform();
-    int k = 0;
-    double p = p0, cdf = p0;
-    while (u >= cdf && k < 1000) {
-      ++k;
-      p *= lambda / k;
-      cdf += p;
-    }
-    return k;
-  }
-
- private:
-  std::mt19937_64 engine_;
-  double spare_ = 0.0;
-  bool has_spare_ = false;
-};
 
 /// ADC: round half up and clip to [0, 255] (NaN → 0).
 inline uchar Quantise(double y) {
@@ -68,23 +21,20 @@ inline uchar Quantise(double y) {
   return static_cast<uchar>(std::floor(y + 0.5));
 }
 
-/// Steps 1, 3, 4 of the header for one input level, precomputed once per frame: the exposed
-/// signal and what its noise needs.
+/// Steps 1 and 3 of the header for one input level, precomputed once per frame: the exposed
+/// signal and whether its shot noise is drawn as exact Poisson.
 struct Level {
-  double signal = 0;     ///< after exposure and saturation, grey levels
-  double lambda = 0;     ///< mean electron count when drawn as exact Poisson, else 0
-  double p0 = 1;         ///< e^−λ
-  double gauss_std = 0;  ///< std of the Gaussian part: read noise, plus shot noise when λ is large
+  double signal = 0;  ///< after exposure and saturation, grey levels
+  double lambda = 0;  ///< mean electron count when drawn as exact Poisson, else 0
 };
 
 class PixelPipeline {
  public:
-  PixelPipeline(const CameraEffectsParams& p, std::uint64_t seed, long frame_index, double t_s)
+  PixelPipeline(const CameraEffectsParams& p, double t_s)
       : gain_(p.exposure.gain.At(t_s)),
         offset_(p.exposure.offset.At(t_s)),
         read_std_(p.read_noise_std),
-        shot_gain_(p.shot_noise_gain),
-        rng_(HashSeed(seed, kPixelNoiseStream, static_cast<std::uint64_t>(frame_index))) {}
+        shot_gain_(p.shot_noise_gain) {}
 
   /// The level of input signal x (grey levels, not yet rounded).
   Level MakeLevel(double x) const {
@@ -92,33 +42,84 @@ class PixelPipeline {
     // 1. Exposure, saturated (full well).
     l.signal = std::clamp(gain_ * x + offset_, 0.0, 255.0);
     // 3. Shot noise on the collected signal: exact Poisson for few electrons, else Gaussian,
-    //    which then merges with the read noise into one normal of variance σ_r² + g·s.
-    double var = read_std_ * read_std_;
+    //    which then merges with the read noise into one normal of variance σ_r² + g·s
+    //    (pixel_noise.cpp computes that variance per pixel).
     if (shot_gain_ > 0.0) {
       const double lambda = l.signal / shot_gain_;
-      if (lambda < kExactPoissonBelow) {
-        l.lambda = lambda;
-        l.p0 = std::exp(-lambda);
-      } else {
-        var += shot_gain_ * l.signal;
-      }
+      if (lambda < kExactPoissonBelow) l.lambda = lambda;
     }
-    l.gauss_std = std::sqrt(var);
     return l;
   }
 
-  /// One noisy, quantised pixel of level l (steps 3 and 4).
-  uchar Sample(const Level& l) {
-    double y = l.signal;
-    if (l.lambda > 0.0) y = shot_gain_ * rng_.Poisson(l.lambda, l.p0);
-    if (l.gauss_std > 0.0) y += l.gauss_std * rng_.Normal();
-    return Quantise(y);
+  /// The noisy path's constants for a frame whose input values k = 0 … count−1 are sums of n
+  /// sub-frames (mean k/n) with levels[k] = MakeLevel(k/n); `poisson` (count entries) receives
+  /// the exact-Poisson levels.
+  pixel_noise::FrameNoise Noise(std::uint64_t seed, long frame_index, int n, const Level* levels,
+                                int count, pixel_noise::PoissonLevel* poisson) const {
+    pixel_noise::FrameNoise f;
+    const std::uint64_t h =
+        HashSeed(seed, pixel_noise::kPixelNoiseStream, static_cast<std::uint64_t>(frame_index));
+    f.key = {static_cast<std::uint32_t>(h), static_cast<std::uint32_t>(h >> 32)};
+    f.gain = static_cast<float>(gain_ / n);
+    f.offset = static_cast<float>(offset_);
+    f.read_std = static_cast<float>(read_std_);
+    f.read_var = static_cast<float>(read_std_ * read_std_);
+    f.shot_gain = static_cast<float>(shot_gain_);
+    f.read_std_d = read_std_;
+    f.shot_gain_d = shot_gain_;
+    if (shot_gain_ > 0.0) {
+      // The exact-Poisson levels are one interval of input values (the signal is monotone in
+      // the input), which lets a block skip the Poisson pass after one vectorised range test.
+      f.levels = poisson;
+      for (int k = 0; k < count; ++k) {
+        poisson[k] = pixel_noise::MakePoissonLevel(levels[k].lambda);
+        if (levels[k].lambda > 0.0) {
+          f.dark_lo = std::min(f.dark_lo, k);
+          f.dark_hi = std::max(f.dark_hi, k);
+        }
+      }
+    }
+    return f;
   }
 
  private:
   double gain_, offset_, read_std_, shot_gain_;
-  NoiseRng rng_;
 };
+
+/// Row r of the sum of the sub-frames (S: std::uint16_t while 255·n fits, else std::int32_t).
+template <class S>
+void SumRow(const std::vector<cv::Mat>& subframes, int r, S* sum, int cols) {
+  const uchar* first = subframes.front().ptr<uchar>(r);
+  for (int c = 0; c < cols; ++c) sum[c] = first[c];
+  for (std::size_t i = 1; i < subframes.size(); ++i) {
+    const uchar* row = subframes[i].ptr<uchar>(r);
+    for (int c = 0; c < cols; ++c) sum[c] = static_cast<S>(sum[c] + row[c]);
+  }
+}
+
+/// Compose's pixel loop: sums of a row are taken before the row is written, so `out` may alias
+/// a sub-frame. Without noise, a table of the quantised levels; with noise, the counter-based
+/// rows of pixel_noise.hpp.
+template <class S>
+void ComposeRows(const std::vector<cv::Mat>& subframes, const std::vector<Level>& levels,
+                 const pixel_noise::FrameNoise* noise, cv::Mat& out) {
+  const int rows = out.rows, cols = out.cols;
+  std::vector<S> sum(static_cast<std::size_t>(cols));
+  std::vector<uchar> lut;
+  if (!noise) {
+    lut.resize(levels.size());
+    for (std::size_t k = 0; k < levels.size(); ++k) lut[k] = Quantise(levels[k].signal);
+  }
+  for (int r = 0; r < rows; ++r) {
+    SumRow(subframes, r, sum.data(), cols);
+    uchar* o = out.ptr<uchar>(r);
+    if (noise) {
+      pixel_noise::NoisyRow(*noise, static_cast<std::uint32_t>(r), sum.data(), o, cols);
+    } else {
+      for (int c = 0; c < cols; ++c) o[c] = lut[sum[c]];
+    }
+  }
+}
 
 void RequireGray(const cv::Mat& m, const char* what) {
   if (m.empty() || m.type() != CV_8UC1) {
@@ -231,7 +232,7 @@ void CameraEffects::Apply(cv::Mat& gray, long frame_index, double t_s) const {
   const bool noise = params_.has_noise();
   if (!noise && params_.exposure.is_identity()) return;
   // One table of levels per frame (the input has 256 levels).
-  PixelPipeline pipeline(params_, seed_, frame_index, t_s);
+  PixelPipeline pipeline(params_, t_s);
   std::array<Level, 256> levels;
   for (int x = 0; x < 256; ++x) levels[x] = pipeline.MakeLevel(x);
   if (!noise) {
@@ -243,10 +244,13 @@ void CameraEffects::Apply(cv::Mat& gray, long frame_index, double t_s) const {
     }
     return;
   }
-  // Row-major visit: the noise of pixel (r, c) depends only on the seed, frame and image.
+  // The noise of pixel (r, c) is a function of (seed, frame, r, c, its level) alone.
+  std::array<pixel_noise::PoissonLevel, 256> poisson;
+  const pixel_noise::FrameNoise f =
+      pipeline.Noise(seed_, frame_index, 1, levels.data(), 256, poisson.data());
   for (int r = 0; r < gray.rows; ++r) {
     uchar* row = gray.ptr<uchar>(r);
-    for (int c = 0; c < gray.cols; ++c) row[c] = pipeline.Sample(levels[row[c]]);
+    pixel_noise::NoisyRow(f, static_cast<std::uint32_t>(r), row, row, gray.cols);
   }
 }
 
@@ -260,23 +264,26 @@ void CameraEffects::Compose(const std::vector<cv::Mat>& subframes, long frame_in
       throw std::invalid_argument("CameraEffects::Compose: sub-frames differ in size");
     }
   }
-  // Sums of a row are taken before the row is written, so `out` may alias a sub-frame.
   const int rows = first.rows, cols = first.cols;
   const double n = static_cast<double>(subframes.size());
-  std::vector<int> sum(static_cast<std::size_t>(cols));
-  out.create(rows, cols, CV_8UC1);
   // One level per possible sum 0 … 255·n: the mean is sum / n.
-  PixelPipeline pipeline(params_, seed_, frame_index, t_s);
+  PixelPipeline pipeline(params_, t_s);
   std::vector<Level> levels(static_cast<std::size_t>(255 * subframes.size() + 1));
   for (std::size_t k = 0; k < levels.size(); ++k) levels[k] = pipeline.MakeLevel(k / n);
-  for (int r = 0; r < rows; ++r) {
-    std::fill(sum.begin(), sum.end(), 0);
-    for (const cv::Mat& m : subframes) {
-      const uchar* row = m.ptr<uchar>(r);
-      for (int c = 0; c < cols; ++c) sum[c] += row[c];
-    }
-    uchar* o = out.ptr<uchar>(r);
-    for (int c = 0; c < cols; ++c) o[c] = pipeline.Sample(levels[sum[c]]);
+  std::vector<pixel_noise::PoissonLevel> poisson;
+  pixel_noise::FrameNoise f;
+  if (params_.has_noise()) {
+    poisson.resize(levels.size());
+    f = pipeline.Noise(seed_, frame_index, static_cast<int>(subframes.size()), levels.data(),
+                       static_cast<int>(levels.size()), poisson.data());
+  }
+  const pixel_noise::FrameNoise* noise = params_.has_noise() ? &f : nullptr;
+  out.create(rows, cols, CV_8UC1);
+  // 16-bit sums (twice the lanes of 32-bit ones) while 255·n fits.
+  if (levels.size() <= 65536) {
+    ComposeRows<std::uint16_t>(subframes, levels, noise, out);
+  } else {
+    ComposeRows<std::int32_t>(subframes, levels, noise, out);
   }
 }
 

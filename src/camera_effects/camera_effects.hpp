@@ -31,15 +31,29 @@
 //               uniform) for a mean count λ = s/g < kExactPoissonBelow; Gaussian N(s, g·s) above
 //               (the Poisson skewness 1/√λ < 0.22 there). The mean stays s either way.
 //   In the Gaussian regime shot and read noise are one normal of variance σ_r² + g·s.
-// Cost with noise on: one normal per pixel (polar method), plus one uniform and ≈ λ + 1 steps
-// per exact-Poisson pixel. Measured on the shared 2-core machine under load (≈ 7): 2800×2800
-// read + shot noise 330–550 ms per frame (40–70 ns/pixel), dark Poisson-regime pixels
-// ≈ 100 ns/pixel. Exposure alone is a 256-entry table; everything off costs nothing.
-// Determinism: the noise of a frame depends only on (seed, frame_index, image): a per-frame
-// std::mt19937_64 is seeded with a splitmix64 hash of both, pixels are visited row-major, and
-// normals come from the engine's raw 64-bit output (Marsaglia's polar method), not from
-// std::normal_distribution, whose sequence differs between standard libraries. Results do not
-// depend on call history (which frames were processed before, or in which order).
+// Random numbers (pixel_noise.hpp): counter-based, Philox-4x32-10 of (pixel column block, row,
+// stream) under a per-frame key, normals by a branch-free single-precision Box–Muller (two
+// normals per two uniforms, |z − z_exact| < 10⁻⁶, truncated at |z| ≤ 5.77, a missing mass of
+// 6·10⁻⁸), so the pixel loop vectorises (SSE2, and AVX2 / AVX-512 clones chosen at load time on
+// x86-64 Linux, all giving the same bits).
+// Cost per 700 × 700 frame (thread CPU time, medians of 41 alternating runs of the former and
+// the present code on the shared 2-core machine under load ≈ 5; bench_camera_effects runs the
+// same cases): read noise 1.15 ms, 2.3 ns/pixel (9.6 ms with the former per-pixel mt19937_64 +
+// polar method; ≈ 20 ms of wall time per frame in the closed loop under load), read + shot
+// noise 1.3 ms, blur composition of 4 sub-frames with read noise 1.2 ms (10 ms before), without
+// noise 0.23 ms (1.5 ms before). Exact-Poisson pixels are drawn only in 64-pixel blocks that
+// contain one, ≈ 10–20 ns each: a scene with 9 % dark pixels 2.0 ms (11 ms before), an all-dark
+// frame 5.6 ms (27 ms before); ≤ 2 % of a thesis-scene frame is dark. Exposure alone is a 256-entry
+// table; everything off costs nothing.
+// Determinism: the noise of a frame depends only on (seed, frame_index, image): the key is
+// HashSeed(seed, pixel-noise stream, frame_index) and each pixel's numbers are a function of
+// (key, row, column) alone — there is no generator state, so they do not depend on call history
+// (which frames were processed before, or in which order), on the order in which rows are
+// visited or on a thread split, nor on the image size (pixel (r, c) of a crop gets the same
+// draw). The normals use only integer and correctly rounded IEEE operations (no libm call, no
+// fused multiply-add), so a seed gives the same bits with every compiler and standard library on
+// IEEE-754 machines (the time profiles and the exact-Poisson e^−λ use libm). Without noise,
+// nothing here draws a random number.
 #pragma once
 
 #include <cstdint>

@@ -1,0 +1,1 @@
+ibvs_add_benchmark(bench_camera_effects SOURCES bench_camera_effects.cpp LIBS ibvs_camera_effects)
