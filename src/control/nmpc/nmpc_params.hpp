@@ -79,6 +79,11 @@ struct NmpcParams {
   double acceptable_tol = 1e-4;   ///< Ipopt acceptable_tol
   double constr_viol_tol = 1e-8;  ///< Ipopt constr_viol_tol (and acceptable_constr_viol_tol)
   int print_level = 0;            ///< Ipopt print_level
+  /// Let Ipopt keep its structures between solves (warm_start_same_structure) when that
+  /// leaves the result unchanged: the dense linear solver, no ipopt_overrides, no fixed
+  /// variables, and gradient-based scaling inactive (see nmpc_solver.hpp). false = rebuild
+  /// them at every solve (same results, ≈ 18 % slower).
+  bool reuse_ipopt_structure = true;
   IpoptOverrides ipopt_overrides;
 
   /// §3.8.2 simulation study: Np = 10, Nc = 1, Ts = 0.03 s, Q = diag(10,10,10,1,1,1,1),

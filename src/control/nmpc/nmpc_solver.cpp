@@ -3,14 +3,37 @@
 #include "control/nmpc/nmpc_solver.hpp"
 
 #include <IpIpoptApplication.hpp>
+#include <IpOptionsList.hpp>
 #include <IpTNLP.hpp>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <deque>
 #include <exception>
+#include <string>
+#include <unordered_map>
+#include <utility>
+#include <vector>
 
 #include "control/nmpc/dense_kkt_solver.hpp"
 #include "control/nmpc/nmpc_problem.hpp"
+
+// Ipopt's clocks. Ipopt 3.11 times every task of every iteration (TimedTask::Start/End, always
+// on, no option), each reading Ipopt::CpuTime() and Ipopt::SysTime(): a getrusage(RUSAGE_SELF)
+// syscall each, ≈ 150 per warm solve, which took 0.37 ms of bench_nmpc's 0.70 ms median warm
+// solve on the (virtualised) development machine. The readings only feed print_timing_statistics
+// and the max_cpu_time test, which Ipopt skips for max_cpu_time ≥ 999999 (SetOptions sets 1e6;
+// the budget is Iterates::deadline), so they never change a result.
+// These definitions take precedence over libipopt's (ELF symbol interposition: libipopt calls
+// both through its PLT, and the executable's definitions come first); they must stay in this
+// translation unit, which every user of NmpcSolver links. CpuTime now reads the steady clock
+// (a vDSO call, no syscall), so timing statistics and a max_cpu_time override count wall time.
+namespace Ipopt {
+Number CpuTime() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+Number SysTime() { return 0.0; }
+}  // namespace Ipopt
 
 namespace ibvs {
 namespace {
@@ -119,6 +142,168 @@ class NmpcTnlp final : public Ipopt::TNLP {
   Iterates* it_;
 };
 
+// An Ipopt options list that memoises its answers. Every solve re-initialises all of Ipopt's
+// algorithm objects (IpoptApplication::call_optimize → IpoptAlgorithm::Initialize), which re-read
+// every option: ≈ 200 look-ups per solve, each a lower-cased copy of the name, std::map searches
+// in the user and the registered options and a string → number conversion (17 % of a warm
+// solve in the 700×700 closed loop). The options do not change between solves, so each (prefix,
+// name, type of query) is answered once by the base class (which validates it and throws for an
+// unknown name) and then from memory; any change to the list forgets every answer.
+class CachedOptionsList final : public Ipopt::OptionsList {
+ public:
+  bool GetStringValue(const std::string& tag, std::string& value,
+                      const std::string& prefix) const override {
+    Entry& e = Find(tag, prefix);
+    if (!e.has_str) {
+      e.str_found = OptionsList::GetStringValue(tag, e.str, prefix);
+      e.has_str = true;
+    }
+    value = e.str;
+    return e.str_found;
+  }
+  bool GetEnumValue(const std::string& tag, Index& value,
+                    const std::string& prefix) const override {
+    Entry& e = Find(tag, prefix);
+    if (!e.has_enum) {
+      e.enum_found = OptionsList::GetEnumValue(tag, e.enum_value, prefix);
+      e.has_enum = true;
+    }
+    value = e.enum_value;
+    return e.enum_found;
+  }
+  bool GetNumericValue(const std::string& tag, Number& value,
+                       const std::string& prefix) const override {
+    Entry& e = Find(tag, prefix);
+    if (!e.has_num) {
+      e.num_found = OptionsList::GetNumericValue(tag, e.num, prefix);
+      e.has_num = true;
+    }
+    value = e.num;
+    return e.num_found;
+  }
+  bool GetIntegerValue(const std::string& tag, Index& value,
+                       const std::string& prefix) const override {
+    Entry& e = Find(tag, prefix);
+    if (!e.has_int) {
+      e.int_found = OptionsList::GetIntegerValue(tag, e.int_value, prefix);
+      e.has_int = true;
+    }
+    value = e.int_value;
+    return e.int_found;
+  }
+  bool GetBoolValue(const std::string& tag, bool& value, const std::string& prefix) const override {
+    Entry& e = Find(tag, prefix);
+    if (!e.has_bool) {
+      e.bool_found = OptionsList::GetBoolValue(tag, e.bool_value, prefix);
+      e.has_bool = true;
+    }
+    value = e.bool_value;
+    return e.bool_found;
+  }
+
+  // Every way of changing the list forgets the answers
+  bool SetStringValue(const std::string& tag, const std::string& value, bool allow_clobber,
+                      bool dont_print) override {
+    Forget();
+    return OptionsList::SetStringValue(tag, value, allow_clobber, dont_print);
+  }
+  bool SetNumericValue(const std::string& tag, Number value, bool allow_clobber,
+                       bool dont_print) override {
+    Forget();
+    return OptionsList::SetNumericValue(tag, value, allow_clobber, dont_print);
+  }
+  bool SetIntegerValue(const std::string& tag, Index value, bool allow_clobber,
+                       bool dont_print) override {
+    Forget();
+    return OptionsList::SetIntegerValue(tag, value, allow_clobber, dont_print);
+  }
+  bool SetStringValueIfUnset(const std::string& tag, const std::string& value, bool allow_clobber,
+                             bool dont_print) override {
+    Forget();
+    return OptionsList::SetStringValueIfUnset(tag, value, allow_clobber, dont_print);
+  }
+  bool SetNumericValueIfUnset(const std::string& tag, Number value, bool allow_clobber,
+                              bool dont_print) override {
+    Forget();
+    return OptionsList::SetNumericValueIfUnset(tag, value, allow_clobber, dont_print);
+  }
+  bool SetIntegerValueIfUnset(const std::string& tag, Index value, bool allow_clobber,
+                              bool dont_print) override {
+    Forget();
+    return OptionsList::SetIntegerValueIfUnset(tag, value, allow_clobber, dont_print);
+  }
+  void SetRegisteredOptions(const Ipopt::SmartPtr<Ipopt::RegisteredOptions> reg) override {
+    Forget();
+    OptionsList::SetRegisteredOptions(reg);
+  }
+  void operator=(const OptionsList& source) override {
+    Forget();
+    OptionsList::operator=(source);
+  }
+  void clear() override {
+    Forget();
+    OptionsList::clear();
+  }
+  bool ReadFromStream(const Ipopt::Journalist& jnlst, std::istream& is) override {
+    Forget();
+    return OptionsList::ReadFromStream(jnlst, is);
+  }
+
+  /// Marks the start of a solve: the questions come again in the recorded order.
+  void Rewind() const { next_ = 0; }
+
+ private:
+  // The answers for one (prefix, name), per type of query.
+  struct Entry {
+    std::string tag, prefix;
+    bool has_str = false, has_enum = false, has_num = false, has_int = false, has_bool = false;
+    bool str_found = false, enum_found = false, num_found = false, int_found = false;
+    bool bool_found = false, bool_value = false;
+    std::string str;
+    Index enum_value = 0, int_value = 0;
+    Number num = 0.0;
+  };
+
+  // Ipopt asks the same questions in the same order at every solve: the next one in the
+  // recorded order is tried first (a sequential walk through memory), an index of all answers
+  // is the fallback, and the order is recorded anew from the first difference.
+  Entry& Find(const std::string& tag, const std::string& prefix) const {
+    if (next_ < order_.size()) {
+      Entry& e = *order_[next_];
+      if (e.tag == tag && e.prefix == prefix) {
+        ++next_;
+        return e;
+      }
+      order_.resize(next_);
+    }
+    if (order_.size() > kMaxOrder) {  // Rewind is not being called: start over
+      order_.clear();
+      next_ = 0;
+    }
+    Entry*& slot = index_[prefix + '\n' + tag];
+    if (slot == nullptr) {
+      slot = &entries_.emplace_back();
+      slot->tag = tag;
+      slot->prefix = prefix;
+    }
+    order_.push_back(slot);
+    ++next_;
+    return *slot;
+  }
+  void Forget() {
+    entries_.clear();
+    index_.clear();
+    order_.clear();
+    next_ = 0;
+  }
+
+  static constexpr std::size_t kMaxOrder = 1 << 14;
+  mutable std::deque<Entry> entries_;                      // stable addresses, first-use order
+  mutable std::unordered_map<std::string, Entry*> index_;  // "prefix\ntag" → entry
+  mutable std::vector<Entry*> order_;                      // the questions of a solve, in order
+  mutable std::size_t next_ = 0;                           // position in order_
+};
+
 NmpcStatus StatusFromIpopt(Ipopt::ApplicationReturnStatus s) {
   switch (s) {
     case Ipopt::Solve_Succeeded:
@@ -188,8 +373,25 @@ struct NmpcSolver::Impl {
     plan.setZero(n);
     lo.resize(n);
     hi.resize(n);
+    grad0.resize(n);
+    jac0.resize(problem.nnz_jacobian());
+    // Structure reuse (ReuseIsExact): our dense solver, Ipopt's own scaling settings, no
+    // fixed variables (which Ipopt removes from x)
+    problem.VariableBounds(lo.data(), hi.data());
+    reuse_allowed =
+        params.reuse_ipopt_structure && params.linear_solver == NmpcParams::LinearSolver::kDense &&
+        params.ipopt_overrides.string_options.empty() &&
+        params.ipopt_overrides.numeric_options.empty() &&
+        params.ipopt_overrides.integer_options.empty() && (lo.array() < hi.array()).all();
     tnlp = new NmpcTnlp(&problem, &it);
-    app = IpoptApplicationFactory();
+    // An application with the memoising options list: the default one lends it its registered
+    // options and journalist (console output as usual).
+    const Ipopt::SmartPtr<Ipopt::IpoptApplication> proto = IpoptApplicationFactory();
+    options = new CachedOptionsList();
+    options->SetJournalist(proto->Jnlst());
+    options->SetRegisteredOptions(proto->RegOptions());
+    app =
+        new Ipopt::IpoptApplication(proto->RegOptions(), Ipopt::GetRawPtr(options), proto->Jnlst());
     SetOptions();
     if (app->Initialize() != Ipopt::Solve_Succeeded) {
       throw std::invalid_argument("NMPC: Ipopt initialisation failed");
@@ -229,6 +431,11 @@ struct NmpcSolver::Impl {
     o->SetNumericValue("warm_start_bound_push", 1e-6);
     o->SetNumericValue("warm_start_slack_bound_push", 1e-6);
     o->SetNumericValue("warm_start_mult_bound_push", 1e-6);
+    // The restoration phase builds its structures afresh in any case (it has none to reuse)
+    if (reuse_allowed) o->SetStringValue("resto.warm_start_same_structure", "no");
+    // Ipopt's restoration phase sets this default on its copy of the options at every solve
+    // unless it is given (MinC_1NrmRestorationPhase::InitializeImpl): the same value, given once
+    o->SetNumericValue("resto.theta_max_fact", 1e8);
     // Caller's overrides last
     for (const auto& [k, v] : params.ipopt_overrides.string_options) o->SetStringValue(k, v);
     for (const auto& [k, v] : params.ipopt_overrides.numeric_options) o->SetNumericValue(k, v);
@@ -283,7 +490,15 @@ struct NmpcSolver::Impl {
       it.deadline = t0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
                              std::chrono::duration<double>(params.max_solve_time_s));
       try {
-        app->Options()->SetStringValue("warm_start_init_point", it.multipliers ? "yes" : "no");
+        SetYesNo("warm_start_init_point", it.multipliers, &warm_start_option);
+        // Keep Ipopt's structures of the previous solve when that is exact (ReuseIsExact)
+        if (reuse_allowed) {
+          const bool scaling_off = ScalingInactiveAt(it.w);
+          const bool reuse = initialized && last_ipopt_ok && scaling_off && retained_scaling_off;
+          SetYesNo("warm_start_same_structure", reuse, &same_structure_option);
+          if (!reuse) retained_scaling_off = scaling_off;
+        }
+        options->Rewind();
         const Ipopt::ApplicationReturnStatus s =
             initialized ? app->ReOptimizeTNLP(tnlp) : app->OptimizeTNLP(tnlp);
         initialized = true;
@@ -299,6 +514,7 @@ struct NmpcSolver::Impl {
       r->iterations = it.iterations;
       ok = (r->status == NmpcStatus::kSolved || r->status == NmpcStatus::kSolvedAcceptable) &&
            it.solution && it.w_sol.allFinite();
+      last_ipopt_ok = ok;
     }
 
     // Accept the solution, or fall back
@@ -336,6 +552,34 @@ struct NmpcSolver::Impl {
     r->solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }
 
+  // Sets a yes/no Ipopt option, only when it changes (a change empties the options cache).
+  void SetYesNo(const char* name, bool value, int* last) {
+    if (*last == static_cast<int>(value)) return;
+    app->Options()->SetStringValue(name, value ? "yes" : "no");
+    *last = static_cast<int>(value);
+  }
+
+  // ReuseIsExact. With warm_start_same_structure = yes a re-solve keeps the previous solve's
+  // NLP spaces, variable/constraint classification, scaling, augmented-system and linear-solver
+  // structure and work vectors instead of rebuilding them (≈ 18 % of a warm solve). All of
+  // these depend only on the problem's dimensions, sparsity and which bounds are finite, which
+  // are fixed for a solver's lifetime (SetRollPitchLimits changes constraint values only) —
+  // except the scaling: gradient-based scaling (nlp_scaling_max_gradient = 100) is computed at
+  // each starting point and is active when max|∇f(w0)| or a Jacobian entry exceeds 100
+  // (Ipopt's GradientScaling::DetermineScalingParametersImpl). Reuse is therefore used only
+  // when scaling is off both at this starting point and at the one of the last solve that
+  // rebuilt the structures, and after a successful solve; otherwise Ipopt rebuilds everything.
+  //
+  // Whether Ipopt's gradient-based scaling is off at the starting point w (NaN counts as on).
+  bool ScalingInactiveAt(const Eigen::VectorXd& w) {
+    constexpr double kMaxGradient = 100.0;  // Ipopt's default nlp_scaling_max_gradient
+    const auto small = [](double v) { return std::abs(v) <= kMaxGradient; };
+    problem.Gradient(w.data(), grad0.data());
+    if (!std::all_of(grad0.begin(), grad0.end(), small)) return false;
+    problem.JacobianValues(w.data(), jac0.data());
+    return std::all_of(jac0.begin(), jac0.end(), small);
+  }
+
   // Multipliers follow their inputs / stages; the dual of the bound of a shifted variable
   // is shifted with it.
   void ShiftMultipliers() {
@@ -353,9 +597,16 @@ struct NmpcSolver::Impl {
   nmpc::CondensedProblem problem;
   Iterates it;
   Eigen::VectorXd plan, lo, hi;
+  Eigen::VectorXd grad0, jac0;  // ∇f and Jacobian at the starting point (ScalingInactiveAt)
   bool have_plan = false;
   bool initialized = false;
+  bool reuse_allowed = false;         // structure reuse possible at all (ReuseIsExact)
+  bool last_ipopt_ok = false;         // the last Ipopt call succeeded
+  bool retained_scaling_off = false;  // scaling was off when Ipopt last rebuilt its structures
+  int warm_start_option = -1;         // warm_start_init_point as last set (-1 = never)
+  int same_structure_option = -1;     // warm_start_same_structure as last set
   Ipopt::SmartPtr<Ipopt::TNLP> tnlp;
+  Ipopt::SmartPtr<CachedOptionsList> options;  // app's options
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app;
 };
 

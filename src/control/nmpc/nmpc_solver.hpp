@@ -15,6 +15,20 @@
 //        (nmpc::ProjectToInputLimits); or u = 0 (hover) when no solve has succeeded since
 //        construction / Reset.
 // Solve never throws; the constructor throws std::invalid_argument on invalid parameters.
+//
+// Per-solve cost. A warm solve is about one Ipopt iteration, so its time is Ipopt's fixed cost:
+// each ReOptimizeTNLP re-initialises every algorithm object from the options and rebuilds the
+// NLP's structures. nmpc_solver.cpp cuts it without changing any result (bit-identical plans):
+//   - Ipopt::CpuTime / Ipopt::SysTime are replaced for the whole process (its always-on task
+//     timers made ≈ 150 getrusage syscalls per solve): CpuTime reads the steady clock and
+//     SysTime is 0, so Ipopt's timing statistics, and a max_cpu_time given through
+//     ipopt_overrides, count wall time;
+//   - the options list memoises its answers (≈ 200 look-ups per solve);
+//   - Ipopt keeps its structures between solves (warm_start_same_structure) when that is exact
+//     (NmpcParams::reuse_ipopt_structure; not when its gradient-based scaling is active).
+// Np = 10, Nc = 1: median warm solve 0.44 → 0.10 ms in bench_nmpc, 0.66 → 0.27 ms in the
+// rendered 700×700 closed loop; what remains is Ipopt's own initialisation and iteration work
+// (about 15 % of it malloc/free).
 #pragma once
 
 #include <Eigen/Core>

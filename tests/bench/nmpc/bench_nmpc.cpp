@@ -2,12 +2,16 @@
 // model (3.16) from the §3.8.1 initial state, Ts = 0.03 s:
 //   Warm  — one solver follows the trajectory, warm-started from the shifted previous plan
 //           (the first solve of each pass through the trajectory is cold);
-//   Cold  — Reset() before every solve (hover initial guess, no multipliers).
+//   Cold  — Reset() before every solve (hover initial guess, no multipliers);
+//   evict — between solves (outside the timed solve) 32 MiB are written, which empties the
+//           caches: a proxy for the rendered closed loop, where a frame's image processing runs
+//           between two solves and the median solve is 2–2.5× the cache-warm one.
 // Per-solve times (NmpcResult::solve_time_s, steady_clock) are reported as counters:
 // median_ms, p99_ms, max_ms, plus mean Ipopt iterations and failures.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <cstdint>
 #include <vector>
 
 #include "control/nmpc/nmpc_solver.hpp"
@@ -53,10 +57,19 @@ void Report(benchmark::State& st, std::vector<double>& t, double iters, int fail
   st.counters["failures"] = failures;
 }
 
+// Writes every cache line of a buffer larger than the caches (L2 1 MiB, L3 share ≤ 32 MiB).
+void EvictCaches() {
+  static std::vector<std::uint8_t> buffer(std::size_t{32} << 20);
+  static std::uint8_t value = 0;
+  ++value;
+  for (std::size_t i = 0; i < buffer.size(); i += 64) buffer[i] = value;
+  benchmark::DoNotOptimize(buffer.data());
+}
+
 // range(0) = Nc, range(1) = warm (1) / cold (0), range(2) = MUMPS (1) / dense (0),
-// range(3) = §4.4.1 settings (1).
+// range(3) = §4.4.1 settings (1), range(4) = evict the caches between solves (1).
 void BM_NmpcSolve(benchmark::State& st) {
-  const bool warm = st.range(1) != 0, experiment = st.range(3) != 0;
+  const bool warm = st.range(1) != 0, experiment = st.range(3) != 0, evict = st.range(4) != 0;
   const NmpcParams p = Params(static_cast<int>(st.range(0)), st.range(2) != 0, experiment);
   const double dt = experiment ? 0.1 : p.T_pred_s;
   const std::vector<State> xs = Trajectory(p, dt, experiment ? 300 : 667);
@@ -68,6 +81,7 @@ void BM_NmpcSolve(benchmark::State& st) {
   std::size_t k = 0;
   for (auto _ : st) {
     if (!warm || k == 0) solver.Reset();
+    if (evict) EvictCaches();
     solver.Solve(xs[k], &r);
     times.push_back(r.solve_time_s);
     iters += r.iterations;
@@ -80,14 +94,15 @@ void BM_NmpcSolve(benchmark::State& st) {
 }  // namespace
 
 BENCHMARK(BM_NmpcSolve)
-    ->ArgNames({"Nc", "warm", "mumps", "exp441"})
-    ->Args({1, 1, 0, 0})
-    ->Args({1, 0, 0, 0})
-    ->Args({10, 1, 0, 0})
-    ->Args({10, 0, 0, 0})
-    ->Args({1, 1, 1, 0})
-    ->Args({10, 1, 1, 0})
-    ->Args({4, 1, 0, 1})
+    ->ArgNames({"Nc", "warm", "mumps", "exp441", "evict"})
+    ->Args({1, 1, 0, 0, 0})
+    ->Args({1, 1, 0, 0, 1})
+    ->Args({1, 0, 0, 0, 0})
+    ->Args({10, 1, 0, 0, 0})
+    ->Args({10, 0, 0, 0, 0})
+    ->Args({1, 1, 1, 0, 0})
+    ->Args({10, 1, 1, 0, 0})
+    ->Args({4, 1, 0, 1, 0})
     ->Iterations(2001)
     ->Unit(benchmark::kMillisecond);
 

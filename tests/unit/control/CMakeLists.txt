@@ -3,3 +3,4 @@ ibvs_add_test(test_control
           test_supervisor.cpp test_outer_loop_contract.cpp test_lost_target.cpp
   LIBS ibvs_control
   LABELS unit)
+ibvs_add_test(test_nmpc_fast_path SOURCES test_nmpc_fast_path.cpp LIBS ibvs_nmpc LABELS unit)
