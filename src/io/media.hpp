@@ -1,9 +1,9 @@
 // Image and video files, through a module loaded on first use (libibvs_media.so): OpenCV's
 // imgcodecs and videoio pull in ≈ 200 shared libraries (GDAL, GDCM, FFmpeg, GStreamer …) that a
 // run writing no frames never needs, and loading them cost most of every process's start-up
-// (`ibvs --help`: 0.28 s with them, 0.08 s without; 264 → 50 libraries). The module is found, in order, at
-// $IBVS_MEDIA_MODULE, next to the running executable, and in the build folder it was built in;
-// a missing or incompatible module is an OutputError naming the path and the reason.
+// (`ibvs --help`: 0.28 s with them, 0.08 s without; 264 → 50 libraries). The module is found, in
+// order, at $IBVS_MEDIA_MODULE, next to the running executable, and in the build folder it was
+// built in; a missing or incompatible module is an OutputError naming the path and the reason.
 #pragma once
 
 #include <memory>
