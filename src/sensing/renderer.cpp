@@ -1,13 +1,17 @@
 #include "sensing/renderer.hpp"
 
-#include <GL/osmesa.h>
+#include <GL/osmesa.h>  // with GL/gl.h and GL/glext.h (GL_PACK_INVERT_MESA)
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <cstdlib>
+#include <cstring>
+#include <deque>
 #include <mutex>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
+#include <thread>
 #include <vector>
 
 namespace ibvs {
@@ -31,20 +35,141 @@ void ApplyRenderThreads(const RenderOptions& o, long pixels) {
   });
 }
 
+/// True when two render models are the same in everything mjr_makeContext and mjv_makeScene
+/// can read: every size, option, visual and statistic field and every array (one buffer).
+bool SameModel(const mjModel* a, const mjModel* b) {
+  return a->nbuffer == b->nbuffer && std::memcmp(a, b, offsetof(mjModel, buffer)) == 0 &&
+         std::memcmp(a->buffer, b->buffer, static_cast<size_t>(a->nbuffer)) == 0;
+}
+
+/// The OSMesa context, the buffer it is bound to and the MuJoCo render context made in it: the
+/// part of a renderer that is costly to create (context, llvmpipe's shader JIT, buffers) and
+/// that the process-wide cache keeps when a renderer is destroyed.
+struct GlContext {
+  OSMesaContext ctx = nullptr;
+  std::unique_ptr<unsigned char[]> rgba;  // what OSMesa is bound to (W×H×4); read-back scratch
+  int width = 0, height = 0;              // the image size W×H
+  cv::Size bound;                         // the size the buffer is bound with (≤ W×H)
+  std::thread::id thread;                 // the thread it was last made current in
+  ModelPtr model;                         // the render model con was made for (null: none)
+  mjrContext con;
+
+  void MakeCurrent() {
+    // Only another renderer's context can have replaced it.
+    if (OSMesaGetCurrentContext() != ctx) Bind(bound);
+  }
+  /// Binds the buffer with `size` (Mesa reallocates its colour and depth buffers when the size
+  /// changes).
+  void Bind(cv::Size size) {
+    if (!OSMesaMakeCurrent(ctx, rgba.get(), GL_UNSIGNED_BYTE, size.width, size.height)) {
+      throw std::runtime_error("OSMesaMakeCurrent failed");
+    }
+    bound = size;
+    thread = std::this_thread::get_id();
+  }
+  void FreeMujoco() {
+    if (!model) return;
+    MakeCurrent();
+    mjr_freeContext(&con);
+    model.reset();
+  }
+  ~GlContext() {
+    if (!ctx) return;
+    FreeMujoco();
+    OSMesaDestroyContext(ctx);  // also unbinds it when current
+  }
+};
+
+/// Released render contexts, newest first (see OffscreenRenderer's header doc). A context is
+/// only handed to the thread it was last current in: it may still be current there, and
+/// unbinding it first would make Mesa copy its whole colour buffer out (a release flush).
+/// Entries of a thread that has ended stay until the process ends.
+class ContextCache {
+ public:
+  using Entry = std::unique_ptr<GlContext>;
+  static constexpr size_t kCapacityPerThread = 2;
+
+  /// The newest context of this thread with this size, preferring one whose mjrContext was
+  /// made for a model equal to `m`; null when there is none.
+  Entry Take(int width, int height, const mjModel* m) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    auto fits = [&](const Entry& e) {
+      return e->thread == std::this_thread::get_id() && e->width == width && e->height == height;
+    };
+    auto it = std::find_if(entries_.begin(), entries_.end(), [&](const Entry& e) {
+      return fits(e) && e->model && SameModel(e->model.get(), m);
+    });
+    if (it == entries_.end()) it = std::find_if(entries_.begin(), entries_.end(), fits);
+    if (it == entries_.end()) return nullptr;
+    Entry e = std::move(*it);
+    entries_.erase(it);
+    return e;
+  }
+
+  /// Keeps `e`; destroys the oldest context of its thread beyond the capacity (when that is
+  /// this thread: another thread's context must not be made current here).
+  void Put(Entry e) {
+    std::vector<Entry> evicted;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      const std::thread::id owner = e->thread;
+      entries_.push_front(std::move(e));
+      size_t count = 0;
+      for (auto it = entries_.begin(); it != entries_.end();) {
+        if ((*it)->thread == owner && ++count > kCapacityPerThread &&
+            owner == std::this_thread::get_id()) {
+          evicted.push_back(std::move(*it));
+          it = entries_.erase(it);
+        } else {
+          ++it;
+        }
+      }
+    }
+    // Destroyed outside the lock (it makes each context current once more).
+  }
+
+  /// Destroys this thread's cached contexts.
+  void Clear() {
+    std::vector<Entry> mine;
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (auto it = entries_.begin(); it != entries_.end();) {
+      if ((*it)->thread == std::this_thread::get_id()) {
+        mine.push_back(std::move(*it));
+        it = entries_.erase(it);
+      } else {
+        ++it;
+      }
+    }
+  }
+
+ private:
+  std::mutex mutex_;
+  std::deque<Entry> entries_;
+};
+
+/// Never destroyed: cached contexts live until the process ends (destroying OSMesa contexts
+/// during static destruction could run after Mesa's own exit handlers).
+ContextCache& Cache() {
+  static ContextCache* cache = new ContextCache;
+  return *cache;
+}
+
 }  // namespace
 
 struct OffscreenRenderer::Gl {
-  OSMesaContext ctx = nullptr;
-  std::vector<unsigned char> rgba;  // OSMesa colour buffer, row 0 = top of the image
-  ModelPtr model;                   // render copy of the model (fovy, lighting, buffers)
-  DataPtr data;                     // scratch kinematics copied from the plant
-  mjvScene scn;
+  Gl() { mjv_defaultScene(&scn); }
+  ~Gl() { mjv_freeScene(&scn); }
+  Gl(const Gl&) = delete;
+  Gl& operator=(const Gl&) = delete;
+
+  std::unique_ptr<GlContext> gc;  // OSMesa context, its buffer and mjrContext
+  ModelPtr model;                 // render copy of the model (fovy, lighting, buffers)
+  DataPtr data;                   // scratch kinematics copied from the plant
+  mjvScene scn;                   // per renderer (made in µs; no GL state)
   mjvCamera cam;
   mjvOption opt;
-  mjrContext con;
   mjrRect viewport{0, 0, 0, 0};
   int ground_geom = -1;  // the plane treated as uniform background when cropping
-  cv::Size bound_size;   // size the OSMesa buffer is bound with (the largest window so far)
 };
 
 OffscreenRenderer::OffscreenRenderer(const mjModel* m, int camera_id, const CameraIntrinsics& K,
@@ -68,25 +193,52 @@ OffscreenRenderer::OffscreenRenderer(const mjModel* m, int camera_id, const Came
         static_cast<float>(rm->vis.headlight.diffuse[i] * options.light_scale);
   }
   gl_->data.reset(mj_makeData(rm));
+  // Drawing into the OSMesa buffer itself (the window framebuffer, no multisampling) never
+  // touches MuJoCo's off-screen buffer: a 1×1 one saves allocating 8 bytes per pixel for it.
+  const bool want_window = options.multisamples == 0;
+  if (want_window) rm->vis.global.offwidth = rm->vis.global.offheight = 1;
 
-  // OSMesa context current on our own RGBA buffer, before mjr_makeContext (DESIGN.md §5).
+  // The OSMesa context bound to a W×H RGBA buffer, before mjr_makeContext (DESIGN.md §5):
+  // a released one of this size from the cache, else a new one bound with the whole image
+  // (Render rebinds it only rarely: ChooseBinding).
   ApplyRenderThreads(options, static_cast<long>(W) * H);
-  gl_->ctx = OSMesaCreateContextExt(OSMESA_RGBA, 24, 8, 0, nullptr);
-  if (!gl_->ctx) throw std::runtime_error("OSMesaCreateContextExt failed");
-  gl_->rgba.assign(static_cast<size_t>(W) * H * 4, 0);
-  if (!OSMesaMakeCurrent(gl_->ctx, gl_->rgba.data(), GL_UNSIGNED_BYTE, W, H)) {
-    OSMesaDestroyContext(gl_->ctx);
-    throw std::runtime_error("OSMesaMakeCurrent failed");
+  gl_->gc = Cache().Take(W, H, rm);
+  reused_context_ = gl_->gc != nullptr;
+  if (!gl_->gc) {
+    gl_->gc = std::make_unique<GlContext>();
+    GlContext& gc = *gl_->gc;
+    gc.ctx = OSMesaCreateContextExt(OSMESA_RGBA, 24, 8, 0, nullptr);
+    if (!gc.ctx) throw std::runtime_error("OSMesaCreateContextExt failed");
+    gc.width = W, gc.height = H;
+    gc.bound = cv::Size(W, H);
+    // Left uninitialised: OSMesa writes it only on glFlush/glFinish (which Render avoids) and
+    // when another context is made current.
+    gc.rgba.reset(new unsigned char[static_cast<size_t>(W) * H * 4]);
   }
+  GlContext& gc = *gl_->gc;
+  gc.MakeCurrent();
   OSMesaPixelStore(OSMESA_Y_UP, 0);
 
+  // MuJoCo render context: the cached one when it was made for an identical render model.
+  reused_mujoco_ = gc.model && SameModel(gc.model.get(), rm);
+  if (!reused_mujoco_) {
+    gc.FreeMujoco();
+    mjr_defaultContext(&gc.con);
+    mjr_makeContext(rm, &gc.con, mjFONTSCALE_100);
+    if (want_window && !gc.con.windowAvailable) {
+      // No window framebuffer after all: MuJoCo's off-screen buffer at the image size.
+      mjr_freeContext(&gc.con);
+      rm->vis.global.offwidth = W;
+      rm->vis.global.offheight = H;
+      mjr_makeContext(rm, &gc.con, mjFONTSCALE_100);
+    }
+    gc.model.reset(mj_copyModel(nullptr, rm));
+  }
+
   // MuJoCo visualisation state: fixed camera, airframe (group 3) hidden, costly effects off.
-  mjv_defaultScene(&gl_->scn);
   mjv_defaultCamera(&gl_->cam);
   mjv_defaultOption(&gl_->opt);
-  mjr_defaultContext(&gl_->con);
   mjv_makeScene(rm, &gl_->scn, 100);
-  mjr_makeContext(rm, &gl_->con, mjFONTSCALE_100);
   gl_->cam.type = mjCAMERA_FIXED;
   gl_->cam.fixedcamid = camera_id;
   gl_->scn.flags[mjRND_SHADOW] = options.shadows;
@@ -96,17 +248,13 @@ OffscreenRenderer::OffscreenRenderer(const mjModel* m, int camera_id, const Came
   gl_->scn.flags[mjRND_FOG] = 0;
   // Draw into the OSMesa buffer itself (the "window" framebuffer) when multisampling is off;
   // MSAA needs MuJoCo's off-screen buffer and a read-back.
-  if (options.multisamples == 0 && gl_->con.windowAvailable) {
-    mjr_setBuffer(mjFB_WINDOW, &gl_->con);
-  } else {
-    mjr_setBuffer(mjFB_OFFSCREEN, &gl_->con);
-  }
+  mjr_setBuffer(want_window && gc.con.windowAvailable ? mjFB_WINDOW : mjFB_OFFSCREEN, &gc.con);
   gl_->viewport = {0, 0, W, H};
 
   // Cropping needs the plain lighting model (uniform ground) and the window framebuffer, and a
   // single ground plane; any other plane would be background we cannot predict.
   crop_ = options.crop_to_content && !options.shadows && !options.reflections &&
-          gl_->con.currentBuffer == mjFB_WINDOW;
+          gc.con.currentBuffer == mjFB_WINDOW;
   for (int g = 0; g < rm->ngeom; ++g) {
     if (rm->geom_type[g] != mjGEOM_PLANE) continue;
     if (gl_->ground_geom >= 0) crop_ = false;
@@ -137,11 +285,13 @@ OffscreenRenderer::OffscreenRenderer(const mjModel* m, int camera_id, const Came
 
 std::string OffscreenRenderer::threads_in_effect() { return g_threads_in_effect; }
 
+void OffscreenRenderer::ReleaseCachedContexts() { Cache().Clear(); }
+
+cv::Size OffscreenRenderer::buffer_size() const { return gl_->gc->bound; }
+
 OffscreenRenderer::~OffscreenRenderer() {
-  OSMesaMakeCurrent(gl_->ctx, gl_->rgba.data(), GL_UNSIGNED_BYTE, K_.width_px, K_.height_px);
-  mjr_freeContext(&gl_->con);
-  mjv_freeScene(&gl_->scn);
-  OSMesaDestroyContext(gl_->ctx);
+  // The context (and its mjrContext) for the next renderer of this size in this thread.
+  if (gl_->gc) Cache().Put(std::move(gl_->gc));
 }
 
 const CameraFrame& OffscreenRenderer::Render(const mjData* d) {
@@ -163,13 +313,13 @@ const CameraFrame& OffscreenRenderer::Render(const mjData* d) {
   }
   const bool cropped = window_.area() < static_cast<long>(W) * H;
 
-  // Draw into the OSMesa buffer (or MuJoCo's off-screen buffer plus a read-back). The buffer is
-  // bound at the largest window so far and the window drawn in its top-left corner: binding
-  // another size makes Mesa reallocate its colour and depth buffers (≈ 50 ms at 2800×2800, when
-  // a hovering vehicle's window flickers by a pixel), and the pixels are the same.
-  cv::Size& bs = gl_->bound_size;
-  bs = cv::Size(std::max(bs.width, window_.width), std::max(bs.height, window_.height));
-  OSMesaMakeCurrent(gl_->ctx, gl_->rgba.data(), GL_UNSIGNED_BYTE, bs.width, bs.height);
+  // Draw the window into the top-left corner of the OSMesa buffer (or the whole image into
+  // MuJoCo's off-screen buffer). Mesa's viewport transform places it at the same pixel
+  // coordinates whatever the buffer size, so the pixels are those of a window-sized buffer.
+  GlContext& gc = *gl_->gc;
+  mjrContext& con = gc.con;
+  gc.MakeCurrent();
+  if (con.currentBuffer == mjFB_WINDOW) ChooseBinding();  // (the off-screen buffer is W×H)
   mjv_updateScene(rm, rd, &gl_->opt, nullptr, &gl_->cam, mjCAT_ALL, &gl_->scn);
   // Opaque geoms are drawn in scene order: the ground plane last lets the depth test reject
   // its fragments under the target instead of shading them first (the same image).
@@ -186,12 +336,18 @@ const CameraFrame& OffscreenRenderer::Render(const mjData* d) {
       c.frustum_center = static_cast<float>(left + (window_.x + 0.5 * window_.width) * pix);
     }
   }
-  const mjrRect viewport{0, bs.height - window_.height, window_.width, window_.height};
-  mjr_render(viewport, &gl_->scn, &gl_->con);
-  if (gl_->con.currentBuffer == mjFB_WINDOW) {
-    glFinish();
-    const cv::Mat rgba(window_.height, window_.width, CV_8UC4, gl_->rgba.data(),
-                       static_cast<size_t>(bs.width) * 4);
+  const bool to_window = con.currentBuffer == mjFB_WINDOW;
+  const int buffer_height = to_window ? gc.bound.height : H;  // MuJoCo's buffer is W×H
+  const mjrRect viewport{0, buffer_height - window_.height, window_.width, window_.height};
+  mjr_render(viewport, &gl_->scn, &con);
+  if (to_window) {
+    // Read back only the window, top row first (GL rows are bottom-up): glFinish would make
+    // OSMesa copy its whole colour buffer into ours instead.
+    glPixelStorei(GL_PACK_INVERT_MESA, GL_TRUE);
+    glReadPixels(viewport.left, viewport.bottom, viewport.width, viewport.height, GL_RGBA,
+                 GL_UNSIGNED_BYTE, gc.rgba.get());
+    glPixelStorei(GL_PACK_INVERT_MESA, GL_FALSE);
+    const cv::Mat rgba(window_.height, window_.width, CV_8UC4, gc.rgba.get());
     cv::Mat dst = gray_ideal_(window_);
     cv::cvtColor(rgba, dst, cv::COLOR_RGBA2GRAY);
     if (cropped) {
@@ -205,7 +361,7 @@ const CameraFrame& OffscreenRenderer::Render(const mjData* d) {
     dirty_ = window_;
   } else {
     std::vector<unsigned char> rgb(static_cast<size_t>(K_.width_px) * K_.height_px * 3);
-    mjr_readPixels(rgb.data(), nullptr, gl_->viewport, &gl_->con);
+    mjr_readPixels(rgb.data(), nullptr, gl_->viewport, &con);
     cv::Mat rgb_up(K_.height_px, K_.width_px, CV_8UC3, rgb.data());
     cv::Mat flipped;
     cv::flip(rgb_up, flipped, 0);  // GL rows are bottom-up
@@ -230,6 +386,34 @@ const CameraFrame& OffscreenRenderer::Render(const mjData* d) {
       PositionNFromW(Vec3(rd->cam_xpos[3 * camera_id_], rd->cam_xpos[3 * camera_id_ + 1],
                           rd->cam_xpos[3 * camera_id_ + 2]));
   return frame_;
+}
+
+void OffscreenRenderer::ChooseBinding() {
+  // The buffer is bound with the whole image, so that a window that changes size every frame
+  // (a descent) never makes Mesa reallocate; MuJoCo's scissored clear of a window smaller than
+  // the buffer is then drawn as a quad. Once the largest window of the last kSettleFrames
+  // frames has stayed the same for kSettleFrames (a hover, also one whose window flickers by a
+  // pixel), the buffer is bound with exactly that window (one reallocation): the clear of a
+  // window of that size is then a whole-buffer clear, ≈ 3× cheaper. A window that grows out
+  // of it rebinds the whole image. At most two reallocations per kMinFramesBetweenSettles
+  // frames, whatever the window does.
+  GlContext& gc = *gl_->gc;
+  const cv::Size ws = window_.size();
+  recent_windows_[frames_rendered_++ % kSettleFrames] = ws;
+  cv::Size envelope;
+  for (const cv::Size& s : recent_windows_) {
+    envelope = cv::Size(std::max(envelope.width, s.width), std::max(envelope.height, s.height));
+  }
+  stable_frames_ = envelope == last_envelope_ ? stable_frames_ + 1 : 0;
+  last_envelope_ = envelope;
+  ++frames_since_settle_;
+  if (ws.width > gc.bound.width || ws.height > gc.bound.height) {
+    gc.Bind(cv::Size(gc.width, gc.height));
+  } else if (envelope != gc.bound && stable_frames_ >= kSettleFrames &&
+             frames_since_settle_ >= kMinFramesBetweenSettles) {
+    gc.Bind(envelope);
+    frames_since_settle_ = 0;
+  }
 }
 
 bool OffscreenRenderer::ContentWindow(cv::Rect* window) const {

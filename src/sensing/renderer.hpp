@@ -7,9 +7,28 @@
 // and then skipped).
 // Image axes follow (2.16): column along c1, row along c2, origin top-left.
 //
-// Speed (DESIGN.md §5): the scene is drawn straight into memory we own — the OSMesa colour
-// buffer with row 0 at the top (OSMESA_Y_UP = 0) — so there is no framebuffer read-back and no
-// vertical flip; multisampling, shadows, reflections, skybox, haze and fog are off by default.
+// Speed (DESIGN.md §5): the scene is drawn straight into the OSMesa colour buffer (row 0 at the
+// top, OSMESA_Y_UP = 0); only the rendered window is read back (glReadPixels, one copy per row)
+// and converted to grey; multisampling, shadows, reflections, skybox, haze and fog are off by
+// default. Three costs that the closed loop meets and a fixed pose does not (2-core VM;
+// tests/bench/sim BM_RenderDescent replays a descent):
+//   - binding the buffer with another size makes Mesa free and reallocate its colour and depth
+//     buffers, zeroed and page-faulted in again (≈ 2 ms at 700×700, ≈ 30 ms for a 1.5 Mpx
+//     window): bound with the largest window so far, a descent reallocated almost every frame
+//     (224 times in the 666 frames of scenarios/thesis/nmpc.yaml at 2800×2800);
+//   - glFinish makes OSMesa copy its whole colour buffer into ours; the read-back copies the
+//     window;
+//   - MuJoCo clears its viewport with a scissor, and Mesa draws a scissored clear that does not
+//     cover the buffer as a quad, ≈ 3× the cost of a whole-buffer clear (≈ 0.15 ms of a hover
+//     frame at 700×700, ≈ 5 ms of a 1.7 Mpx window at 2800×2800).
+// So the buffer is bound with the whole image while the window changes size, and with
+// exactly the window once that has kept its size for a second (ChooseBinding; at most two
+// reallocations per 100 frames: 1 in that run at 2800×2800, 4 at 700×700). The window is
+// drawn in the buffer's top-left corner: Mesa's viewport transform gives it the same pixel
+// coordinates whatever the buffer size, so the pixels do not depend on the binding
+// (tests/integration/camera checks it). MuJoCo's own off-screen buffer, unused without
+// multisampling, is then 1×1 (8 bytes per pixel less to allocate).
+//
 // Content cropping (RenderOptions::crop_to_content): everything in view except the ground
 // plane (the board, the discs, any other visible geom) projects into a bounding box computed
 // from the geoms' bounding boxes; only that window is rasterised — through an off-centre
@@ -19,8 +38,24 @@
 // fog). Rounding in the sub-frustum can flip a pixel lying exactly on an edge (measured: ≤ 2
 // pixels of 2.1 M at 2800×2800); tests/integration/camera compares both modes. Cropping is
 // off automatically with shadows, reflections or multisampling.
+//
+// Context reuse (a process running scenarios one after another): a destroyed renderer leaves
+// its OSMesa context — with the llvmpipe shaders it compiled, its bound buffers and its
+// mjrContext — in a small process-wide cache (two per thread; a context is only handed to the
+// thread it was last current in, where it may still be current). The next renderer of the
+// same image size takes it instead of creating one; it also takes the mjrContext when its
+// render model is identical (every size, option and array of the mjModel: SameModel in
+// renderer.cpp), and otherwise makes a new one in the reused context. The mjvScene is made
+// per renderer (a few µs, no GL state). Every frame clears and redraws its window and MuJoCo
+// sets the GL state it uses, so the frames are byte-identical to a fresh renderer's
+// (tests/integration/camera/test_renderer_reuse.cpp checks them against a fresh process).
+// Construction with the first frame (BM_RendererConstruction, 2-core VM): 700×700 18 ms with
+// a new context, 0.5 ms reused; 2800×2800 210–360 ms new, 4.5 ms reused (the very first
+// renderer of a process also pays Mesa's and LLVM's start-up). A cached 2800×2800 context
+// holds ≈ 95 MB (colour, depth and our buffer); ReleaseCachedContexts() frees them.
 #pragma once
 
+#include <array>
 #include <memory>
 #include <opencv2/core.hpp>
 #include <string>
@@ -76,11 +111,19 @@ class OffscreenRenderer {
 
   /// LP_NUM_THREADS as set for this process by the first renderer (empty: Mesa's default).
   static std::string threads_in_effect();
+  /// Destroys the render contexts this thread's destroyed renderers left in the cache.
+  static void ReleaseCachedContexts();
+  /// Whether this renderer took a cached OSMesa context, and its MuJoCo render context too.
+  bool reused_context() const { return reused_context_; }
+  bool reused_mujoco_context() const { return reused_mujoco_; }
   /// Renders the camera at the kinematic state of `d` (only positions are read).
   const CameraFrame& Render(const mjData* d);
   /// Pixel window of the ideal image rasterised by the last Render (the whole image without
   /// cropping).
   const cv::Rect& last_render_window() const { return window_; }
+  /// Size the OSMesa colour buffer is bound with: the whole image, or the window once it has
+  /// kept its size (see the header doc); the pixels do not depend on it.
+  cv::Size buffer_size() const;
   const CameraIntrinsics& intrinsics() const { return K_; }
 
  private:
@@ -91,6 +134,16 @@ class OffscreenRenderer {
   cv::Mat gray_ideal_, map1_, map2_;
   bool remap_ = false;
   bool crop_ = false;
+  bool reused_context_ = false, reused_mujoco_ = false;
+  /// Binding of the OSMesa buffer (ChooseBinding): the last windows' sizes, frames their
+  /// largest has stayed the same, and frames since the buffer was bound with it.
+  static constexpr int kSettleFrames = 32;
+  static constexpr long kMinFramesBetweenSettles = 100;
+  std::array<cv::Size, kSettleFrames> recent_windows_{};
+  long frames_rendered_ = 0;
+  cv::Size last_envelope_;
+  int stable_frames_ = 0;
+  long frames_since_settle_ = kMinFramesBetweenSettles;
   cv::Rect window_;
   /// Pixels of gray_ideal_ that may differ from the uniform ground level `ground_level_`
   /// (the previous window): only those are refilled outside the next window.
@@ -98,6 +151,8 @@ class OffscreenRenderer {
   int ground_level_ = -1;  ///< −1: not filled yet
   CameraFrame frame_;
 
+  /// Binds the OSMesa buffer with the whole image or, once the window has settled, with it.
+  void ChooseBinding();
   /// Bounding window of every visible non-ground geom in the ideal image (empty: none in
   /// view); false when a geom reaches behind the near plane (then render everything).
   bool ContentWindow(cv::Rect* window) const;

@@ -193,6 +193,51 @@ TEST(Camera, CroppedRenderMatchesFullRender) {
   }
 }
 
+// The OSMesa buffer is bound with the whole image, with exactly the window once the window has
+// kept its size (a smaller window is then drawn in a corner of it), and with the whole image
+// again when a larger window grows out of it: the frames are those of a renderer whose buffer
+// is bound with the whole image throughout. The settled frames alternate between two
+// mirror-image yaws (different pixels, the same window size), so a frame that is not redrawn
+// cannot pass for the right one.
+TEST(Camera, BufferBindingDoesNotChangeThePixels) {
+  QuadrotorPlant plant(Params());
+  const CameraIntrinsics K = ThesisFovCamera(700);
+  std::vector<InitialState> poses(4);
+  poses[0].p_NB_N = poses[1].p_NB_N = Vec3(0.0, 0.0, -1.0);
+  poses[0].euler = {0.0, 0.0, 0.3};
+  poses[1].euler = {0.0, 0.0, -0.3};
+  poses[2].p_NB_N = Vec3(0.05, 0.0, -0.8), poses[2].euler = {0.05, 0.0, 0.3};   // larger
+  poses[3].p_NB_N = Vec3(-0.3, 0.2, -2.0), poses[3].euler = {-0.1, 0.2, -1.0};  // smaller
+  // Fresh contexts for both: the reference renders each pose once, so it never settles.
+  OffscreenRenderer::ReleaseCachedContexts();
+  OffscreenRenderer reference(plant.model(), plant.camera_id(), K);
+  OffscreenRenderer r(plant.model(), plant.camera_id(), K);
+  std::vector<cv::Mat> expected;
+  std::vector<cv::Size> windows;
+  for (const InitialState& x : poses) {
+    plant.Reset(x);
+    expected.push_back(reference.Render(plant.data()).gray.clone());
+    windows.push_back(reference.last_render_window().size());
+    EXPECT_EQ(reference.buffer_size(), cv::Size(700, 700));
+  }
+  ASSERT_EQ(windows[0], windows[1]);
+  ASSERT_GT(cv::countNonZero(expected[0] != expected[1]), 100);
+  auto render = [&](size_t i) {
+    plant.Reset(poses[i]);
+    const cv::Mat& frame = r.Render(plant.data()).gray;
+    EXPECT_EQ(cv::norm(frame, expected[i], cv::NORM_INF), 0.0)
+        << "pose " << i << ": " << cv::countNonZero(frame != expected[i]) << " pixels differ";
+  };
+  for (int k = 0; k < 40; ++k) render(k % 2);
+  EXPECT_EQ(r.buffer_size(), windows[0]);  // settled
+  render(3);                               // a smaller window in the settled buffer
+  EXPECT_EQ(r.buffer_size(), windows[0]);
+  render(2);
+  EXPECT_EQ(r.buffer_size(), cv::Size(700, 700));  // grown out of it
+  for (int k = 0; k < 40; ++k) render(k % 2);
+  EXPECT_EQ(r.buffer_size(), cv::Size(700, 700));  // at most one settle per 100 frames
+}
+
 // A principal-point offset shifts the image by exactly that many pixels.
 TEST(Camera, PrincipalPointOffsetShiftsTheImage) {
   QuadrotorPlant plant(Params());
