@@ -153,52 +153,27 @@ class CachedOptionsList final : public Ipopt::OptionsList {
  public:
   bool GetStringValue(const std::string& tag, std::string& value,
                       const std::string& prefix) const override {
-    Entry& e = Find(tag, prefix);
-    if (!e.has_str) {
-      e.str_found = OptionsList::GetStringValue(tag, e.str, prefix);
-      e.has_str = true;
-    }
-    value = e.str;
-    return e.str_found;
+    return Answer(Find(tag, prefix).str, value,
+                  [&](std::string& v) { return OptionsList::GetStringValue(tag, v, prefix); });
   }
   bool GetEnumValue(const std::string& tag, Index& value,
                     const std::string& prefix) const override {
-    Entry& e = Find(tag, prefix);
-    if (!e.has_enum) {
-      e.enum_found = OptionsList::GetEnumValue(tag, e.enum_value, prefix);
-      e.has_enum = true;
-    }
-    value = e.enum_value;
-    return e.enum_found;
+    return Answer(Find(tag, prefix).enumeration, value,
+                  [&](Index& v) { return OptionsList::GetEnumValue(tag, v, prefix); });
   }
   bool GetNumericValue(const std::string& tag, Number& value,
                        const std::string& prefix) const override {
-    Entry& e = Find(tag, prefix);
-    if (!e.has_num) {
-      e.num_found = OptionsList::GetNumericValue(tag, e.num, prefix);
-      e.has_num = true;
-    }
-    value = e.num;
-    return e.num_found;
+    return Answer(Find(tag, prefix).number, value,
+                  [&](Number& v) { return OptionsList::GetNumericValue(tag, v, prefix); });
   }
   bool GetIntegerValue(const std::string& tag, Index& value,
                        const std::string& prefix) const override {
-    Entry& e = Find(tag, prefix);
-    if (!e.has_int) {
-      e.int_found = OptionsList::GetIntegerValue(tag, e.int_value, prefix);
-      e.has_int = true;
-    }
-    value = e.int_value;
-    return e.int_found;
+    return Answer(Find(tag, prefix).integer, value,
+                  [&](Index& v) { return OptionsList::GetIntegerValue(tag, v, prefix); });
   }
   bool GetBoolValue(const std::string& tag, bool& value, const std::string& prefix) const override {
-    Entry& e = Find(tag, prefix);
-    if (!e.has_bool) {
-      e.bool_found = OptionsList::GetBoolValue(tag, e.bool_value, prefix);
-      e.has_bool = true;
-    }
-    value = e.bool_value;
-    return e.bool_found;
+    return Answer(Find(tag, prefix).boolean, value,
+                  [&](bool& v) { return OptionsList::GetBoolValue(tag, v, prefix); });
   }
 
   // Every way of changing the list forgets the answers
@@ -253,16 +228,30 @@ class CachedOptionsList final : public Ipopt::OptionsList {
   void Rewind() const { next_ = 0; }
 
  private:
+  // One remembered answer: asked yet, whether the option was found, its value.
+  template <class T>
+  struct Memo {
+    bool known = false, found = false;
+    T value{};
+  };
   // The answers for one (prefix, name), per type of query.
   struct Entry {
     std::string tag, prefix;
-    bool has_str = false, has_enum = false, has_num = false, has_int = false, has_bool = false;
-    bool str_found = false, enum_found = false, num_found = false, int_found = false;
-    bool bool_found = false, bool_value = false;
-    std::string str;
-    Index enum_value = 0, int_value = 0;
-    Number num = 0.0;
+    Memo<std::string> str;
+    Memo<Index> enumeration, integer;
+    Memo<Number> number;
+    Memo<bool> boolean;
   };
+  /// The memo's answer, asking `query` (the base class) the first time.
+  template <class T, class Query>
+  static bool Answer(Memo<T>& m, T& value, Query query) {
+    if (!m.known) {
+      m.found = query(m.value);
+      m.known = true;
+    }
+    value = m.value;
+    return m.found;
+  }
 
   // Ipopt asks the same questions in the same order at every solve: the next one in the
   // recorded order is tried first (a sequential walk through memory), an index of all answers
