@@ -116,7 +116,9 @@ TEST(GoldenFiles, TwiceAndHalfOfEveryNearCheckedGoldenFail) {
 class BadGoldenFile : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::path(IBVS_TEST_REGRESS_DIR) / "bad";
+    // One folder per test: ctest runs the tests of this fixture in parallel processes.
+    dir_ = fs::path(IBVS_TEST_REGRESS_DIR) /
+           (std::string("bad_") + ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::remove_all(dir_);
     fs::create_directories(dir_ / "golden");
     std::ofstream(dir_ / "tolerances.json") << R"({"time_s": {"abs": 0.5}})";
