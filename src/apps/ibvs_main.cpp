@@ -29,6 +29,7 @@
 #include "io/output_dir.hpp"
 #include "plant/mujoco_support.hpp"
 #include "regress/regression.hpp"
+#include "sensing/renderer.hpp"
 #include "sim/outer_loop_factory.hpp"
 #include "sim/run.hpp"
 #include "sim/scenario.hpp"
@@ -190,9 +191,13 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
 
   if (*worker) {
+    // A run whose camera needs other render threads than this process has goes to a new one.
+    ibvs::OffscreenRenderer::SetStrictRenderThreads(true);
     return ibvs::batch::ServeRuns([](const ibvs::batch::RunRequest& r) {
       try {
         return RunCommand(r.scenario, r.out_dir, r.sets, false, false, false);
+      } catch (const ibvs::RenderThreadsFixedError&) {
+        return ibvs::batch::kRespawnWorker;
       } catch (...) {
         return ExitCodeOfCurrentException();
       }

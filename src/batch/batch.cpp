@@ -249,6 +249,7 @@ class WorkerPool final : public Executor {
       }
     }
     w->run = static_cast<long>(i);
+    w->request = line;
     return true;
   }
   int busy() const override {
@@ -259,11 +260,17 @@ class WorkerPool final : public Executor {
   bool WaitOne(Ended* ended, std::string* error) override {
     for (;;) {
       // A complete reply already read?
+      bool respawned = false;
       for (Worker& w : workers_) {
         const size_t nl = w.pending.find('\n');
         if (nl == std::string::npos || w.run < 0) continue;
         const std::string reply = w.pending.substr(0, nl);
         w.pending.erase(0, nl + 1);
+        if (reply == "respawn") {
+          if (!Respawn(w, error)) return false;
+          respawned = true;  // workers_ changed: look again
+          break;
+        }
         ended->run = static_cast<size_t>(w.run);
         w.run = -1;
         ended->failure = reply == "done 0"              ? std::string()
@@ -271,6 +278,7 @@ class WorkerPool final : public Executor {
                                                         : "worker replied '" + reply + "'";
         return true;
       }
+      if (respawned) continue;
       std::vector<pollfd> fds;
       for (const Worker& w : workers_) {
         if (w.run >= 0) fds.push_back({w.from, POLLIN, 0});
@@ -314,8 +322,30 @@ class WorkerPool final : public Executor {
     pid_t pid = -1;
     int to = -1, from = -1;  // its stdin, its stdout
     long run = -1;           // the run it is executing, −1 idle
+    std::string request;     // the request line of that run
     std::string pending;     // reply bytes read so far
   };
+
+  /// The worker handed its run back (worker.hpp, "respawn"): it exits; a new worker in its
+  /// place gets the same request. A new worker never hands a run back, so this ends.
+  bool Respawn(Worker& w, std::string* error) {
+    const long run = w.run;
+    const std::string line = w.request;
+    std::fprintf(stderr,
+                 "ibvs batch: a worker handed a run back (its camera renders with another "
+                 "LP_NUM_THREADS than the worker's); a new worker runs it\n");
+    Retire(w);
+    Sweep();
+    if (!Spawn(error)) return false;
+    Worker& fresh = workers_.back();
+    if (::write(fresh.to, line.data(), line.size()) != static_cast<ssize_t>(line.size())) {
+      *error = std::string("cannot write to a new worker: ") + std::strerror(errno);
+      return false;
+    }
+    fresh.run = run;
+    fresh.request = line;
+    return true;
+  }
 
   Worker* Idle() {
     for (Worker& w : workers_) {

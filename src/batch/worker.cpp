@@ -92,9 +92,11 @@ int ServeRuns(const std::function<int(const RunRequest&)>& run_one) {
     } else {
       std::fprintf(stderr, "ibvs worker: cannot write '%s'\n", request.log_path.c_str());
     }
-    const std::string reply = "done " + std::to_string(rc) + "\n";
-    if (::write(reply_fd, reply.data(), reply.size()) != static_cast<ssize_t>(reply.size())) {
-      return 0;  // the batch is gone
+    const std::string reply =
+        rc == kRespawnWorker ? "respawn\n" : "done " + std::to_string(rc) + "\n";
+    if (::write(reply_fd, reply.data(), reply.size()) != static_cast<ssize_t>(reply.size()) ||
+        rc == kRespawnWorker) {
+      return 0;  // the batch is gone, or wants a new worker for this request
     }
   }
   return 0;

@@ -10,6 +10,10 @@
 //                            "log": DIR/ibvs.log}            one JSON object per line
 //   worker → batch stdout:  "done RC\n" after the run; RC = the exit code `ibvs run` would
 //                            have returned (0 completed, 2 invalid input, 3 simulation error)
+//                           "respawn\n" when this process cannot run the request as a fresh
+//                            `ibvs run` would (its camera needs another LP_NUM_THREADS than
+//                            the process already renders with, sensing/renderer.hpp); the
+//                            worker then exits and the batch gives the request to a new one
 // While a run executes, the worker's stdout and stderr are its log file (what `ibvs run`
 // prints); between runs its stderr is the batch's. The worker exits 0 when its stdin closes.
 // A worker that dies during a run (a signal, an abort) loses that run only: the batch reports
@@ -33,6 +37,9 @@ struct RunRequest {
 std::string ToRequestLine(const RunRequest& r);  ///< one JSON line, "\n"-terminated
 /// Parses a request line; throws std::invalid_argument naming what is wrong.
 RunRequest ParseRequestLine(const std::string& line);
+
+/// What `run_one` returns for a request this process must hand back ("respawn").
+constexpr int kRespawnWorker = -1;
 
 /// `ibvs worker`: serves requests from stdin until it closes, calling `run_one` for each with
 /// stdout/stderr redirected to the request's log. Returns the process exit code (0; 2 when a

@@ -17,22 +17,34 @@
 namespace ibvs {
 namespace {
 
-// LP_NUM_THREADS chosen by the first renderer of the process (Mesa reads it only once).
+// LP_NUM_THREADS chosen by the first renderer of the process (Mesa reads it only once), and
+// the environment's value before the first renderer set it.
 std::once_flag g_threads_once;
 std::string g_threads_in_effect;
+const char* const g_threads_env = std::getenv("LP_NUM_THREADS");
+bool g_threads_strict = false;
+
+/// What LP_NUM_THREADS a renderer with these options and this image size asks for ("" =
+/// Mesa's default).
+std::string WantedRenderThreads(const RenderOptions& o, long pixels) {
+  if (o.threads >= 0) return std::to_string(o.threads);
+  if (g_threads_env != nullptr) return g_threads_env;
+  return pixels <= RenderOptions::kAutoThreadsMaxPixels ? "0" : "";
+}
 
 void ApplyRenderThreads(const RenderOptions& o, long pixels) {
+  const std::string wanted = WantedRenderThreads(o, pixels);
+  bool first = false;
   std::call_once(g_threads_once, [&] {
-    const char* env = std::getenv("LP_NUM_THREADS");
-    if (o.threads >= 0) {
-      g_threads_in_effect = std::to_string(o.threads);
-    } else if (env) {
-      g_threads_in_effect = env;
-    } else if (pixels <= RenderOptions::kAutoThreadsMaxPixels) {
-      g_threads_in_effect = "0";
-    }
-    if (!g_threads_in_effect.empty()) setenv("LP_NUM_THREADS", g_threads_in_effect.c_str(), 1);
+    first = true;
+    g_threads_in_effect = wanted;
+    if (!wanted.empty()) setenv("LP_NUM_THREADS", wanted.c_str(), 1);
   });
+  if (!first && g_threads_strict && wanted != g_threads_in_effect) {
+    throw RenderThreadsFixedError("this process renders with LP_NUM_THREADS='" +
+                                  g_threads_in_effect + "', this camera asks for '" + wanted +
+                                  "' (Mesa reads it once per process)");
+  }
 }
 
 /// True when two render models are the same in everything mjr_makeContext and mjv_makeScene
@@ -284,6 +296,8 @@ OffscreenRenderer::OffscreenRenderer(const mjModel* m, int camera_id, const Came
 }
 
 std::string OffscreenRenderer::threads_in_effect() { return g_threads_in_effect; }
+
+void OffscreenRenderer::SetStrictRenderThreads(bool strict) { g_threads_strict = strict; }
 
 void OffscreenRenderer::ReleaseCachedContexts() { Cache().Clear(); }
 

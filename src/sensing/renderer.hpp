@@ -58,6 +58,7 @@
 #include <array>
 #include <memory>
 #include <opencv2/core.hpp>
+#include <stdexcept>
 #include <string>
 
 #include "common/camera_model.hpp"
@@ -100,6 +101,13 @@ struct CameraFrame {
   Mat3 R_NC = Mat3::Identity();  ///< camera orientation in N
 };
 
+/// Thrown by a strict process's renderer (OffscreenRenderer::SetStrictRenderThreads) whose
+/// camera would render with another LP_NUM_THREADS than the process already uses.
+class RenderThreadsFixedError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 class OffscreenRenderer {
  public:
   /// `m` is the plant's model (geometry already set); the renderer keeps its own copy.
@@ -111,6 +119,10 @@ class OffscreenRenderer {
 
   /// LP_NUM_THREADS as set for this process by the first renderer (empty: Mesa's default).
   static std::string threads_in_effect();
+  /// Strict: a later renderer whose options and size ask for another LP_NUM_THREADS than the
+  /// one in effect throws RenderThreadsFixedError instead of rendering with it (a batch worker
+  /// then hands the run to a fresh process, batch/worker.hpp). Default: not strict.
+  static void SetStrictRenderThreads(bool strict);
   /// Destroys the render contexts this thread's destroyed renderers left in the cache.
   static void ReleaseCachedContexts();
   /// Whether this renderer took a cached OSMesa context, and its MuJoCo render context too.

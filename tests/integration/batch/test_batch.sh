@@ -218,5 +218,24 @@ for id in r0000 r0001 r0002 r0003; do
   cmp -s "$WORK/nan_worker/runs/$id/log.csv" "$WORK/nan_ppr/runs/$id/log.csv" || fail "$id: log.csv differs after a stop"
 done
 
+# 9. A run whose camera asks for another render thread count than its worker already renders
+#    with (Mesa reads LP_NUM_THREADS once per process) is handed to a new worker: r0001 and
+#    r0003 each start one; the logs are those of one process per run.
+printf 'base: %s\nset:\n  duration_s: 0.3\n  camera: {width: 160, height: 160, pixel_size_m: 2.45e-5}\ngrid:\n  camera.render_threads: [0, 1, 1, 0]\n' \
+  "$SWEEP_BASE" >"$WORK/threads.yaml"
+for mode in worker ppr; do
+  extra=(); [[ $mode == ppr ]] && extra=(--process-per-run)
+  "${CMD[@]}" batch "$WORK/threads.yaml" --out "$WORK/threads_$mode" --jobs 1 "${extra[@]}" >/dev/null 2>"$WORK/threads_$mode.err" \
+    || fail "$mode: render-thread sweep rc: $(tail -3 "$WORK/threads_$mode.err")"
+done
+n=$(grep -c "a worker handed a run back" "$WORK/threads_worker.err")
+[[ $n -eq 2 ]] && pass "two runs handed to new workers for their render threads" || fail "$n runs handed back (expected 2)"
+same=0
+for id in r0000 r0001 r0002 r0003; do
+  cmp -s "$WORK/threads_worker/runs/$id/log.csv" "$WORK/threads_ppr/runs/$id/log.csv" && same=$((same + 1))
+done
+[[ $same -eq 4 ]] && cmp -s "$WORK/threads_worker/summary.csv" "$WORK/threads_ppr/summary.csv" \
+  && pass "render-thread sweep: worker = process per run" || fail "render-thread sweep: $same of 4 logs identical"
+
 if [[ $failures -gt 0 ]]; then echo "$failures check(s) failed"; exit 1; fi
 echo "all batch checks passed"
