@@ -4,3 +4,4 @@ ibvs_add_test(test_control
   LIBS ibvs_control
   LABELS unit)
 ibvs_add_test(test_nmpc_fast_path SOURCES test_nmpc_fast_path.cpp LIBS ibvs_nmpc LABELS unit)
+ibvs_add_test(test_nmpc_visibility SOURCES test_nmpc_visibility.cpp LIBS ibvs_nmpc ibvs_features LABELS unit)
