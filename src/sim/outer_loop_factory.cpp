@@ -8,6 +8,7 @@
 
 #include "control/empc/empc_outer_loop.hpp"
 #include "control/nmpc/nmpc_outer_loop.hpp"
+#include "features/image_moments.hpp"
 
 namespace ibvs {
 
@@ -58,6 +59,18 @@ NmpcOuterLoopParams NmpcLoopParams(const Scenario& s) {
     np.fov.boundary_px = 0.5 * std::min(s.camera.width_px, s.camera.height_px);
   }
   np.lost_hold_s = s.lost_hold_s;
+  NmpcParams::Visibility& vis = np.nmpc.visibility;
+  if (vis.enabled) {
+    vis.width_px = s.camera.width_px;
+    vis.height_px = s.camera.height_px;
+    const TargetPointsN target = s.target.points_N();
+    // The features describe O_c without offset compensation, the COG with it (closed_loop.cpp)
+    const Vec3 d_C = s.offset_compensation == OffsetCompensation::kNone
+                         ? Vec3::Zero()
+                         : Vec3(s.camera_offset_body_m);
+    vis.geometry = nmpc::VisibilityGeometry::From(
+        s.camera, target, TargetPrincipalAxisAngle(target), s.z_star_m, s.gravity_mps2, d_C);
+  }
   return np;
 }
 

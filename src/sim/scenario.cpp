@@ -231,6 +231,10 @@ void VisitNmpc(Scenario& s, V& v) {
   v.Int("controller.nmpc.max_iter", n.max_iter, PositiveInt);
   v.Num("controller.nmpc.max_solve_time_s", n.max_solve_time_s, NonNegative);
   v.Num("controller.nmpc.tol", n.tol, Positive);
+  v.Bool("controller.nmpc.visibility.enabled", n.visibility.enabled);
+  v.Num("controller.nmpc.visibility.margin_px", n.visibility.margin_px, NonNegative);
+  v.Num("controller.nmpc.visibility.penalty_px", n.visibility.penalty_px, Positive);
+  v.Num("controller.nmpc.visibility.penalty_sq_px2", n.visibility.penalty_sq_px2, NonNegative);
 }
 template <class V>
 void VisitEmpc(Scenario& s, V& v) {

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "control/nmpc/nmpc_model.hpp"
+#include "control/nmpc/visibility.hpp"
 
 namespace ibvs {
 
@@ -53,6 +54,25 @@ struct NmpcParams {
   /// Input box on every ū_j, intersected with |ψ̇| ≤ ψ̇max.
   nmpc::Input u_min = nmpc::Input::Constant(-kInf);
   nmpc::Input u_max = nmpc::Input::Constant(kInf);
+
+  // ---- Visibility rows (perception-aware NMPC; nmpc_problem.hpp, control/nmpc/visibility.hpp) --
+  /// Soft constraints that keep the predicted real-image position of every target point inside
+  /// the image by margin_px at every stage j = 0..Np (the points of x̄_j seen through the tilt
+  /// that ū_{c(j)} commands, (3.23)). One slack σ_j ≥ 0 (px) per stage relaxes the rows of its
+  /// stage; the cost adds penalty_px σ_j + penalty_sq_px2 σ_j² (an exact penalty: σ = 0 whenever
+  /// the rows can be met and penalty_px exceeds their multipliers).
+  struct Visibility {
+    bool enabled = false;
+    double margin_px = 20.0;       ///< distance kept from the image border, px (≥ 0)
+    double penalty_px = 1.0;       ///< ρ1, cost per px of a stage's slack (> 0)
+    double penalty_sq_px2 = 0.01;  ///< ρ2, cost per px² of it (≥ 0)
+    int width_px = 0;              ///< real image columns (set from the camera)
+    int height_px = 0;             ///< real image rows
+    /// Camera and target (set from the scenario); its z_star_m and g are replaced by the
+    /// model's above.
+    nmpc::VisibilityGeometry geometry;
+  };
+  Visibility visibility;
 
   // ---- Warm start ----
   /// Steps by which the previous plan (and its multipliers) is shifted to initialise the next

@@ -40,16 +40,32 @@ CondensedProblem::CondensedProblem(const NmpcParams& params) : params_(params) {
   }
   if (!(p.yaw_rate_max_radps >= 0.0)) throw std::invalid_argument("NMPC: yaw_rate_max_radps < 0");
   SetRollPitchLimits(p.roll_max_rad, p.pitch_max_rad);
+  // The visibility geometry predicts with the model's own Z* and g
+  params_.visibility.geometry.z_star_m = p.z_star_m;
+  params_.visibility.geometry.g = p.g;
+  const NmpcParams::Visibility& vis = p.visibility;
+  if (vis.enabled) {
+    const VisibilityGeometry& geo = vis.geometry;
+    if (!(vis.margin_px >= 0.0) || !(vis.penalty_px > 0.0) || !(vis.penalty_sq_px2 >= 0.0) ||
+        vis.width_px < 1 || vis.height_px < 1 || !(geo.fx_px > 0.0) || !(geo.fy_px > 0.0) ||
+        !std::isfinite(geo.cx_px) || !std::isfinite(geo.cy_px)) {
+      throw std::invalid_argument(
+          "NMPC: visibility needs margin_px >= 0, penalty_px > 0, penalty_sq_px2 >= 0, an image "
+          "size and focal lengths > 0");
+    }
+    vis_stages_ = p.Np + 1;
+  }
 
   // Sizes and row layout
-  n_ = kNu * p.Nc;
+  n_ = kNu * p.Nc + vis_stages_;
   rows_per_input_ = (p.tilt_constraints ? 3 : 0) + (p.thrust_constraints ? 1 : 0);
   first_state_row_ = p.Nc * rows_per_input_;
   for (int a = 0; a < kNx; ++a) {
     if (std::isfinite(p.x_min[a]) || std::isfinite(p.x_max[a])) bounded_states_.push_back(a);
   }
   const int nb = static_cast<int>(bounded_states_.size());
-  m_ = first_state_row_ + p.Np * nb;
+  first_vis_row_ = first_state_row_ + p.Np * nb;
+  m_ = first_vis_row_ + vis_stages_ * kVisibilityRowsPerStage;
 
   // Jacobian sparsity: input rows touch (f1, f2, f3) of their input; the row of x̄_j touches
   // every input used before stage j.
@@ -77,6 +93,14 @@ CondensedProblem::CondensedProblem(const NmpcParams& params) : params_(params) {
       for (int c = 0; c < k; ++c) add(row, c);
     }
   }
+  // Visibility rows of stage j touch every input up to ū_{c(j)} and σ_j.
+  for (int j = 0; j < vis_stages_; ++j) {
+    const int k = kNu * (InputIndexOfStage(j) + 1);
+    for (int r = 0; r < kVisibilityRowsPerStage; ++r, ++row) {
+      for (int c = 0; c < k; ++c) add(row, c);
+      add(row, first_slack() + j);
+    }
+  }
 
   // Workspace
   w_ = Eigen::VectorXd::Constant(n_, std::numeric_limits<double>::quiet_NaN());
@@ -86,6 +110,9 @@ CondensedProblem::CondensedProblem(const NmpcParams& params) : params_(params) {
   H_.setZero(n_, n_);
   tmp_.setZero(kNx, n_);
   col_.setZero(n_);
+  vis_nu_.setZero(kNx, p.Np + 1);
+  Z_.setZero(kNz, n_);
+  ZH_.setZero(kNz, n_);
 }
 
 void CondensedProblem::SetRollPitchLimits(double roll_max_rad, double pitch_max_rad) {
@@ -113,6 +140,10 @@ void CondensedProblem::VariableBounds(double* w_lo, double* w_hi) const {
       w_hi[kNu * i + a] = Finite(hi);
     }
   }
+  for (int j = 0; j < vis_stages_; ++j) {
+    w_lo[first_slack() + j] = 0.0;
+    w_hi[first_slack() + j] = kBoundInf;
+  }
 }
 
 void CondensedProblem::ConstraintBounds(double* g_lo, double* g_hi) const {
@@ -137,6 +168,20 @@ void CondensedProblem::ConstraintBounds(double* g_lo, double* g_hi) const {
       g_lo[row] = Finite(p.x_min[a]);
       g_hi[row] = Finite(p.x_max[a]);
       ++row;
+    }
+  }
+  // Visibility: jet q = col (even) or row (odd) of point q/2, a lower and an upper row each
+  const NmpcParams::Visibility& vis = p.visibility;
+  for (int j = 0; j < vis_stages_; ++j) {
+    for (int q = 0; q < kNumVisibilityRows; ++q) {
+      const bool col = q % 2 == 0;
+      const double f = col ? vis.geometry.fx_px : vis.geometry.fy_px;
+      const double c = col ? vis.geometry.cx_px : vis.geometry.cy_px;
+      const int size = col ? vis.width_px : vis.height_px;
+      g_lo[row] = (vis.margin_px - c) / f;
+      g_hi[row++] = kBoundInf;
+      g_lo[row] = -kBoundInf;
+      g_hi[row++] = (size - 1 - vis.margin_px - c) / f;
     }
   }
 }
@@ -199,7 +244,19 @@ void CondensedProblem::Sensitivities(const double* w) {
   sens_valid_ = true;
 }
 
-void CondensedProblem::Adjoint(double sigma, const double* mu) {
+void CondensedProblem::StagePoints(int j, int order) {
+  const Eigen::Map<const Input> u(w_.data() + kNu * InputIndexOfStage(j));
+  PredictImagePoints(xs_.col(j), u, params_.visibility.geometry, order, &jets_);
+}
+
+void CondensedProblem::StageZ(int j, int k) {
+  Z_.leftCols(k).setZero();
+  for (int i = 0; i < kNzState; ++i) Z_.row(i).head(k) = S_[j].row(ZStateIndex(i)).head(k);
+  const int c0 = kNu * InputIndexOfStage(j);
+  for (int i = kNzState; i < kNz; ++i) Z_(i, c0 + ZInputIndex(i)) = 1.0;
+}
+
+void CondensedProblem::Adjoint(double sigma, const double* mu, bool with_nu) {
   const NmpcParams& p = params_;
   const double T = p.T_pred_s, inv_z = 1.0 / p.z_star_m;
   const int nb = static_cast<int>(bounded_states_.size());
@@ -211,6 +268,7 @@ void CondensedProblem::Adjoint(double sigma, const double* mu) {
       const double* mj = mu + (j - 1) * nb;
       for (int b = 0; b < nb; ++b) pj[bounded_states_[b]] += mj[b];
     }
+    if (with_nu) pj += vis_nu_.col(j);
     if (j < p.Np) {
       const double r = w_[kNu * InputIndexOfStage(j) + kPsiRate];
       const State& q = next;
@@ -240,6 +298,10 @@ double CondensedProblem::Objective(const double* w) {
     const Eigen::Map<const Input> u(w + kNu * i);
     J += u.dot(p.r_diag.cwiseProduct(u));
   }
+  for (int j = 0; j < vis_stages_; ++j) {
+    const double sj = w[first_slack() + j];
+    J += sj * (p.visibility.penalty_px + p.visibility.penalty_sq_px2 * sj);
+  }
   return J;
 }
 
@@ -261,6 +323,10 @@ void CondensedProblem::Gradient(const double* w, double* grad) {
     gi[kF1] += T * q[kV1];
     gi[kF2] += T * q[kV2];
     gi[kF3] += T * q[kV3];
+  }
+  for (int j = 0; j < vis_stages_; ++j) {
+    const int v = first_slack() + j;
+    grad[v] = p.visibility.penalty_px + 2.0 * p.visibility.penalty_sq_px2 * w[v];
   }
 }
 
@@ -285,6 +351,20 @@ void CondensedProblem::Constraints(const double* w, double* g) {
     Rollout(w);
     for (int j = 1; j <= p.Np; ++j) {
       for (int a : bounded_states_) g[row++] = xs_(a, j);
+    }
+  }
+  // Visibility rows: normalised coordinate ± σ_j / f
+  if (vis_stages_ > 0) Rollout(w);
+  const VisibilityGeometry& geo = p.visibility.geometry;
+  for (int j = 0; j < vis_stages_; ++j) {
+    StagePoints(j, 0);
+    const double sj = w[first_slack() + j];
+    for (int q = 0; q < kNumVisibilityRows; ++q) {
+      const bool col = q % 2 == 0;
+      const double f = col ? geo.fx_px : geo.fy_px;
+      const double a = (jets_[q].value - (col ? geo.cx_px : geo.cy_px)) / f;
+      g[row++] = a + sj / f;
+      g[row++] = a - sj / f;
     }
   }
 }
@@ -327,6 +407,22 @@ void CondensedProblem::JacobianValues(const double* w, double* values) {
       }
     }
   }
+  // Visibility rows: ∇_z aᵀ Z_j / f, and ± 1/f for σ_j
+  if (vis_stages_ > 0) Sensitivities(w);
+  const VisibilityGeometry& geo = p.visibility.geometry;
+  for (int j = 0; j < vis_stages_; ++j) {
+    StagePoints(j, 1);
+    const int kc = kNu * (InputIndexOfStage(j) + 1);
+    StageZ(j, kc);
+    for (int q = 0; q < kNumVisibilityRows; ++q) {
+      const double f = q % 2 == 0 ? geo.fx_px : geo.fy_px;
+      col_.head(kc).noalias() = Z_.leftCols(kc).transpose() * (jets_[q].grad / f);
+      for (const double sign : {1.0, -1.0}) {
+        for (int c = 0; c < kc; ++c) values[k++] = col_[c];
+        values[k++] = sign / f;
+      }
+    }
+  }
 }
 
 void CondensedProblem::HessianStructure(int* rows, int* cols) const {
@@ -344,9 +440,33 @@ void CondensedProblem::HessianValues(const double* w, double obj_factor, const d
   const NmpcParams& p = params_;
   const double T = p.T_pred_s;
   Sensitivities(w);
-  Adjoint(obj_factor,
-          lambda != nullptr && !bounded_states_.empty() ? lambda + first_state_row_ : nullptr);
   H_.setZero();
+  // Visibility rows: Z_jᵀ (Σ_r λ_r ∇²c_r) Z_j now, their s-gradients ν_j through the adjoint
+  const bool with_nu = lambda != nullptr && vis_stages_ > 0;
+  if (with_nu) {
+    const VisibilityGeometry& geo = p.visibility.geometry;
+    vis_nu_.setZero();
+    for (int j = 0; j < vis_stages_; ++j) {
+      StagePoints(j, 2);
+      const double* lj = lambda + first_vis_row_ + j * kVisibilityRowsPerStage;
+      Eigen::Matrix<double, kNz, kNz> Hz = Eigen::Matrix<double, kNz, kNz>::Zero();
+      Eigen::Matrix<double, kNz, 1> gz = Eigen::Matrix<double, kNz, 1>::Zero();
+      for (int q = 0; q < kNumVisibilityRows; ++q) {
+        const double f = q % 2 == 0 ? geo.fx_px : geo.fy_px;
+        const double wq = (lj[2 * q] + lj[2 * q + 1]) / f;
+        Hz.noalias() += wq * jets_[q].hess;
+        gz.noalias() += wq * jets_[q].grad;
+      }
+      for (int i = 0; i < kNzState; ++i) vis_nu_(ZStateIndex(i), j) = gz[i];
+      const int kc = kNu * (InputIndexOfStage(j) + 1);
+      StageZ(j, kc);
+      ZH_.leftCols(kc).noalias() = Hz * Z_.leftCols(kc);
+      H_.topLeftCorner(kc, kc).noalias() += Z_.leftCols(kc).transpose() * ZH_.leftCols(kc);
+    }
+  }
+  Adjoint(obj_factor,
+          lambda != nullptr && !bounded_states_.empty() ? lambda + first_state_row_ : nullptr,
+          with_nu);
   // Gauss–Newton part: Σ_j S_jᵀ (2σQ) S_j
   for (int j = 1; j <= p.Np; ++j) {
     const int k = kNu * (InputIndexOfStage(j - 1) + 1);
@@ -389,6 +509,9 @@ void CondensedProblem::HessianValues(const double* w, double obj_factor, const d
     H_(c0 + kF1, c0 + kF1) += d13;
     H_(c0 + kF2, c0 + kF2) += d2;
     H_(c0 + kF3, c0 + kF3) += d13;
+  }
+  for (int j = 0; j < vis_stages_; ++j) {
+    H_(first_slack() + j, first_slack() + j) += 2.0 * obj_factor * p.visibility.penalty_sq_px2;
   }
   // Lower triangle, row-major
   int k = 0;

@@ -1,16 +1,24 @@
 // Condensed (single-shooting) NLP of the NMPC (3.18)–(3.26), independent of Ipopt.
 //
-// Decision variables w = (ū_0, …, ū_{Nc−1}) ∈ R^{4 Nc}; the stage-j input is ū_{c(j)} with
-// c(j) = min(j, Nc − 1) (inputs held after the control horizon). States are propagated with
-// (3.16) from x̄_0 = x_k (3.20)–(3.21).
+// Decision variables w = (ū_0, …, ū_{Nc−1}, [σ_0, …, σ_Np]) ∈ R^{4 Nc [+ Np + 1]}; the stage-j
+// input is ū_{c(j)} with c(j) = min(j, Nc − 1) (inputs held after the control horizon). States
+// are propagated with (3.16) from x̄_0 = x_k (3.20)–(3.21). The slacks σ_j (px) exist only with
+// the visibility rows.
 //
 //   J(w) = Σ_{j=1..Np} (x̄_j − x_ref)ᵀ Q (x̄_j − x_ref) + Σ_{i=0..Nc−1} ū_iᵀ R ū_i     (3.19)
+//          [+ Σ_{j=0..Np} (ρ1 σ_j + ρ2 σ_j²)]
 //
-// Variable bounds: |ψ̇_i| ≤ ψ̇max (3.26) ∩ the optional input box.
+// Variable bounds: |ψ̇_i| ≤ ψ̇max (3.26) ∩ the optional input box; σ_j ≥ 0.
 // Constraint rows, in this order:
 //   for each input i < Nc:  [roll, pitch_pos, pitch_neg] if tilt constraints (3.25),
 //                           [thrust_sq] if thrust constraints (3.26) — see nmpc_model.hpp
-//   for each j = 1..Np and each state component a with a finite box bound: x̄_{j,a}.
+//   for each j = 1..Np and each state component a with a finite box bound: x̄_{j,a};
+//   visibility (optional), for each j = 0..Np and each target point k, in normalised image
+//   coordinates a = (col − cx)/fx, b = (row − cy)/fy of the point predicted from
+//   (x̄_j, ū_{c(j)}) (visibility.hpp):
+//       a + σ_j/fx ≥ (m − cx)/fx,   a − σ_j/fx ≤ (W − 1 − m − cx)/fx,
+//       b + σ_j/fy ≥ (m − cy)/fy,   b − σ_j/fy ≤ (H − 1 − m − cy)/fy      (m = margin, px).
+//     Stage 0 constrains the tilt ū_0 commands at the current features; x̄_0 is data.
 //
 // Derivatives (exact):
 //   gradient by the adjoint  p_Np = ∇ℓ_Np,  p_j = ∇ℓ_j + A_jᵀ p_{j+1},
@@ -23,13 +31,19 @@
 //     where the adjoint is run on σ ℓ_j + μ_jᵀ x (μ_j = multipliers of the state rows) and
 //     M_j = Σ_a p_{j+1,a} ∂²F_{d,a}/∂x∂u has a single non-zero column (ψ̇):
 //     M_j[:, ψ̇] = T (−p_{s2}, p_{s1}, 0, 0, −p_{v2}, p_{v1}, 0) — the model is bilinear.
-//   The Hessian is stored as a dense lower triangle (4 Nc (4 Nc + 1)/2 entries).
+//   Visibility rows r of stage j, with z = (s1..s4 of x̄_j, f of ū_{c(j)}) and
+//   Z_j = ∂z/∂w = [S_j rows s1..s4; E_{c(j)} rows f]: Jacobian ∇_z c_rᵀ Z_j (± 1/f for σ_j);
+//   Hessian Z_jᵀ (Σ_r λ_r ∇²_z c_r) Z_j, and their s-gradients Σ_r λ_r ∇_s c_r join μ_j in the
+//   adjoint (the dynamics' curvature then follows from M_j as for the state rows).
+//   The Hessian is stored as a dense lower triangle (n (n + 1)/2 entries).
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <vector>
 
 #include "control/nmpc/nmpc_params.hpp"
+#include "control/nmpc/visibility.hpp"
 
 namespace ibvs::nmpc {
 
@@ -48,6 +62,12 @@ class CondensedProblem {
   int nnz_hessian() const { return n_ * (n_ + 1) / 2; }
   int rows_per_input() const { return rows_per_input_; }
   int num_state_rows_per_stage() const { return static_cast<int>(bounded_states_.size()); }
+  /// Visibility rows per stage (0 without them) and the first of them; slacks σ_0..σ_Np are
+  /// the variables from first_slack() on.
+  static constexpr int kVisibilityRowsPerStage = 4 * kNumTargetPoints;
+  int num_visibility_stages() const { return vis_stages_; }
+  int first_visibility_row() const { return first_vis_row_; }
+  int first_slack() const { return kNu * params_.Nc; }
   const NmpcParams& params() const { return params_; }
 
   void SetInitialState(const State& x0) {
@@ -78,13 +98,19 @@ class CondensedProblem {
  private:
   void Rollout(const double* w);        // x̄_j
   void Sensitivities(const double* w);  // S_j (after Rollout)
-  // Adjoint on Σ_j (σ ℓ_j + μ_jᵀ x̄_j); mu may be null.
-  void Adjoint(double sigma, const double* mu);
+  // Adjoint on Σ_j (σ ℓ_j + μ_jᵀ x̄_j + ν_jᵀ x̄_j); mu may be null (no state rows), nu is
+  // vis_nu_ when given (the visibility rows' s-gradients weighted by their multipliers).
+  void Adjoint(double sigma, const double* mu, bool with_nu = false);
+  // Predicted image points of stage j at the cached rollout (order of visibility.hpp).
+  void StagePoints(int j, int order);
+  // Z_j of the header: the first k columns of ∂z/∂w at stage j (after Sensitivities).
+  void StageZ(int j, int k);
   bool SameW(const double* w) const;
 
   NmpcParams params_;
   int n_ = 0, m_ = 0, rows_per_input_ = 0, first_state_row_ = 0;
-  std::vector<int> bounded_states_;  // components a with a finite x_min or x_max
+  int vis_stages_ = 0, first_vis_row_ = 0;  // Np + 1 with the visibility rows, else 0
+  std::vector<int> bounded_states_;         // components a with a finite x_min or x_max
   std::vector<int> jac_rows_, jac_cols_;
   double sin_roll_ = 0.0, tan_pitch_ = 0.0;
 
@@ -98,6 +124,10 @@ class CondensedProblem {
   Eigen::MatrixXd H_;                                          // dense Hessian
   Eigen::Matrix<double, kNx, Eigen::Dynamic> tmp_;             // S-sized scratch
   Eigen::VectorXd col_;                                        // n-sized scratch
+  std::array<PixelJet, kNumVisibilityRows> jets_;              // StagePoints
+  Eigen::Matrix<double, kNx, Eigen::Dynamic> vis_nu_;          // ν_j (columns 0..Np)
+  Eigen::Matrix<double, kNz, Eigen::Dynamic> Z_;               // StageZ
+  Eigen::Matrix<double, kNz, Eigen::Dynamic> ZH_;              // scratch, kNz × n
 };
 
 }  // namespace ibvs::nmpc

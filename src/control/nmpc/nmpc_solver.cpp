@@ -459,6 +459,8 @@ struct NmpcSolver::Impl {
     // Shift the previous plan (and multipliers): it is both the warm start and the fallback
     if (have_plan) {
       ShiftBlocks(plan, nmpc::kNu, Nc, params.warm_start_shift);
+      const int vs = problem.num_visibility_stages();
+      if (vs > 0) ShiftBlocks(plan.tail(vs), 1, vs, params.warm_start_shift);
     } else {
       HoverPlan(plan);
     }
@@ -579,7 +581,14 @@ struct NmpcSolver::Impl {
     const int rpi = problem.rows_per_input();
     if (rpi > 0) ShiftBlocks(it.lambda.head(rpi * params.Nc), rpi, params.Nc, k);
     const int nb = problem.num_state_rows_per_stage();
-    if (nb > 0) ShiftBlocks(it.lambda.tail(nb * params.Np), nb, params.Np, k);
+    if (nb > 0) ShiftBlocks(it.lambda.segment(rpi * params.Nc, nb * params.Np), nb, params.Np, k);
+    const int vs = problem.num_visibility_stages();
+    if (vs > 0) {
+      constexpr int kRows = nmpc::CondensedProblem::kVisibilityRowsPerStage;
+      ShiftBlocks(it.z_L.tail(vs), 1, vs, k);
+      ShiftBlocks(it.z_U.tail(vs), 1, vs, k);
+      ShiftBlocks(it.lambda.segment(problem.first_visibility_row(), kRows * vs), kRows, vs, k);
+    }
   }
 
   NmpcParams params;

@@ -36,6 +36,27 @@ std::vector<NmpcParams> Configurations() {
   c.x_min[kS4] = -NmpcParams::kInf;  // a partly bounded state vector
   c.x_max[kV3] = NmpcParams::kInf;
   out.push_back(c);
+  // Visibility rows (perception-aware NMPC): the thesis set-up at 700 px, and the general
+  // configuration with a camera offset, an off-centre principal point and non-square pixels
+  NmpcParams d = NmpcParams::ThesisSimulation();
+  d.visibility.enabled = true;
+  d.visibility.width_px = d.visibility.height_px = 700;
+  d.roll_max_rad = d.pitch_max_rad = 0.35;
+  out.push_back(d);
+  b.visibility = d.visibility;
+  b.visibility.margin_px = 30;
+  b.visibility.penalty_px = 2.0;
+  b.visibility.penalty_sq_px2 = 0.05;
+  b.visibility.width_px = 640;
+  b.visibility.height_px = 480;
+  VisibilityGeometry& geo = b.visibility.geometry;
+  geo.fx_px = 450;
+  geo.fy_px = 470;
+  geo.cx_px = 330;
+  geo.cy_px = 231;
+  geo.beta_rad = 0.3;
+  geo.d_C_m = Vec3(0.12, 0.02, -0.03);
+  out.push_back(b);
   return out;
 }
 
@@ -121,6 +142,10 @@ TEST(NmpcProblem, ObjectiveMatchesPlainRollout) {
       for (int i = 0; i < p.Nc; ++i) {
         const Input u = w.segment<kNu>(kNu * i);
         J += u.dot(p.r_diag.cwiseProduct(u));
+      }
+      for (int j = 0; j < pb.num_visibility_stages(); ++j) {
+        const double sj = w[pb.first_slack() + j];
+        J += p.visibility.penalty_px * sj + p.visibility.penalty_sq_px2 * sj * sj;
       }
       EXPECT_NEAR(pb.Objective(w.data()), J, 1e-10 * (1.0 + J));
     }
