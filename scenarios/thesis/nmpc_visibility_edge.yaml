@@ -1,0 +1,35 @@
+# An edge start for the perception-aware NMPC (issue 16): thesis/nmpc_visibility.yaml from
+# (0.8, -0.9, -2.5) m, yaw 0.5 rad, where the 0.1-rad NMPC and the adjustment law lose the target
+# during the descent. Otherwise the same set-up as thesis/nmpc.yaml,
+# but the target is kept in view by soft constraints on the predicted real-image position of
+# every disc centre (controller.nmpc.visibility), not by the tilt bounds, which are physical
+# limits here (0.35 rad). Measured at 700 x 700 (margin 60 px): README "Perception-aware NMPC".
+# Keys not listed keep their defaults (`build/ibvs resolve FILE` prints every key).
+name: thesis_nmpc_visibility_edge
+duration_s: 20
+seed: 1
+rates: {physics_dt_s: 0.001, inner_period_s: 0.003, outer_period_s: 0.03}   # inner = Ts/10
+vehicle: {mass_kg: 1.2, inertia_diag_kgm2: [0.013, 0.013, 0.023], gravity_mps2: 9.8}
+initial:
+  position_ned: [0.8, -0.9, -2.5]   # the whole board in view, 56 px from the border at 700 px
+  euler_rpy: [0, 0, 0.5]
+  velocity_ned: [0, 0, 0]
+camera: {width: 2800, height: 2800, focal_length_m: 2.8e-3, pixel_size_m: 1.4e-6}
+perception: {mode: rendered}
+observer: {epsilon: 0.01, alpha1: [10, 10, 10], alpha2: [9, 9, 9], init: first_measurement}
+controller:
+  type: nmpc
+  z_star_m: 1
+  nmpc:
+    Np: 20                   # a 1-s horizon: with 0.3 s (Np 10, 0.03 s) the plan from an edge
+    Nc: 1                    # start tilts away from the target to keep it in view, and flies off
+    prediction_step_s: 0.05
+    q_diag: [10, 10, 10, 1, 1, 1, 1]
+    r_diag: [0, 0, 0, 0]
+    roll_max_rad: 0.35
+    pitch_max_rad: 0.35
+    yaw_rate_max_radps: 0.4
+    thrust_min_mg: 0.5
+    thrust_max_mg: 1.5
+    visibility: {enabled: true, margin_px: 240, penalty_px: 1, penalty_sq_px2: 0.01}   # 240 px = 60 px at 700 x 700
+inner_loop: {kp: [3600, 3600, 3600], kd: [100, 100, 100]}
