@@ -58,12 +58,16 @@ struct NmpcParams {
   // ---- Visibility rows (perception-aware NMPC; nmpc_problem.hpp, control/nmpc/visibility.hpp) --
   /// Soft constraints that keep the predicted real-image position of every target point inside
   /// the image by margin_px at every stage j = 0..Np (the points of x̄_j seen through the tilt
-  /// that ū_{c(j)} commands, (3.23)). One slack σ_j ≥ 0 (px) per stage relaxes the rows of its
-  /// stage; the cost adds penalty_px σ_j + penalty_sq_px2 σ_j² (an exact penalty: σ = 0 whenever
-  /// the rows can be met and penalty_px exceeds their multipliers).
+  /// that ū_{c(j)} commands, (3.23)), one row per stage on the soft minimum of their distances
+  /// to the border. One slack σ_j ≥ 0 (px) per stage relaxes it; the cost adds penalty_px σ_j +
+  /// penalty_sq_px2 σ_j² (an exact penalty: σ = 0 whenever the rows can be met and penalty_px
+  /// exceeds their multipliers).
   struct Visibility {
     bool enabled = false;
-    double margin_px = 20.0;       ///< distance kept from the image border, px (≥ 0)
+    double margin_px = 20.0;  ///< distance kept from the image border, px (≥ 0)
+    /// h of the soft minimum over the 16 point–border distances, px (> 0): the row is
+    /// conservative by at most h log 16 (visibility.hpp, SoftMinBorderDistance)
+    double softness_px = 10.0;
     double penalty_px = 1.0;       ///< ρ1, cost per px of a stage's slack (> 0)
     double penalty_sq_px2 = 0.01;  ///< ρ2, cost per px² of it (≥ 0)
     int width_px = 0;              ///< real image columns (set from the camera)

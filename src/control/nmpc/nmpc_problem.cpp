@@ -47,10 +47,12 @@ CondensedProblem::CondensedProblem(const NmpcParams& params) : params_(params) {
   if (vis.enabled) {
     const VisibilityGeometry& geo = vis.geometry;
     if (!(vis.margin_px >= 0.0) || !(vis.penalty_px > 0.0) || !(vis.penalty_sq_px2 >= 0.0) ||
-        vis.width_px < 1 || vis.height_px < 1 || !(geo.fx_px > 0.0) || !(geo.fy_px > 0.0) ||
-        !std::isfinite(geo.cx_px) || !std::isfinite(geo.cy_px)) {
+        !(vis.softness_px > 0.0) || vis.width_px < 1 || vis.height_px < 1 || !(geo.fx_px > 0.0) ||
+        !(geo.fy_px > 0.0) || !std::isfinite(geo.cx_px) || !std::isfinite(geo.cy_px)) {
       throw std::invalid_argument(
-          "NMPC: visibility needs margin_px >= 0, penalty_px > 0, penalty_sq_px2 >= 0, an image "
+          "NMPC: visibility needs margin_px >= 0, penalty_px > 0, penalty_sq_px2 >= 0, softness_px "
+          "> "
+          "0, an image "
           "size and focal lengths > 0");
     }
     vis_stages_ = p.Np + 1;
@@ -170,19 +172,10 @@ void CondensedProblem::ConstraintBounds(double* g_lo, double* g_hi) const {
       ++row;
     }
   }
-  // Visibility: jet q = col (even) or row (odd) of point q/2, a lower and an upper row each
-  const NmpcParams::Visibility& vis = p.visibility;
+  // Visibility: (KS_j + σ_j)/fx ≥ margin/fx
   for (int j = 0; j < vis_stages_; ++j) {
-    for (int q = 0; q < kNumVisibilityRows; ++q) {
-      const bool col = q % 2 == 0;
-      const double f = col ? vis.geometry.fx_px : vis.geometry.fy_px;
-      const double c = col ? vis.geometry.cx_px : vis.geometry.cy_px;
-      const int size = col ? vis.width_px : vis.height_px;
-      g_lo[row] = (vis.margin_px - c) / f;
-      g_hi[row++] = kBoundInf;
-      g_lo[row] = -kBoundInf;
-      g_hi[row++] = (size - 1 - vis.margin_px - c) / f;
-    }
+    g_lo[row] = p.visibility.margin_px / p.visibility.geometry.fx_px;
+    g_hi[row++] = kBoundInf;
   }
 }
 
@@ -244,9 +237,11 @@ void CondensedProblem::Sensitivities(const double* w) {
   sens_valid_ = true;
 }
 
-void CondensedProblem::StagePoints(int j, int order) {
+void CondensedProblem::StageDistance(int j, int order) {
+  const NmpcParams::Visibility& vis = params_.visibility;
   const Eigen::Map<const Input> u(w_.data() + kNu * InputIndexOfStage(j));
-  PredictImagePoints(xs_.col(j), u, params_.visibility.geometry, order, &jets_);
+  PredictImagePoints(xs_.col(j), u, vis.geometry, order, &jets_);
+  dist_ = SoftMinBorderDistance(jets_, vis.width_px, vis.height_px, vis.softness_px, order);
 }
 
 void CondensedProblem::StageZ(int j, int k) {
@@ -353,19 +348,12 @@ void CondensedProblem::Constraints(const double* w, double* g) {
       for (int a : bounded_states_) g[row++] = xs_(a, j);
     }
   }
-  // Visibility rows: normalised coordinate ± σ_j / f
+  // Visibility rows (KS_j + σ_j)/fx
   if (vis_stages_ > 0) Rollout(w);
-  const VisibilityGeometry& geo = p.visibility.geometry;
+  const double inv_f = 1.0 / p.visibility.geometry.fx_px;
   for (int j = 0; j < vis_stages_; ++j) {
-    StagePoints(j, 0);
-    const double sj = w[first_slack() + j];
-    for (int q = 0; q < kNumVisibilityRows; ++q) {
-      const bool col = q % 2 == 0;
-      const double f = col ? geo.fx_px : geo.fy_px;
-      const double a = (jets_[q].value - (col ? geo.cx_px : geo.cy_px)) / f;
-      g[row++] = a + sj / f;
-      g[row++] = a - sj / f;
-    }
+    StageDistance(j, 0);
+    g[row++] = (dist_.value + w[first_slack() + j]) * inv_f;
   }
 }
 
@@ -407,21 +395,16 @@ void CondensedProblem::JacobianValues(const double* w, double* values) {
       }
     }
   }
-  // Visibility rows: ∇_z aᵀ Z_j / f, and ± 1/f for σ_j
+  // Visibility rows: ∇_z KSᵀ Z_j / fx, and 1/fx for σ_j
   if (vis_stages_ > 0) Sensitivities(w);
-  const VisibilityGeometry& geo = p.visibility.geometry;
+  const double inv_f = 1.0 / p.visibility.geometry.fx_px;
   for (int j = 0; j < vis_stages_; ++j) {
-    StagePoints(j, 1);
+    StageDistance(j, 1);
     const int kc = kNu * (InputIndexOfStage(j) + 1);
     StageZ(j, kc);
-    for (int q = 0; q < kNumVisibilityRows; ++q) {
-      const double f = q % 2 == 0 ? geo.fx_px : geo.fy_px;
-      col_.head(kc).noalias() = Z_.leftCols(kc).transpose() * (jets_[q].grad / f);
-      for (const double sign : {1.0, -1.0}) {
-        for (int c = 0; c < kc; ++c) values[k++] = col_[c];
-        values[k++] = sign / f;
-      }
-    }
+    col_.head(kc).noalias() = Z_.leftCols(kc).transpose() * (dist_.grad * inv_f);
+    for (int c = 0; c < kc; ++c) values[k++] = col_[c];
+    values[k++] = inv_f;
   }
 }
 
@@ -444,20 +427,12 @@ void CondensedProblem::HessianValues(const double* w, double obj_factor, const d
   // Visibility rows: Z_jᵀ (Σ_r λ_r ∇²c_r) Z_j now, their s-gradients ν_j through the adjoint
   const bool with_nu = lambda != nullptr && vis_stages_ > 0;
   if (with_nu) {
-    const VisibilityGeometry& geo = p.visibility.geometry;
     vis_nu_.setZero();
     for (int j = 0; j < vis_stages_; ++j) {
-      StagePoints(j, 2);
-      const double* lj = lambda + first_vis_row_ + j * kVisibilityRowsPerStage;
-      Eigen::Matrix<double, kNz, kNz> Hz = Eigen::Matrix<double, kNz, kNz>::Zero();
-      Eigen::Matrix<double, kNz, 1> gz = Eigen::Matrix<double, kNz, 1>::Zero();
-      for (int q = 0; q < kNumVisibilityRows; ++q) {
-        const double f = q % 2 == 0 ? geo.fx_px : geo.fy_px;
-        const double wq = (lj[2 * q] + lj[2 * q + 1]) / f;
-        Hz.noalias() += wq * jets_[q].hess;
-        gz.noalias() += wq * jets_[q].grad;
-      }
-      for (int i = 0; i < kNzState; ++i) vis_nu_(ZStateIndex(i), j) = gz[i];
+      StageDistance(j, 2);
+      const double lj = lambda[first_vis_row_ + j] / p.visibility.geometry.fx_px;
+      const Eigen::Matrix<double, kNz, kNz> Hz = lj * dist_.hess;
+      for (int i = 0; i < kNzState; ++i) vis_nu_(ZStateIndex(i), j) = lj * dist_.grad[i];
       const int kc = kNu * (InputIndexOfStage(j) + 1);
       StageZ(j, kc);
       ZH_.leftCols(kc).noalias() = Hz * Z_.leftCols(kc);

@@ -13,12 +13,13 @@
 //   for each input i < Nc:  [roll, pitch_pos, pitch_neg] if tilt constraints (3.25),
 //                           [thrust_sq] if thrust constraints (3.26) — see nmpc_model.hpp
 //   for each j = 1..Np and each state component a with a finite box bound: x̄_{j,a};
-//   visibility (optional), for each j = 0..Np and each target point k, in normalised image
-//   coordinates a = (col − cx)/fx, b = (row − cy)/fy of the point predicted from
-//   (x̄_j, ū_{c(j)}) (visibility.hpp):
-//       a + σ_j/fx ≥ (m − cx)/fx,   a − σ_j/fx ≤ (W − 1 − m − cx)/fx,
-//       b + σ_j/fy ≥ (m − cy)/fy,   b − σ_j/fy ≤ (H − 1 − m − cy)/fy      (m = margin, px).
-//     Stage 0 constrains the tilt ū_0 commands at the current features; x̄_0 is data.
+//   visibility (optional), one row per stage j = 0..Np: the soft minimum KS_j (px) of the
+//   distances of the four points predicted from (x̄_j, ū_{c(j)}) to the image border
+//   (visibility.hpp, SoftMinBorderDistance: a smooth lower bound within h log 16 of the true
+//   minimum), scaled by 1/fx (rows of order 1, not in px, for Ipopt's scaling test):
+//       (KS_j + σ_j)/fx ≥ m/fx      (m = margin, px).
+//     Stage 0 constrains the tilt ū_0 commands at the current features; x̄_0 is data. One row
+//     instead of the 16 point–border pairs keeps Ipopt's KKT system at n + m ≈ 2 (Np + 1) + 8.
 //
 // Derivatives (exact):
 //   gradient by the adjoint  p_Np = ∇ℓ_Np,  p_j = ∇ℓ_j + A_jᵀ p_{j+1},
@@ -31,10 +32,10 @@
 //     where the adjoint is run on σ ℓ_j + μ_jᵀ x (μ_j = multipliers of the state rows) and
 //     M_j = Σ_a p_{j+1,a} ∂²F_{d,a}/∂x∂u has a single non-zero column (ψ̇):
 //     M_j[:, ψ̇] = T (−p_{s2}, p_{s1}, 0, 0, −p_{v2}, p_{v1}, 0) — the model is bilinear.
-//   Visibility rows r of stage j, with z = (s1..s4 of x̄_j, f of ū_{c(j)}) and
-//   Z_j = ∂z/∂w = [S_j rows s1..s4; E_{c(j)} rows f]: Jacobian ∇_z c_rᵀ Z_j (± 1/f for σ_j);
-//   Hessian Z_jᵀ (Σ_r λ_r ∇²_z c_r) Z_j, and their s-gradients Σ_r λ_r ∇_s c_r join μ_j in the
-//   adjoint (the dynamics' curvature then follows from M_j as for the state rows).
+//   Visibility row of stage j, with z = (s1..s4 of x̄_j, f of ū_{c(j)}) and
+//   Z_j = ∂z/∂w = [S_j rows s1..s4; E_{c(j)} rows f]: Jacobian ∇_z KS_jᵀ Z_j / fx (1/fx for
+//   σ_j); Hessian λ_j/fx · Z_jᵀ ∇²_z KS_j Z_j, and λ_j/fx · ∇_s KS_j joins μ_j in the adjoint
+//   (the dynamics' curvature then follows from M_j as for the state rows).
 //   The Hessian is stored as a dense lower triangle (n (n + 1)/2 entries).
 #pragma once
 
@@ -64,7 +65,7 @@ class CondensedProblem {
   int num_state_rows_per_stage() const { return static_cast<int>(bounded_states_.size()); }
   /// Visibility rows per stage (0 without them) and the first of them; slacks σ_0..σ_Np are
   /// the variables from first_slack() on.
-  static constexpr int kVisibilityRowsPerStage = 4 * kNumTargetPoints;
+  static constexpr int kVisibilityRowsPerStage = 1;
   int num_visibility_stages() const { return vis_stages_; }
   int first_visibility_row() const { return first_vis_row_; }
   int first_slack() const { return kNu * params_.Nc; }
@@ -101,8 +102,9 @@ class CondensedProblem {
   // Adjoint on Σ_j (σ ℓ_j + μ_jᵀ x̄_j + ν_jᵀ x̄_j); mu may be null (no state rows), nu is
   // vis_nu_ when given (the visibility rows' s-gradients weighted by their multipliers).
   void Adjoint(double sigma, const double* mu, bool with_nu = false);
-  // Predicted image points of stage j at the cached rollout (order of visibility.hpp).
-  void StagePoints(int j, int order);
+  // Soft-minimum border distance of stage j at the cached rollout into dist_ (order of
+  // visibility.hpp).
+  void StageDistance(int j, int order);
   // Z_j of the header: the first k columns of ∂z/∂w at stage j (after Sensitivities).
   void StageZ(int j, int k);
   bool SameW(const double* w) const;
@@ -124,7 +126,8 @@ class CondensedProblem {
   Eigen::MatrixXd H_;                                          // dense Hessian
   Eigen::Matrix<double, kNx, Eigen::Dynamic> tmp_;             // S-sized scratch
   Eigen::VectorXd col_;                                        // n-sized scratch
-  std::array<PixelJet, kNumVisibilityRows> jets_;              // StagePoints
+  std::array<PixelJet, kNumVisibilityRows> jets_;              // StageDistance: the points
+  PixelJet dist_;                                              // ... and KS_j
   Eigen::Matrix<double, kNx, Eigen::Dynamic> vis_nu_;          // ν_j (columns 0..Np)
   Eigen::Matrix<double, kNz, Eigen::Dynamic> Z_;               // StageZ
   Eigen::Matrix<double, kNz, Eigen::Dynamic> ZH_;              // scratch, kNz × n

@@ -1,5 +1,6 @@
 #include "control/nmpc/visibility.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <type_traits>
@@ -300,6 +301,42 @@ void PredictImagePoints(const State& x, const Input& u, const VisibilityGeometry
     default:
       throw std::invalid_argument("PredictImagePoints: order must be 0, 1 or 2");
   }
+}
+
+PixelJet SoftMinBorderDistance(const std::array<PixelJet, kNumVisibilityRows>& points, int width_px,
+                               int height_px, double softness_px, int order) {
+  if (!(softness_px > 0.0)) throw std::invalid_argument("SoftMinBorderDistance: softness <= 0");
+  // The 16 distances: from the near border (+jet) and the far one (size − 1 − jet)
+  constexpr int kD = 2 * kNumVisibilityRows;
+  std::array<double, kD> d{};
+  for (int q = 0; q < kNumVisibilityRows; ++q) {
+    const int size = q % 2 == 0 ? width_px : height_px;
+    d[2 * q] = points[q].value;
+    d[2 * q + 1] = size - 1 - points[q].value;
+  }
+  const double d_min = *std::min_element(d.begin(), d.end());
+  // Shifted by the minimum: every exponent ≤ 0, the largest exactly 0 (no overflow)
+  std::array<double, kD> w{};
+  double sum = 0.0;
+  for (int i = 0; i < kD; ++i) sum += (w[i] = std::exp(-(d[i] - d_min) / softness_px));
+  for (double& wi : w) wi /= sum;
+  PixelJet out;
+  out.value = d_min - softness_px * std::log(sum);
+  out.grad.setZero();
+  out.hess.setZero();
+  if (order < 1) return out;
+  for (int q = 0; q < kNumVisibilityRows; ++q) {
+    out.grad += (w[2 * q] - w[2 * q + 1]) * points[q].grad;
+  }
+  if (order < 2) return out;
+  for (int q = 0; q < kNumVisibilityRows; ++q) {
+    const double wn = w[2 * q], wf = w[2 * q + 1];
+    out.hess += (wn - wf) * points[q].hess;
+    // Σ w_i ∇d_i ∇d_iᵀ: ∇d = ±grad, so both distances of a jet give (wn + wf) g gᵀ
+    out.hess -= ((wn + wf) / softness_px) * (points[q].grad * points[q].grad.transpose());
+  }
+  out.hess += (1.0 / softness_px) * (out.grad * out.grad.transpose());
+  return out;
 }
 
 }  // namespace ibvs::nmpc

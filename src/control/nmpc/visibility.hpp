@@ -102,4 +102,15 @@ void PredictImagePoints(const State& x, const Input& u, const VisibilityGeometry
                         std::array<PixelJet, kNumVisibilityRows>* out,
                         std::array<double, kNumTargetPoints>* depth_m = nullptr);
 
+/// Smooth lower bound on the distance of the nearest predicted point to the image border, px:
+/// the Kreisselmeier–Steinhauser soft minimum of the 16 distances d_i (col, W − 1 − col, row,
+/// H − 1 − row of each point; pixel centres 0 … size − 1, as BorderMarginPx),
+///     KS = −h log Σ_i exp(−d_i / h),    min_i d_i − h log 16 ≤ KS ≤ min_i d_i,
+/// with h = softness_px > 0 (it equals the minimum when one distance is h·log 16 below all the
+/// others). With w_i = exp(−d_i/h) / Σ exp(−d_j/h):
+///     ∇KS = Σ w_i ∇d_i,   ∇²KS = Σ w_i ∇²d_i − (1/h) (Σ w_i ∇d_i ∇d_iᵀ − ∇KS ∇KSᵀ).
+/// `points` are PredictImagePoints' output of the same order (0, 1 or 2).
+PixelJet SoftMinBorderDistance(const std::array<PixelJet, kNumVisibilityRows>& points, int width_px,
+                               int height_px, double softness_px, int order);
+
 }  // namespace ibvs::nmpc

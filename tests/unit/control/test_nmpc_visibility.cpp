@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
 #include <string>
 
@@ -367,6 +368,59 @@ TEST(VisibilityLevel, PointsSymmetricAboutPrincipalPoint) {
       }
     }
   }
+}
+
+}  // namespace
+}  // namespace ibvs
+
+// ---- 5. Soft minimum of the border distances ---------------------------------------------------
+
+namespace ibvs {
+namespace {
+
+// The soft minimum lies within [min − h log 16, min] of the 16 point–border distances, and its
+// gradient and Hessian with respect to z match central differences (step 1e-5; bounds 1e-6 and
+// 1e-5 relative to max(1, max |entry|)), for softness 2, 10 and 40 px.
+TEST(VisibilitySoftMin, BoundsTheMinimumAndMatchesCentralDifferences) {
+  const VisibilityGeometry geo = RichGeometry();
+  std::mt19937 rng(7);
+  constexpr double kStep = 1e-5;
+  for (const double h : {2.0, 10.0, 40.0}) {
+    for (int trial = 0; trial < 20; ++trial) {
+      State x;
+      Input u;
+      RandomCase(&rng, geo, &x, &u);
+      const PixelJet ks = nmpc::SoftMinBorderDistance(Predict(x, u, geo, 2), 700, 700, h, 2);
+      const Jets px = Predict(x, u, geo, 0);
+      double d_min = std::numeric_limits<double>::infinity();
+      for (int q = 0; q < nmpc::kNumVisibilityRows; ++q) {
+        d_min = std::min({d_min, px[q].value, 699.0 - px[q].value});
+      }
+      EXPECT_LE(ks.value, d_min + 1e-9);
+      EXPECT_GE(ks.value, d_min - h * std::log(16.0) - 1e-9);
+      Eigen::Matrix<double, kNz, 1> fd_grad;
+      Eigen::Matrix<double, kNz, kNz> fd_hess;
+      const Eigen::Matrix<double, kNz, 1> z0 = GetZ(x, u);
+      for (int i = 0; i < kNz; ++i) {
+        State xp = x, xm = x;
+        Input up = u, um = u;
+        Eigen::Matrix<double, kNz, 1> zp = z0, zm = z0;
+        zp[i] += kStep;
+        zm[i] -= kStep;
+        SetZ(zp, &xp, &up);
+        SetZ(zm, &xm, &um);
+        const PixelJet plus = nmpc::SoftMinBorderDistance(Predict(xp, up, geo, 1), 700, 700, h, 1);
+        const PixelJet minus = nmpc::SoftMinBorderDistance(Predict(xm, um, geo, 1), 700, 700, h, 1);
+        fd_grad[i] = (plus.value - minus.value) / (2 * kStep);
+        fd_hess.col(i) = (plus.grad - minus.grad) / (2 * kStep);
+      }
+      const std::string where = "h " + std::to_string(h) + " trial " + std::to_string(trial);
+      EXPECT_LE(MaxAbs(fd_grad - ks.grad), 1e-6 * std::max(1.0, MaxAbs(ks.grad))) << where;
+      EXPECT_LE(MaxAbs(fd_hess - ks.hess), 1e-5 * std::max(1.0, MaxAbs(ks.hess))) << where;
+      EXPECT_LE(MaxAbs(ks.hess - ks.hess.transpose()), 1e-12 * std::max(1.0, MaxAbs(ks.hess)));
+    }
+  }
+  EXPECT_THROW(nmpc::SoftMinBorderDistance(Jets{}, 700, 700, 0.0, 0), std::invalid_argument);
 }
 
 }  // namespace

@@ -10,6 +10,7 @@
 
 #include "control/nmpc/nmpc_problem.hpp"
 #include "control/nmpc/nmpc_solver.hpp"
+#include "thesis_start.hpp"
 
 namespace ibvs {
 namespace {
@@ -17,12 +18,7 @@ namespace {
 using nmpc::Input;
 using nmpc::State;
 
-// §3.8.1 initial state: s = (0.881, 0.764, 3, 0.174), at rest.
-State ThesisX0() {
-  State x;
-  x << 0.881, 0.764, 3.0, 0.174, 0.0, 0.0, 0.0;
-  return x;
-}
+using nmpc::testing::ThesisX0;
 
 constexpr double kConstraintTol = 1e-6;  // rad, N, rad/s
 

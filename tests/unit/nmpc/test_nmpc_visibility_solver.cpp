@@ -6,11 +6,13 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 
 #include "control/nmpc/nmpc_problem.hpp"
 #include "control/nmpc/nmpc_solver.hpp"
 #include "control/nmpc/visibility.hpp"
+#include "thesis_start.hpp"
 
 namespace ibvs {
 namespace {
@@ -18,11 +20,7 @@ namespace {
 using nmpc::Input;
 using nmpc::State;
 
-State ThesisX0() {
-  State x;
-  x << 0.881, 0.764, 3.0, 0.174, 0.0, 0.0, 0.0;
-  return x;
-}
+using nmpc::testing::ThesisX0;
 
 NmpcParams Params(bool visibility, double margin_px) {
   NmpcParams p = NmpcParams::ThesisSimulation();
@@ -61,8 +59,9 @@ TEST(NmpcVisibility, RowsKeepThePredictedPointsInsideTheMargin) {
   // With them: inside, within Ipopt's tolerances (constr_viol_tol 1e-8 in normalised units)
   const double m_vis = MinPredictedMargin(vis, r_vis);
   EXPECT_GE(m_vis, kMargin - 1e-3);
-  // ... and not more cautious than needed: a row is active (the margin is reached)
-  EXPECT_LE(m_vis, kMargin + 0.5);
+  // ... and not more cautious than the soft minimum makes it: its row is active, and the soft
+  // minimum is within h log n of the true one when n distances compete (here at most 4)
+  EXPECT_LE(m_vis, kMargin + vis.visibility.softness_px * std::log(4.0));
   const nmpc::ThrustAttitude ta = nmpc::InputToThrustAttitude(r_vis.u0, vis.mass_kg, vis.g);
   EXPECT_GT(std::max(std::abs(ta.roll_rad), std::abs(ta.pitch_rad)), 0.1);  // beyond 0.1 rad
 }
