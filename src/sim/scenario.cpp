@@ -234,6 +234,7 @@ void VisitNmpc(Scenario& s, V& v) {
   v.Bool("controller.nmpc.visibility.enabled", n.visibility.enabled);
   v.Num("controller.nmpc.visibility.margin_px", n.visibility.margin_px, NonNegative);
   v.Num("controller.nmpc.visibility.softness_px", n.visibility.softness_px, Positive);
+  v.Bool("controller.nmpc.visibility.relax_to_measured", n.visibility.relax_to_measured);
   v.Num("controller.nmpc.visibility.penalty_px", n.visibility.penalty_px, Positive);
   v.Num("controller.nmpc.visibility.penalty_sq_px2", n.visibility.penalty_sq_px2, NonNegative);
 }

@@ -1,5 +1,10 @@
 #include "control/nmpc/nmpc_outer_loop.hpp"
 
+#include <algorithm>
+#include <limits>
+
+#include "common/camera_model.hpp"
+
 namespace ibvs {
 
 NmpcOuterLoop::NmpcOuterLoop(const NmpcOuterLoopParams& params)
@@ -27,6 +32,16 @@ OuterCommand NmpcOuterLoop::Compute(const OuterLoopInput& in) {
     diag_.roll_max_rad = a.roll_max_rad;
     diag_.pitch_max_rad = a.pitch_max_rad;
     diag_.scaling_factor = a.sf;
+  }
+
+  // Visibility rows: no closer to the border than the measured points are now
+  if (params_.nmpc.visibility.enabled && params_.nmpc.visibility.relax_to_measured) {
+    double d = std::numeric_limits<double>::infinity();
+    for (const Vec2& p : in.points.point_px) {
+      d = std::min(d, BorderMarginPx(p, params_.nmpc.visibility.width_px,
+                                     params_.nmpc.visibility.height_px));
+    }
+    solver_->SetVisibilityMargin(d);
   }
 
   // x_k = (s, v̂) (3.21) → ū_0.

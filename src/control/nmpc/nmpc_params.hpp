@@ -68,6 +68,11 @@ struct NmpcParams {
     /// h of the soft minimum over the 16 point–border distances, px (> 0): the row is
     /// conservative by at most h log 16 (visibility.hpp, SoftMinBorderDistance)
     double softness_px = 10.0;
+    /// Keep the points no closer to the border than they are now when that is less than
+    /// margin_px: each solve uses min(margin_px, the measured points' distance to the border)
+    /// (NmpcOuterLoop). Off: a start inside the margin is pushed out of it at any cost — by
+    /// tilting away from the target, which accelerates the vehicle away from it.
+    bool relax_to_measured = true;
     double penalty_px = 1.0;       ///< ρ1, cost per px of a stage's slack (> 0)
     double penalty_sq_px2 = 0.01;  ///< ρ2, cost per px² of it (≥ 0)
     int width_px = 0;              ///< real image columns (set from the camera)

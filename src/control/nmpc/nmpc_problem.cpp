@@ -353,7 +353,7 @@ void CondensedProblem::Constraints(const double* w, double* g) {
   const double inv_f = 1.0 / p.visibility.geometry.fx_px;
   for (int j = 0; j < vis_stages_; ++j) {
     StageDistance(j, 0);
-    g[row++] = (dist_.value + w[first_slack() + j]) * inv_f;
+    g[row++] = (dist_.value + w[first_slack() + j] + vis_margin_shift_px_) * inv_f;
   }
 }
 

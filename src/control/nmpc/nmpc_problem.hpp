@@ -78,6 +78,12 @@ class CondensedProblem {
   const State& initial_state() const { return x0_; }
   /// New φmax, θmax for (3.25); both in (0, π/2).
   void SetRollPitchLimits(double roll_max_rad, double pitch_max_rad);
+  /// The margin m_eff (px) the visibility rows keep from the next evaluation on (initially
+  /// visibility.margin_px). Like SetRollPitchLimits it changes row values, not bounds: the rows
+  /// are (KS_j + σ_j + margin_px − m_eff)/fx ≥ margin_px/fx.
+  void SetVisibilityMargin(double margin_px) {
+    vis_margin_shift_px_ = params_.visibility.margin_px - margin_px;
+  }
 
   void VariableBounds(double* w_lo, double* w_hi) const;
   void ConstraintBounds(double* g_lo, double* g_hi) const;
@@ -112,6 +118,7 @@ class CondensedProblem {
   NmpcParams params_;
   int n_ = 0, m_ = 0, rows_per_input_ = 0, first_state_row_ = 0;
   int vis_stages_ = 0, first_vis_row_ = 0;  // Np + 1 with the visibility rows, else 0
+  double vis_margin_shift_px_ = 0.0;        // margin_px − m_eff (SetVisibilityMargin)
   std::vector<int> bounded_states_;         // components a with a finite x_min or x_max
   std::vector<int> jac_rows_, jac_cols_;
   double sin_roll_ = 0.0, tan_pitch_ = 0.0;

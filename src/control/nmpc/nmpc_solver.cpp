@@ -638,6 +638,11 @@ void NmpcSolver::SetRollPitchLimits(double roll_max_rad, double pitch_max_rad) {
   impl_->params.pitch_max_rad = p;
 }
 
+void NmpcSolver::SetVisibilityMargin(double margin_px) {
+  const double m = impl_->params.visibility.margin_px;
+  impl_->problem.SetVisibilityMargin(std::isfinite(margin_px) ? std::clamp(margin_px, 0.0, m) : m);
+}
+
 void NmpcSolver::Reset() {
   impl_->have_plan = false;
   impl_->it.multipliers = false;

@@ -84,6 +84,9 @@ class NmpcSolver {
   /// New φmax, θmax of (3.25) for the following solves (adjustment law (3.27)); values outside
   /// (0, π/2) are clamped into [1e-3, π/2 − 1e-3].
   void SetRollPitchLimits(double roll_max_rad, double pitch_max_rad);
+  /// Visibility margin of the following solves, px, clamped into [0, visibility.margin_px]
+  /// (CondensedProblem::SetVisibilityMargin); no effect without the visibility rows.
+  void SetVisibilityMargin(double margin_px);
   /// Forget the warm start and the fallback plan.
   void Reset();
 

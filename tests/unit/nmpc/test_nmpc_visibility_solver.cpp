@@ -1,8 +1,8 @@
 // The perception-aware NMPC (NmpcParams::visibility): from the §3.8.1 start at 700 × 700 px with
 // tilt limits of 0.35 rad, the plain NMPC's plan tilts the target out of the predicted image;
 // with the visibility rows every predicted disc centre stays margin_px inside the image
-// (slacks zero), the plan still uses the tilt the margin allows, and a margin no tilt can meet
-// relaxes through the slacks instead of failing.
+// (slacks zero), the plan still uses the tilt the margin allows, a margin no tilt can meet
+// relaxes through the slacks instead of failing, and a margin set per solve replaces it.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -81,6 +81,27 @@ TEST(NmpcVisibility, UnreachableMarginRelaxesThroughTheSlack) {
   plain.SetInitialState(ThesisX0());
   Eigen::VectorXd w = r.plan[0];
   EXPECT_GT(r.cost, plain.Objective(w.data()) + p.visibility.penalty_px * (p.Np + 1) * 15.0);
+}
+
+// SetVisibilityMargin (relax_to_measured): the rows keep the given margin instead of margin_px
+// (clamped to it); with a reachable one the slacks vanish again.
+TEST(NmpcVisibility, SetVisibilityMarginReplacesTheMargin) {
+  const NmpcParams p = Params(true, 330.0);
+  NmpcSolver solver(p);
+  solver.SetVisibilityMargin(100.0);
+  const NmpcResult r = solver.Solve(ThesisX0());
+  ASSERT_TRUE(r.success);
+  const double m = MinPredictedMargin(p, r);
+  EXPECT_GE(m, 100.0 - 1e-3);
+  EXPECT_LE(m, 100.0 + p.visibility.softness_px * std::log(4.0));
+  nmpc::CondensedProblem plain(Params(false, 330.0));
+  plain.SetInitialState(ThesisX0());
+  Eigen::VectorXd w = r.plan[0];
+  EXPECT_NEAR(r.cost, plain.Objective(w.data()), 1e-3);  // no slack paid
+  // Above margin_px it is clamped to margin_px: the unreachable case again
+  solver.SetVisibilityMargin(1000.0);
+  solver.Reset();
+  EXPECT_LT(MinPredictedMargin(p, solver.Solve(ThesisX0())), 330.0 - 15.0);
 }
 
 }  // namespace
