@@ -92,6 +92,17 @@ void RandomCase(std::mt19937* rng, const VisibilityGeometry& geo, State* x, Inpu
 
 double MaxAbs(const Eigen::MatrixXd& m) { return m.cwiseAbs().maxCoeff(); }
 
+/// (x, u) with z_i moved by +step (plus) and −step (minus), for central differences.
+void PerturbZ(const State& x, const Input& u, int i, double step, State* xp, Input* up, State* xm,
+              Input* um) {
+  Eigen::Matrix<double, kNz, 1> zp = GetZ(x, u), zm = zp;
+  zp[i] += step;
+  zm[i] -= step;
+  *xp = x, *xm = x, *up = u, *um = u;
+  SetZ(zp, xp, up);
+  SetZ(zm, xm, um);
+}
+
 // ---- 1. Derivatives against central finite differences --------------------------------------
 
 // Gradient: central differences of the order-0 values, step 1e-5 in every z_i; error bound
@@ -110,18 +121,13 @@ TEST(VisibilityDerivatives, GradientAndHessianMatchCentralDifferences) {
       Input u;
       RandomCase(&rng, geo, &x, &u);
       const Jets exact = Predict(x, u, geo, 2);
-      const Eigen::Matrix<double, kNz, 1> z0 = GetZ(x, u);
       // fd_grad[r].col(i) / fd_hess[r].col(i): differences along z_i.
       std::array<Eigen::Matrix<double, kNz, 1>, nmpc::kNumVisibilityRows> fd_grad;
       std::array<Eigen::Matrix<double, kNz, kNz>, nmpc::kNumVisibilityRows> fd_hess;
       for (int i = 0; i < kNz; ++i) {
-        State xp = x, xm = x;
-        Input up = u, um = u;
-        Eigen::Matrix<double, kNz, 1> zp = z0, zm = z0;
-        zp[i] += kStep;
-        zm[i] -= kStep;
-        SetZ(zp, &xp, &up);
-        SetZ(zm, &xm, &um);
+        State xp, xm;
+        Input up, um;
+        PerturbZ(x, u, i, kStep, &xp, &up, &xm, &um);
         const Jets plus = Predict(xp, up, geo, 1), minus = Predict(xm, um, geo, 1);
         for (int r = 0; r < nmpc::kNumVisibilityRows; ++r) {
           fd_grad[r][i] = (plus[r].value - minus[r].value) / (2 * kStep);
@@ -400,15 +406,10 @@ TEST(VisibilitySoftMin, BoundsTheMinimumAndMatchesCentralDifferences) {
       EXPECT_GE(ks.value, d_min - h * std::log(16.0) - 1e-9);
       Eigen::Matrix<double, kNz, 1> fd_grad;
       Eigen::Matrix<double, kNz, kNz> fd_hess;
-      const Eigen::Matrix<double, kNz, 1> z0 = GetZ(x, u);
       for (int i = 0; i < kNz; ++i) {
-        State xp = x, xm = x;
-        Input up = u, um = u;
-        Eigen::Matrix<double, kNz, 1> zp = z0, zm = z0;
-        zp[i] += kStep;
-        zm[i] -= kStep;
-        SetZ(zp, &xp, &up);
-        SetZ(zm, &xm, &um);
+        State xp, xm;
+        Input up, um;
+        PerturbZ(x, u, i, kStep, &xp, &up, &xm, &um);
         const PixelJet plus = nmpc::SoftMinBorderDistance(Predict(xp, up, geo, 1), 700, 700, h, 1);
         const PixelJet minus = nmpc::SoftMinBorderDistance(Predict(xm, um, geo, 1), 700, 700, h, 1);
         fd_grad[i] = (plus.value - minus.value) / (2 * kStep);
