@@ -1,5 +1,7 @@
 // NMPC outer loop (thesis §3.4–3.5): x_k = (s1..s4, v̂) → NmpcSolver → u0 = (ψ̇_d, f_d), with the
-// optional roll/pitch limit adjustment law (3.27)–(3.29) updating φmax, θmax every step.
+// optional roll/pitch limit adjustment law (3.27)–(3.29) updating φmax, θmax every step, and
+// with the visibility rows (NmpcParams::visibility, relax_to_measured) their margin lowered to
+// the measured points' distance to the image border when that is smaller.
 //
 // Target lost (no valid measurement): the last command is held for at most lost_hold_s, then
 // the loop commands hover (u = 0: T = m g, level, ψ̇ = 0) until measurements return; the

@@ -50,10 +50,8 @@ CondensedProblem::CondensedProblem(const NmpcParams& params) : params_(params) {
         !(vis.softness_px > 0.0) || vis.width_px < 1 || vis.height_px < 1 || !(geo.fx_px > 0.0) ||
         !(geo.fy_px > 0.0) || !std::isfinite(geo.cx_px) || !std::isfinite(geo.cy_px)) {
       throw std::invalid_argument(
-          "NMPC: visibility needs margin_px >= 0, penalty_px > 0, penalty_sq_px2 >= 0, softness_px "
-          "> "
-          "0, an image "
-          "size and focal lengths > 0");
+          "NMPC: visibility needs margin_px >= 0, softness_px > 0, penalty_px > 0, "
+          "penalty_sq_px2 >= 0, an image size and focal lengths > 0");
     }
     vis_stages_ = p.Np + 1;
   }
@@ -67,7 +65,7 @@ CondensedProblem::CondensedProblem(const NmpcParams& params) : params_(params) {
   }
   const int nb = static_cast<int>(bounded_states_.size());
   first_vis_row_ = first_state_row_ + p.Np * nb;
-  m_ = first_vis_row_ + vis_stages_ * kVisibilityRowsPerStage;
+  m_ = first_vis_row_ + vis_stages_;  // one visibility row per stage
 
   // Jacobian sparsity: input rows touch (f1, f2, f3) of their input; the row of x̄_j touches
   // every input used before stage j.
@@ -95,13 +93,11 @@ CondensedProblem::CondensedProblem(const NmpcParams& params) : params_(params) {
       for (int c = 0; c < k; ++c) add(row, c);
     }
   }
-  // Visibility rows of stage j touch every input up to ū_{c(j)} and σ_j.
-  for (int j = 0; j < vis_stages_; ++j) {
+  // The visibility row of stage j touches every input up to ū_{c(j)} and σ_j.
+  for (int j = 0; j < vis_stages_; ++j, ++row) {
     const int k = kNu * (InputIndexOfStage(j) + 1);
-    for (int r = 0; r < kVisibilityRowsPerStage; ++r, ++row) {
-      for (int c = 0; c < k; ++c) add(row, c);
-      add(row, first_slack() + j);
-    }
+    for (int c = 0; c < k; ++c) add(row, c);
+    add(row, first_slack() + j);
   }
 
   // Workspace
@@ -424,7 +420,7 @@ void CondensedProblem::HessianValues(const double* w, double obj_factor, const d
   const double T = p.T_pred_s;
   Sensitivities(w);
   H_.setZero();
-  // Visibility rows: Z_jᵀ (Σ_r λ_r ∇²c_r) Z_j now, their s-gradients ν_j through the adjoint
+  // Visibility rows: λ_j/fx · Z_jᵀ ∇²KS_j Z_j now, their s-gradients ν_j through the adjoint
   const bool with_nu = lambda != nullptr && vis_stages_ > 0;
   if (with_nu) {
     vis_nu_.setZero();

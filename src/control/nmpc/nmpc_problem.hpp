@@ -63,9 +63,8 @@ class CondensedProblem {
   int nnz_hessian() const { return n_ * (n_ + 1) / 2; }
   int rows_per_input() const { return rows_per_input_; }
   int num_state_rows_per_stage() const { return static_cast<int>(bounded_states_.size()); }
-  /// Visibility rows per stage (0 without them) and the first of them; slacks σ_0..σ_Np are
-  /// the variables from first_slack() on.
-  static constexpr int kVisibilityRowsPerStage = 1;
+  /// Stages with a visibility row (Np + 1, or 0 without them; one row each) and the first of
+  /// those rows; slacks σ_0..σ_Np are the variables from first_slack() on.
   int num_visibility_stages() const { return vis_stages_; }
   int first_visibility_row() const { return first_vis_row_; }
   int first_slack() const { return kNu * params_.Nc; }

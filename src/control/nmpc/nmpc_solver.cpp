@@ -583,11 +583,10 @@ struct NmpcSolver::Impl {
     const int nb = problem.num_state_rows_per_stage();
     if (nb > 0) ShiftBlocks(it.lambda.segment(rpi * params.Nc, nb * params.Np), nb, params.Np, k);
     const int vs = problem.num_visibility_stages();
-    if (vs > 0) {
-      constexpr int kRows = nmpc::CondensedProblem::kVisibilityRowsPerStage;
+    if (vs > 0) {  // one slack and one row per stage
       ShiftBlocks(it.z_L.tail(vs), 1, vs, k);
       ShiftBlocks(it.z_U.tail(vs), 1, vs, k);
-      ShiftBlocks(it.lambda.segment(problem.first_visibility_row(), kRows * vs), kRows, vs, k);
+      ShiftBlocks(it.lambda.segment(problem.first_visibility_row(), vs), 1, vs, k);
     }
   }
 
