@@ -237,16 +237,11 @@ class WorkerPool final : public Executor {
     if (w == nullptr && !Spawn(error)) return false;
     if (w == nullptr) w = &workers_.back();
     const std::string line = ToRequestLine(r);
-    if (::write(w->to, line.data(), line.size()) != static_cast<ssize_t>(line.size())) {
+    if (!Send(*w, line)) {
       // The worker is gone (it died between runs): reap it and try a fresh one once.
       Retire(*w);
       Sweep();
-      if (!Spawn(error)) return false;
-      w = &workers_.back();
-      if (::write(w->to, line.data(), line.size()) != static_cast<ssize_t>(line.size())) {
-        *error = std::string("cannot write to a new worker: ") + std::strerror(errno);
-        return false;
-      }
+      return SendToNewWorker(static_cast<long>(i), line, error);
     }
     w->run = static_cast<long>(i);
     w->request = line;
@@ -336,14 +331,21 @@ class WorkerPool final : public Executor {
                  "LP_NUM_THREADS than the worker's); a new worker runs it\n");
     Retire(w);
     Sweep();
+    return SendToNewWorker(run, line, error);
+  }
+  static bool Send(const Worker& w, const std::string& line) {
+    return ::write(w.to, line.data(), line.size()) == static_cast<ssize_t>(line.size());
+  }
+  /// Starts a worker and gives it request `line` of run `run`.
+  bool SendToNewWorker(long run, const std::string& line, std::string* error) {
     if (!Spawn(error)) return false;
-    Worker& fresh = workers_.back();
-    if (::write(fresh.to, line.data(), line.size()) != static_cast<ssize_t>(line.size())) {
+    Worker& w = workers_.back();
+    if (!Send(w, line)) {
       *error = std::string("cannot write to a new worker: ") + std::strerror(errno);
       return false;
     }
-    fresh.run = run;
-    fresh.request = line;
+    w.run = run;
+    w.request = line;
     return true;
   }
 
