@@ -1,6 +1,6 @@
 # Monte Carlo robustness study: the perception-aware NMPC (controller.nmpc.visibility, 1-s
-# horizon, tilt limits 0.35 rad), the starts, turbulence and settings of robustness_nmpc.yaml
-# (paired; see there).
+# horizon of 10 x 0.1 s with the terminal level-view row, tilt limits 0.35 rad), the starts,
+# turbulence and settings of robustness_nmpc.yaml (paired; see there).
 name: robustness_nmpc_visibility
 base: ../thesis/nmpc_visibility.yaml
 set:
@@ -9,7 +9,7 @@ set:
   drag: {enabled: true}
   controller:
     nmpc:
-      visibility: {margin_px: 60, softness_px: 10}   # the 2800-px scenario's 240 / 40 at 700 px
+      visibility: {margin_px: 60, softness_px: 10, terminal_margin_px: 150}   # the 2800-px scenario's 240 / 40 / 600 at 700 px
   wind:
     dryden: {enabled: true, altitude_m: 3, wind_speed_20ft_mps: 7.7}
 random:

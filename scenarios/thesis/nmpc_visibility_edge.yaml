@@ -21,10 +21,11 @@ controller:
   type: nmpc
   z_star_m: 1
   nmpc:
-    Np: 20                   # a 1-s horizon: with 0.3 s (Np 10, 0.03 s) the plan from an edge
+    Np: 10                   # a 1-s horizon: with 0.3 s (Np 10, 0.03 s) the plan from an edge
     Nc: 1                    # start tilts away from the target to keep it in view, and flies off
-    prediction_step_s: 0.05
-    warm_start_shift: 0      # the 0.05-s stages do not move by a 0.03-s step: start from the plan
+    prediction_step_s: 0.1   # 10 x 0.1 s: half the stage rows of 20 x 0.05 s, so the terminal
+                             # row weighs more (README "Perception-aware NMPC": the trade-off)
+    warm_start_shift: 0      # the 0.1-s stages do not move by a 0.03-s step: start from the plan
     q_diag: [10, 10, 10, 1, 1, 1, 1]
     r_diag: [0, 0, 0, 0]
     roll_max_rad: 0.35
@@ -32,5 +33,6 @@ controller:
     yaw_rate_max_radps: 0.4
     thrust_min_mg: 0.5
     thrust_max_mg: 1.5
-    visibility: {enabled: true, margin_px: 240, softness_px: 40, penalty_px: 1, penalty_sq_px2: 0.01}   # = 60 and 10 px at 700 x 700
+    visibility: {enabled: true, margin_px: 240, softness_px: 40, penalty_px: 1, penalty_sq_px2: 0.01,   # = 60 and 10 px at 700 x 700
+                 terminal_level_view: true, terminal_margin_px: 600}   # the plan ends where a level camera sees the board 150 px (at 700) inside
 inner_loop: {kp: [3600, 3600, 3600], kd: [100, 100, 100]}

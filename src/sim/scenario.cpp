@@ -212,6 +212,7 @@ void VisitNmpc(Scenario& s, V& v) {
   NmpcParams& n = s.nmpc;
   v.Int("controller.nmpc.Np", n.Np, PositiveInt);
   v.Int("controller.nmpc.Nc", n.Nc, PositiveInt);
+  v.Int("controller.nmpc.move_block_stages", n.move_block_stages, PositiveInt);
   v.Num("controller.nmpc.prediction_step_s", s.nmpc_prediction_step_s, NonNegative);
   v.Vec("controller.nmpc.q_diag", n.q_diag, NonNegative);
   v.Vec("controller.nmpc.r_diag", n.r_diag, NonNegative);
@@ -235,6 +236,9 @@ void VisitNmpc(Scenario& s, V& v) {
   v.Num("controller.nmpc.visibility.margin_px", n.visibility.margin_px, NonNegative);
   v.Num("controller.nmpc.visibility.softness_px", n.visibility.softness_px, Positive);
   v.Bool("controller.nmpc.visibility.relax_to_measured", n.visibility.relax_to_measured);
+  v.Bool("controller.nmpc.visibility.terminal_level_view", n.visibility.terminal_level_view);
+  v.Num("controller.nmpc.visibility.terminal_margin_px", n.visibility.terminal_margin_px,
+        AnyFinite);
   v.Num("controller.nmpc.visibility.penalty_px", n.visibility.penalty_px, Positive);
   v.Num("controller.nmpc.visibility.penalty_sq_px2", n.visibility.penalty_sq_px2, NonNegative);
 }
@@ -765,6 +769,16 @@ void ValidateRatesVehicleAndStart(const Scenario& s, const std::string& source) 
 void ValidateControllers(const Scenario& s, const std::string& source) {
   auto fail = [&](const std::string& key, const std::string& msg) { FailKey(source, key, msg); };
   if (s.nmpc.Nc > s.nmpc.Np) fail("controller.nmpc.Nc", "expected <= controller.nmpc.Np");
+  if ((s.nmpc.Nc - 1) * s.nmpc.move_block_stages >= s.nmpc.Np) {
+    fail("controller.nmpc.move_block_stages",
+         "expected (controller.nmpc.Nc - 1) * move_block_stages < controller.nmpc.Np (every "
+         "input acts on a stage)");
+  }
+  if (s.nmpc.move_block_stages > 1 && s.nmpc.warm_start_shift != 0) {
+    fail("controller.nmpc.move_block_stages",
+         "expected controller.nmpc.warm_start_shift: 0 with move blocking (a plan shifted by "
+         "one stage is not one block)");
+  }
   if (s.delay_mode == DelayMode::kRate && s.loop_rate_hz * s.outer_period_s > 1.0 + 1e-9) {
     fail("controller.delay.loop_rate_hz",
          "expected at most the camera rate 1 / rates.outer_period_s");

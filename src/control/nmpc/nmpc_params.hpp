@@ -26,6 +26,10 @@ struct NmpcParams {
   // ---- Horizon (3.16), (3.19) ----
   int Np = 10;  ///< prediction steps N_p
   int Nc = 1;   ///< control horizon N_c, 1 ≤ N_c ≤ N_p; ū_j = ū_{Nc−1} for j ≥ N_c
+  /// Move blocking: stages per control input b ≥ 1 — input i acts on stages i·b … i·b + b − 1
+  /// and the last one on every stage after (c(j) = min(⌊j/b⌋, Nc − 1)). b = 1 is (3.19); b > 1
+  /// lets Nc inputs span a long horizon. Needs (Nc − 1)·b < Np and warm_start_shift = 0.
+  int move_block_stages = 1;
   double T_pred_s = 0.03;  ///< prediction step of (3.16), s (§4.4.1 uses 1 s)
 
   // ---- Model (3.3) and (3.23) ----
@@ -73,6 +77,12 @@ struct NmpcParams {
     /// (NmpcOuterLoop). Off: a start inside the margin is pushed out of it at any cost — by
     /// tilting away from the target, which accelerates the vehicle away from it.
     bool relax_to_measured = true;
+    /// Add the terminal level-view row (nmpc_problem.hpp): at x̄_Np the points seen by a level
+    /// camera keep the same margin, with its own slack and the same penalties.
+    bool terminal_level_view = false;
+    /// Its margin, px (≥ 0; < 0: margin_px). Not relaxed to the measured points: it is where
+    /// the plan must end, not where the points are now.
+    double terminal_margin_px = -1.0;
     double penalty_px = 1.0;       ///< ρ1, cost per px of a stage's slack (> 0)
     double penalty_sq_px2 = 0.01;  ///< ρ2, cost per px² of it (≥ 0)
     int width_px = 0;              ///< real image columns (set from the camera)

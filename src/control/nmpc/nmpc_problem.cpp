@@ -32,6 +32,12 @@ CondensedProblem::CondensedProblem(const NmpcParams& params) : params_(params) {
   const NmpcParams& p = params_;
   // Validate what the formulation relies on
   if (p.Np < 1 || p.Nc < 1 || p.Nc > p.Np) throw std::invalid_argument("NMPC: need 1 <= Nc <= Np");
+  if (p.move_block_stages < 1 || (p.Nc - 1) * p.move_block_stages >= p.Np) {
+    throw std::invalid_argument("NMPC: need move_block_stages >= 1 and (Nc - 1) * it < Np");
+  }
+  if (p.move_block_stages > 1 && p.warm_start_shift != 0) {
+    throw std::invalid_argument("NMPC: move_block_stages > 1 needs warm_start_shift = 0");
+  }
   if (!(p.T_pred_s > 0.0) || !(p.z_star_m > 0.0) || !(p.mass_kg > 0.0)) {
     throw std::invalid_argument("NMPC: T_pred_s, z_star_m and mass_kg must be > 0");
   }
@@ -54,10 +60,11 @@ CondensedProblem::CondensedProblem(const NmpcParams& params) : params_(params) {
           "penalty_sq_px2 >= 0, an image size and focal lengths > 0");
     }
     vis_stages_ = p.Np + 1;
+    vis_rows_ = vis_stages_ + (vis.terminal_level_view ? 1 : 0);
   }
 
   // Sizes and row layout
-  n_ = kNu * p.Nc + vis_stages_;
+  n_ = kNu * p.Nc + vis_rows_;
   rows_per_input_ = (p.tilt_constraints ? 3 : 0) + (p.thrust_constraints ? 1 : 0);
   first_state_row_ = p.Nc * rows_per_input_;
   for (int a = 0; a < kNx; ++a) {
@@ -65,7 +72,7 @@ CondensedProblem::CondensedProblem(const NmpcParams& params) : params_(params) {
   }
   const int nb = static_cast<int>(bounded_states_.size());
   first_vis_row_ = first_state_row_ + p.Np * nb;
-  m_ = first_vis_row_ + vis_stages_;  // one visibility row per stage
+  m_ = first_vis_row_ + vis_rows_;  // one visibility row per stage [+ the level view]
 
   // Jacobian sparsity: input rows touch (f1, f2, f3) of their input; the row of x̄_j touches
   // every input used before stage j.
@@ -93,11 +100,11 @@ CondensedProblem::CondensedProblem(const NmpcParams& params) : params_(params) {
       for (int c = 0; c < k; ++c) add(row, c);
     }
   }
-  // The visibility row of stage j touches every input up to ū_{c(j)} and σ_j.
-  for (int j = 0; j < vis_stages_; ++j, ++row) {
-    const int k = kNu * (InputIndexOfStage(j) + 1);
+  // The visibility row r (of stage j) touches every input up to ū_{c(j)} and σ_r.
+  for (int r = 0; r < vis_rows_; ++r, ++row) {
+    const int k = kNu * (InputIndexOfStage(VisStage(r)) + 1);
     for (int c = 0; c < k; ++c) add(row, c);
-    add(row, first_slack() + j);
+    add(row, first_slack() + r);
   }
 
   // Workspace
@@ -138,9 +145,9 @@ void CondensedProblem::VariableBounds(double* w_lo, double* w_hi) const {
       w_hi[kNu * i + a] = Finite(hi);
     }
   }
-  for (int j = 0; j < vis_stages_; ++j) {
-    w_lo[first_slack() + j] = 0.0;
-    w_hi[first_slack() + j] = kBoundInf;
+  for (int r = 0; r < vis_rows_; ++r) {
+    w_lo[first_slack() + r] = 0.0;
+    w_hi[first_slack() + r] = kBoundInf;
   }
 }
 
@@ -168,9 +175,9 @@ void CondensedProblem::ConstraintBounds(double* g_lo, double* g_hi) const {
       ++row;
     }
   }
-  // Visibility: (KS_j + σ_j)/fx ≥ margin/fx
-  for (int j = 0; j < vis_stages_; ++j) {
-    g_lo[row] = p.visibility.margin_px / p.visibility.geometry.fx_px;
+  // Visibility: (KS_r + σ_r)/fx ≥ margin/fx
+  for (int r = 0; r < vis_rows_; ++r) {
+    g_lo[row] = RowMargin(r) / p.visibility.geometry.fx_px;
     g_hi[row++] = kBoundInf;
   }
 }
@@ -233,16 +240,20 @@ void CondensedProblem::Sensitivities(const double* w) {
   sens_valid_ = true;
 }
 
-void CondensedProblem::StageDistance(int j, int order) {
+void CondensedProblem::StageDistance(int r, int order) {
   const NmpcParams::Visibility& vis = params_.visibility;
-  const Eigen::Map<const Input> u(w_.data() + kNu * InputIndexOfStage(j));
+  const int j = VisStage(r);
+  Input u = Eigen::Map<const Input>(w_.data() + kNu * InputIndexOfStage(j));
+  if (IsLevelViewRow(r)) u.tail<3>().setZero();  // f = 0: level, at hover thrust
   PredictImagePoints(xs_.col(j), u, vis.geometry, order, &jets_);
   dist_ = SoftMinBorderDistance(jets_, vis.width_px, vis.height_px, vis.softness_px, order);
 }
 
-void CondensedProblem::StageZ(int j, int k) {
+void CondensedProblem::StageZ(int r, int k) {
+  const int j = VisStage(r);
   Z_.leftCols(k).setZero();
   for (int i = 0; i < kNzState; ++i) Z_.row(i).head(k) = S_[j].row(ZStateIndex(i)).head(k);
+  if (IsLevelViewRow(r)) return;  // f is fixed at 0 there
   const int c0 = kNu * InputIndexOfStage(j);
   for (int i = kNzState; i < kNz; ++i) Z_(i, c0 + ZInputIndex(i)) = 1.0;
 }
@@ -289,9 +300,9 @@ double CondensedProblem::Objective(const double* w) {
     const Eigen::Map<const Input> u(w + kNu * i);
     J += u.dot(p.r_diag.cwiseProduct(u));
   }
-  for (int j = 0; j < vis_stages_; ++j) {
-    const double sj = w[first_slack() + j];
-    J += sj * (p.visibility.penalty_px + p.visibility.penalty_sq_px2 * sj);
+  for (int r = 0; r < vis_rows_; ++r) {
+    const double sr = w[first_slack() + r];
+    J += sr * (p.visibility.penalty_px + p.visibility.penalty_sq_px2 * sr);
   }
   return J;
 }
@@ -315,8 +326,8 @@ void CondensedProblem::Gradient(const double* w, double* grad) {
     gi[kF2] += T * q[kV2];
     gi[kF3] += T * q[kV3];
   }
-  for (int j = 0; j < vis_stages_; ++j) {
-    const int v = first_slack() + j;
+  for (int r = 0; r < vis_rows_; ++r) {
+    const int v = first_slack() + r;
     grad[v] = p.visibility.penalty_px + 2.0 * p.visibility.penalty_sq_px2 * w[v];
   }
 }
@@ -344,12 +355,13 @@ void CondensedProblem::Constraints(const double* w, double* g) {
       for (int a : bounded_states_) g[row++] = xs_(a, j);
     }
   }
-  // Visibility rows (KS_j + σ_j)/fx
-  if (vis_stages_ > 0) Rollout(w);
+  // Visibility rows (KS_r + σ_r)/fx
+  if (vis_rows_ > 0) Rollout(w);
   const double inv_f = 1.0 / p.visibility.geometry.fx_px;
-  for (int j = 0; j < vis_stages_; ++j) {
-    StageDistance(j, 0);
-    g[row++] = (dist_.value + w[first_slack() + j] + vis_margin_shift_px_) * inv_f;
+  for (int r = 0; r < vis_rows_; ++r) {
+    StageDistance(r, 0);
+    const double shift = IsLevelViewRow(r) ? 0.0 : vis_margin_shift_px_;
+    g[row++] = (dist_.value + w[first_slack() + r] + shift) * inv_f;
   }
 }
 
@@ -391,13 +403,13 @@ void CondensedProblem::JacobianValues(const double* w, double* values) {
       }
     }
   }
-  // Visibility rows: ∇_z KSᵀ Z_j / fx, and 1/fx for σ_j
-  if (vis_stages_ > 0) Sensitivities(w);
+  // Visibility rows: ∇_z KSᵀ Z_r / fx, and 1/fx for σ_r
+  if (vis_rows_ > 0) Sensitivities(w);
   const double inv_f = 1.0 / p.visibility.geometry.fx_px;
-  for (int j = 0; j < vis_stages_; ++j) {
-    StageDistance(j, 1);
-    const int kc = kNu * (InputIndexOfStage(j) + 1);
-    StageZ(j, kc);
+  for (int r = 0; r < vis_rows_; ++r) {
+    StageDistance(r, 1);
+    const int kc = kNu * (InputIndexOfStage(VisStage(r)) + 1);
+    StageZ(r, kc);
     col_.head(kc).noalias() = Z_.leftCols(kc).transpose() * (dist_.grad * inv_f);
     for (int c = 0; c < kc; ++c) values[k++] = col_[c];
     values[k++] = inv_f;
@@ -420,17 +432,18 @@ void CondensedProblem::HessianValues(const double* w, double obj_factor, const d
   const double T = p.T_pred_s;
   Sensitivities(w);
   H_.setZero();
-  // Visibility rows: λ_j/fx · Z_jᵀ ∇²KS_j Z_j now, their s-gradients ν_j through the adjoint
-  const bool with_nu = lambda != nullptr && vis_stages_ > 0;
+  // Visibility rows: λ_r/fx · Z_rᵀ ∇²KS_r Z_r now, their s-gradients through the adjoint
+  // (ν_j sums those of the rows of stage j)
+  const bool with_nu = lambda != nullptr && vis_rows_ > 0;
   if (with_nu) {
     vis_nu_.setZero();
-    for (int j = 0; j < vis_stages_; ++j) {
-      StageDistance(j, 2);
-      const double lj = lambda[first_vis_row_ + j] / p.visibility.geometry.fx_px;
-      const Eigen::Matrix<double, kNz, kNz> Hz = lj * dist_.hess;
-      for (int i = 0; i < kNzState; ++i) vis_nu_(ZStateIndex(i), j) = lj * dist_.grad[i];
-      const int kc = kNu * (InputIndexOfStage(j) + 1);
-      StageZ(j, kc);
+    for (int r = 0; r < vis_rows_; ++r) {
+      StageDistance(r, 2);
+      const double lr = lambda[first_vis_row_ + r] / p.visibility.geometry.fx_px;
+      const Eigen::Matrix<double, kNz, kNz> Hz = lr * dist_.hess;
+      for (int i = 0; i < kNzState; ++i) vis_nu_(ZStateIndex(i), VisStage(r)) += lr * dist_.grad[i];
+      const int kc = kNu * (InputIndexOfStage(VisStage(r)) + 1);
+      StageZ(r, kc);
       ZH_.leftCols(kc).noalias() = Hz * Z_.leftCols(kc);
       H_.topLeftCorner(kc, kc).noalias() += Z_.leftCols(kc).transpose() * ZH_.leftCols(kc);
     }
@@ -481,8 +494,8 @@ void CondensedProblem::HessianValues(const double* w, double obj_factor, const d
     H_(c0 + kF2, c0 + kF2) += d2;
     H_(c0 + kF3, c0 + kF3) += d13;
   }
-  for (int j = 0; j < vis_stages_; ++j) {
-    H_(first_slack() + j, first_slack() + j) += 2.0 * obj_factor * p.visibility.penalty_sq_px2;
+  for (int r = 0; r < vis_rows_; ++r) {
+    H_(first_slack() + r, first_slack() + r) += 2.0 * obj_factor * p.visibility.penalty_sq_px2;
   }
   // Lower triangle, row-major
   int k = 0;

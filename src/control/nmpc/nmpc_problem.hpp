@@ -1,7 +1,8 @@
 // Condensed (single-shooting) NLP of the NMPC (3.18)–(3.26), independent of Ipopt.
 //
 // Decision variables w = (ū_0, …, ū_{Nc−1}, [σ_0, …, σ_Np]) ∈ R^{4 Nc [+ Np + 1]}; the stage-j
-// input is ū_{c(j)} with c(j) = min(j, Nc − 1) (inputs held after the control horizon). States
+// input is ū_{c(j)} with c(j) = min(⌊j/b⌋, Nc − 1) (b = move_block_stages, 1 in the thesis:
+// inputs held after the control horizon). States
 // are propagated with (3.16) from x̄_0 = x_k (3.20)–(3.21). The slacks σ_j (px) exist only with
 // the visibility rows.
 //
@@ -20,6 +21,12 @@
 //       (KS_j + σ_j)/fx ≥ m/fx      (m = margin, px).
 //     Stage 0 constrains the tilt ū_0 commands at the current features; x̄_0 is data. One row
 //     instead of the 16 point–border pairs keeps Ipopt's KKT system at n + m ≈ 2 (Np + 1) + 8.
+//   terminal level view (optional, visibility.terminal_level_view), last, with its own slack:
+//   the same row at x̄_Np seen LEVEL (f = 0, hover thrust): the plan must end where hovering
+//   keeps the target in view. A terminal set in the sense of MPC stability: without it a
+//   plan may keep the points inside the horizon by tilting towards the target, which
+//   accelerates the vehicle away from it (the camera looks opposite to the acceleration), and
+//   the next plan must tilt further — a flyaway.
 //
 // Derivatives (exact):
 //   gradient by the adjoint  p_Np = ∇ℓ_Np,  p_j = ∇ℓ_j + A_jᵀ p_{j+1},
@@ -63,9 +70,11 @@ class CondensedProblem {
   int nnz_hessian() const { return n_ * (n_ + 1) / 2; }
   int rows_per_input() const { return rows_per_input_; }
   int num_state_rows_per_stage() const { return static_cast<int>(bounded_states_.size()); }
-  /// Stages with a visibility row (Np + 1, or 0 without them; one row each) and the first of
-  /// those rows; slacks σ_0..σ_Np are the variables from first_slack() on.
+  /// Stages with a visibility row (Np + 1, or 0 without them; one row each), all visibility
+  /// rows (the stages' [+ the terminal level-view row, last]) and the first of those rows;
+  /// slacks σ_0..σ_{rows−1} are the variables from first_slack() on, in row order.
   int num_visibility_stages() const { return vis_stages_; }
+  int num_visibility_rows() const { return vis_rows_; }
   int first_visibility_row() const { return first_vis_row_; }
   int first_slack() const { return kNu * params_.Nc; }
   const NmpcParams& params() const { return params_; }
@@ -98,8 +107,11 @@ class CondensedProblem {
 
   /// Predicted states x̄_0..x̄_Np for w (column j = x̄_j).
   const Eigen::Matrix<double, kNx, Eigen::Dynamic>& PredictedStates(const double* w);
-  /// Stage-j input index c(j) = min(j, Nc − 1).
-  int InputIndexOfStage(int j) const { return j < params_.Nc ? j : params_.Nc - 1; }
+  /// Stage-j input index c(j) = min(⌊j/b⌋, Nc − 1), b = move_block_stages.
+  int InputIndexOfStage(int j) const {
+    const int i = j / params_.move_block_stages;
+    return i < params_.Nc ? i : params_.Nc - 1;
+  }
 
  private:
   void Rollout(const double* w);        // x̄_j
@@ -107,18 +119,25 @@ class CondensedProblem {
   // Adjoint on Σ_j (σ ℓ_j + μ_jᵀ x̄_j + ν_jᵀ x̄_j); mu may be null (no state rows), nu is
   // vis_nu_ when given (the visibility rows' s-gradients weighted by their multipliers).
   void Adjoint(double sigma, const double* mu, bool with_nu = false);
-  // Soft-minimum border distance of stage j at the cached rollout into dist_ (order of
-  // visibility.hpp).
-  void StageDistance(int j, int order);
-  // Z_j of the header: the first k columns of ∂z/∂w at stage j (after Sensitivities).
-  void StageZ(int j, int k);
+  // Visibility row r: its stage, and whether it is the terminal level-view row.
+  int VisStage(int r) const { return r < vis_stages_ ? r : params_.Np; }
+  bool IsLevelViewRow(int r) const { return r >= vis_stages_; }
+  double RowMargin(int r) const {
+    const NmpcParams::Visibility& v = params_.visibility;
+    return IsLevelViewRow(r) && v.terminal_margin_px >= 0.0 ? v.terminal_margin_px : v.margin_px;
+  }
+  // Soft-minimum border distance of visibility row r at the cached rollout into dist_ (order
+  // of visibility.hpp).
+  void StageDistance(int r, int order);
+  // Z_r of the header: the first k columns of ∂z/∂w of row r (after Sensitivities).
+  void StageZ(int r, int k);
   bool SameW(const double* w) const;
 
   NmpcParams params_;
   int n_ = 0, m_ = 0, rows_per_input_ = 0, first_state_row_ = 0;
-  int vis_stages_ = 0, first_vis_row_ = 0;  // Np + 1 with the visibility rows, else 0
-  double vis_margin_shift_px_ = 0.0;        // margin_px − m_eff (SetVisibilityMargin)
-  std::vector<int> bounded_states_;         // components a with a finite x_min or x_max
+  int vis_stages_ = 0, vis_rows_ = 0, first_vis_row_ = 0;  // Np + 1 [+ 1] with them, else 0
+  double vis_margin_shift_px_ = 0.0;  // margin_px − m_eff (SetVisibilityMargin)
+  std::vector<int> bounded_states_;   // components a with a finite x_min or x_max
   std::vector<int> jac_rows_, jac_cols_;
   double sin_roll_ = 0.0, tan_pitch_ = 0.0;
 

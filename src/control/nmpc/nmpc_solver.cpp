@@ -460,7 +460,8 @@ struct NmpcSolver::Impl {
     if (have_plan) {
       ShiftBlocks(plan, nmpc::kNu, Nc, params.warm_start_shift);
       const int vs = problem.num_visibility_stages();
-      if (vs > 0) ShiftBlocks(plan.tail(vs), 1, vs, params.warm_start_shift);
+      if (vs > 0)
+        ShiftBlocks(plan.segment(problem.first_slack(), vs), 1, vs, params.warm_start_shift);
     } else {
       HoverPlan(plan);
     }
@@ -583,9 +584,9 @@ struct NmpcSolver::Impl {
     const int nb = problem.num_state_rows_per_stage();
     if (nb > 0) ShiftBlocks(it.lambda.segment(rpi * params.Nc, nb * params.Np), nb, params.Np, k);
     const int vs = problem.num_visibility_stages();
-    if (vs > 0) {  // one slack and one row per stage
-      ShiftBlocks(it.z_L.tail(vs), 1, vs, k);
-      ShiftBlocks(it.z_U.tail(vs), 1, vs, k);
+    if (vs > 0) {  // one slack and one row per stage (the terminal level view stays)
+      ShiftBlocks(it.z_L.segment(problem.first_slack(), vs), 1, vs, k);
+      ShiftBlocks(it.z_U.segment(problem.first_slack(), vs), 1, vs, k);
       ShiftBlocks(it.lambda.segment(problem.first_visibility_row(), vs), 1, vs, k);
     }
   }

@@ -57,6 +57,20 @@ std::vector<NmpcParams> Configurations() {
   geo.beta_rad = 0.3;
   geo.d_C_m = Vec3(0.12, 0.02, -0.03);
   out.push_back(b);
+  // Move blocking and the terminal level-view row: the 1-s visibility horizon with 4 inputs of
+  // 5 stages, and the general configuration with blocks of 2 (the last input holds longer)
+  d.Np = 20;
+  d.T_pred_s = 0.05;
+  d.Nc = 4;
+  d.move_block_stages = 5;
+  d.warm_start_shift = 0;
+  d.visibility.terminal_level_view = true;
+  d.visibility.terminal_margin_px = 150;
+  out.push_back(d);
+  b.move_block_stages = 2;
+  b.warm_start_shift = 0;
+  b.visibility.terminal_level_view = true;
+  out.push_back(b);
   return out;
 }
 
@@ -134,7 +148,7 @@ TEST(NmpcProblem, ObjectiveMatchesPlainRollout) {
       double J = 0.0;
       State x = x0;
       for (int j = 0; j < p.Np; ++j) {
-        const Input u = w.segment<kNu>(kNu * std::min(j, p.Nc - 1));
+        const Input u = w.segment<kNu>(kNu * std::min(j / p.move_block_stages, p.Nc - 1));
         x = DiscreteStep(x, u, p.T_pred_s, p.z_star_m);
         J += (x - p.x_ref).dot(p.q_diag.cwiseProduct(x - p.x_ref));
         EXPECT_LT((pb.PredictedStates(w.data()).col(j + 1) - x).norm(), 1e-12);
@@ -143,7 +157,7 @@ TEST(NmpcProblem, ObjectiveMatchesPlainRollout) {
         const Input u = w.segment<kNu>(kNu * i);
         J += u.dot(p.r_diag.cwiseProduct(u));
       }
-      for (int j = 0; j < pb.num_visibility_stages(); ++j) {
+      for (int j = 0; j < pb.num_visibility_rows(); ++j) {
         const double sj = w[pb.first_slack() + j];
         J += p.visibility.penalty_px * sj + p.visibility.penalty_sq_px2 * sj * sj;
       }

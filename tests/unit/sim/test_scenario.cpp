@@ -105,6 +105,15 @@ TEST(Scenario, ImpossibleValuesAreRejected) {
                  {"controller.type", "one of: nmpc, empc, hover, attitude_square_wave", "lqr"});
   ExpectMentions(ErrorOf("controller: {nmpc: {max_solve_time_s: -1}}\n"),
                  {"controller.nmpc.max_solve_time_s", ">= 0"});
+  ExpectMentions(ErrorOf("controller: {nmpc: {Np: 20, Nc: 3, move_block_stages: 10}}\n"),
+                 {"controller.nmpc.move_block_stages", "every input acts on a stage"});
+  ExpectMentions(ErrorOf("controller: {nmpc: {Np: 20, Nc: 2, move_block_stages: 10}}\n"),
+                 {"controller.nmpc.move_block_stages", "warm_start_shift: 0"});
+  EXPECT_EQ(ErrorOf("controller: {nmpc: {Np: 20, Nc: 2, move_block_stages: 10, "
+                    "warm_start_shift: 0}}\n"),
+            "");
+  ExpectMentions(ErrorOf("controller: {nmpc: {move_block_stages: 0}}\n"),
+                 {"controller.nmpc.move_block_stages", ">= 1"});
   ExpectMentions(
       ErrorOf("observer: {type: kalman}\n"),
       {"observer.type", "one of: high_gain, high_gain_delay_compensated, ekf", "kalman"});
