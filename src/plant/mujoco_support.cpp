@@ -45,6 +45,11 @@ ModelPtr LoadModel(const std::string& path) {
   return m;
 }
 
+void SetBodyPose(mjModel* m, int body, const BodyPose& pose) {
+  for (int i = 0; i < 3; ++i) m->body_pos[3 * body + i] = pose.pos[i];
+  for (int i = 0; i < 4; ++i) m->body_quat[4 * body + i] = pose.quat[i];
+}
+
 int RequireId(const mjModel* m, mjtObj type, const char* name) {
   const int id = mj_name2id(m, type, name);
   if (id < 0) {

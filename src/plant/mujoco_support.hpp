@@ -7,6 +7,7 @@
 
 #include <mujoco/mujoco.h>
 
+#include <array>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -35,6 +36,15 @@ using DataPtr = std::unique_ptr<mjData, DataDeleter>;
 ModelPtr LoadModel(const std::string& path);
 
 /// Id of a named object; throws MujocoError naming the object when the model lacks it.
+/// Pose of a body without joints relative to its parent (m and MuJoCo's (w, x, y, z) quaternion,
+/// in W), for a model whose body is moved kinematically (body_pos / body_quat).
+struct BodyPose {
+  std::array<double, 3> pos{0.0, 0.0, 0.0};
+  std::array<double, 4> quat{1.0, 0.0, 0.0, 0.0};
+};
+/// Writes the pose into m's body `body` (the next mj_kinematics / mj_step uses it).
+void SetBodyPose(mjModel* m, int body, const BodyPose& pose);
+
 int RequireId(const mjModel* m, mjtObj type, const char* name);
 
 }  // namespace ibvs

@@ -149,6 +149,21 @@ void QuadrotorPlant::Step(const RotorCommand& cmd) {
   mj_step(model_.get(), d);
 }
 
+BodyPose QuadrotorPlant::TargetBodyPose(const Vec3& p_NT_N, const Mat3& R_NT) {
+  // The body's axes are W's at rest (z up), T's are N's: R_W,body = R_WN R_NT R_NW.
+  BodyPose b;
+  const Vec3 p_W = PositionWFromN(p_NT_N);
+  const Eigen::Quaterniond q(FlipYZ() * R_NT * FlipYZ());
+  for (int i = 0; i < 3; ++i) b.pos[i] = p_W[i];
+  b.quat = {q.w(), q.x(), q.y(), q.z()};
+  return b;
+}
+
+void QuadrotorPlant::SetTargetPose(const Vec3& p_NT_N, const Mat3& R_NT) {
+  if (target_body_id_ < 0) target_body_id_ = RequireId(model_.get(), mjOBJ_BODY, "target");
+  SetBodyPose(model_.get(), target_body_id_, TargetBodyPose(p_NT_N, R_NT));
+}
+
 void QuadrotorPlant::SetExternalWrench(const Vec3& force_N, const Vec3& torque_B) {
   mjData* d = data_.get();
   const Vec3 f_W = FlipYZ() * force_N;

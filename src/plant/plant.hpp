@@ -53,6 +53,12 @@ class QuadrotorPlant {
   void Step(const RotorCommand& cmd);
   /// External force (in N) and torque (in B) at the COG, held until changed (wind, faults).
   void SetExternalWrench(const Vec3& force_N, const Vec3& torque_B);
+  /// Moves the target body kinematically to the pose of its frame T in N (p_NT_N, R_NT; see
+  /// target/target_motion.hpp), from the next step on. The board has no velocity in MuJoCo:
+  /// contacts with it see a board at rest. Throws MujocoError if the model has no "target" body.
+  void SetTargetPose(const Vec3& p_NT_N, const Mat3& R_NT);
+  /// The MuJoCo body pose (W) of the target frame T at (p_NT_N, R_NT).
+  static BodyPose TargetBodyPose(const Vec3& p_NT_N, const Mat3& R_NT);
 
   PlantState state() const;
   /// Contacts of the vehicle's geoms in the last Step (computed at the pose before that step's
@@ -72,7 +78,7 @@ class QuadrotorPlant {
   PlantParams params_;
   ModelPtr model_;
   DataPtr data_;
-  int body_id_ = -1, camera_id_ = -1;
+  int body_id_ = -1, camera_id_ = -1, target_body_id_ = -1;
   std::array<int, kNumRotors> actuator_id_{};
   std::array<double, kNumRotors> thrust_N_{};  ///< motor-lag state: thrust produced now
   double lag_alpha_ = 1.0;                     ///< 1 − exp(−dt/τ_m)

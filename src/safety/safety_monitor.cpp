@@ -64,7 +64,7 @@ void SafetyMonitor::Step(const PlantState& x, const std::vector<VehicleContact>&
   below_floor_ = below;
 
   // Fly-away bounds.
-  const double dist = (x.p_NB_N.head<2>() - p_.target_centre_N).norm();
+  const double dist = (x.p_NB_N.head<2>() - (p_.target_centre_N + target_offset_N_)).norm();
   const bool far = p_.flyaway_distance_m > 0 && dist > p_.flyaway_distance_m;
   const bool high = p_.altitude_ceiling_m > 0 && height_m > p_.altitude_ceiling_m;
   if ((far || high) && !report_.flyaway) {

@@ -74,6 +74,9 @@ class SafetyMonitor {
   /// One physics step: `x` the state at the pose whose contacts are `contacts`.
   void Step(const PlantState& x, const std::vector<VehicleContact>& contacts,
             bool landing_commanded);
+  /// Where the target has moved to (its frame's origin, n and e in N, m): the fly-away
+  /// distance is measured from target_centre_N + offset.
+  void SetTargetOffset(const Vec2& offset_N) { target_offset_N_ = offset_N; }
   /// True once the run must end (crash with on_crash stop, or fly-away).
   bool stop_requested() const { return !report_.stop_reason.empty(); }
   const SafetyReport& report() const { return report_; }
@@ -83,6 +86,7 @@ class SafetyMonitor {
   void RequestStop(const std::string& reason, double t_s);
 
   SafetyParams p_;
+  Vec2 target_offset_N_ = Vec2::Zero();
   SafetyReport report_;
   bool in_contact_ = false, below_floor_ = false;
 };

@@ -61,6 +61,9 @@ class CameraSensor {
   bool records_poses() const { return blur_data_ != nullptr; }
   /// Stores the pose of `d` (only with blur; keeps the last exposure window).
   void RecordPose(const mjData* d);
+  /// Moves a body without joints in the rendered scene (see OffscreenRenderer::SetBodyPose).
+  /// Blurred frames show it at this pose in every sub-frame.
+  void SetBodyPose(int body, const BodyPose& pose) { renderer_->SetBodyPose(body, pose); }
 
   /// The frame delivered at camera instant k (time t_s) from the state `d`; null when no
   /// frame arrives (latency warm-up, a drop). Valid until the next Capture.

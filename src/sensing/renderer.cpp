@@ -308,6 +308,10 @@ OffscreenRenderer::~OffscreenRenderer() {
   if (gl_->gc) Cache().Put(std::move(gl_->gc));
 }
 
+void OffscreenRenderer::SetBodyPose(int body, const BodyPose& pose) {
+  ibvs::SetBodyPose(gl_->model.get(), body, pose);
+}
+
 const CameraFrame& OffscreenRenderer::Render(const mjData* d) {
   const mjModel* rm = gl_->model.get();
   mjData* rd = gl_->data.get();

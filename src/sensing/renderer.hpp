@@ -130,6 +130,9 @@ class OffscreenRenderer {
   bool reused_mujoco_context() const { return reused_mujoco_; }
   /// Renders the camera at the kinematic state of `d` (only positions are read).
   const CameraFrame& Render(const mjData* d);
+  /// Moves a body without joints in the renderer's copy of the model (a kinematically driven
+  /// target: the plant moves the same body in its model).
+  void SetBodyPose(int body, const BodyPose& pose);
   /// Pixel window of the ideal image rasterised by the last Render (the whole image without
   /// cropping).
   const cv::Rect& last_render_window() const { return window_; }

@@ -134,6 +134,8 @@ ClosedLoop::ClosedLoop(const Scenario& scenario)
       safety_(sc_.safety),
       tracker_(std::make_unique<vision::BlobTracker>(TrackerParamsOf(sc_))),
       features_(FeatureParamsOf(sc_)),
+      target_motion_(sc_.target_motion),
+      target_points_N_(features_.target_N),
       imu_history_(ImuHistorySpan(sc_)),
       estimator_(MakeEstimator(sc_)),
       outer_(MakeOuterLoop(sc_)),
@@ -153,6 +155,24 @@ ClosedLoop::ClosedLoop(const Scenario& scenario)
   x0.v_NB_N = sc_.initial_velocity_ned;
   x0.w_NB_B = sc_.initial_body_rates;
   plant_->Reset(x0);
+  if (sc_.target_motion.moving()) {
+    target_body_ = RequireId(plant_->model(), mjOBJ_BODY, "target");
+    MoveTarget(0.0);
+  }
+}
+
+void ClosedLoop::MoveTarget(double t_s) {
+  if (target_body_ < 0) return;
+  target_ = target_motion_.At(t_s);
+  plant_->SetTargetPose(target_.p_NT_N, target_.R_NT);
+  if (camera_) {
+    camera_->SetBodyPose(target_body_,
+                         QuadrotorPlant::TargetBodyPose(target_.p_NT_N, target_.R_NT));
+  }
+  for (int k = 0; k < kNumTargetPoints; ++k) {
+    target_points_N_[k] = target_.PointN(features_.target_N[k]);
+  }
+  safety_.SetTargetOffset(target_.p_NT_N.head<2>());
 }
 
 ClosedLoop::~ClosedLoop() = default;
@@ -225,7 +245,11 @@ StepRecord ClosedLoop::Sense(long k, double t_s) {
   RequireFinite(r.truth.p_NB_N.allFinite() && r.truth.R_NB.allFinite() &&
                     r.truth.v_NB_N.allFinite() && r.truth.w_NB_B.allFinite(),
                 "plant state", t_s);
-  r.v_V_true = Rz(EulerFromRotation(r.truth.R_NB).yaw_rad).transpose() * r.truth.v_NB_N;
+  // Relative to the board (what the features' dynamics (2.28) see; = v_NB for a static one)
+  MoveTarget(t_s);
+  r.target = target_;
+  r.v_V_true =
+      Rz(EulerFromRotation(r.truth.R_NB).yaw_rad).transpose() * (r.truth.v_NB_N - r.target.v_NT_N);
   r.imu = imu_.Measure(r.truth);
   imu_history_.Push(r.imu);
   r.velocity_sensor = velocity_sensor_.Measure(r.truth);
@@ -249,12 +273,12 @@ void ClosedLoop::Perceive(StepRecord& r) {
   const Mat3& R_NC = r.truth.R_NB;
   const Vec3 p_NC_N = r.truth.p_NB_N + r.truth.R_NB * sc_.camera_offset_body_m;
   for (int k = 0; k < kNumTargetPoints; ++k) {
-    const Vec3 p_C = R_NC.transpose() * (features_.target_N[k] - p_NC_N);
+    const Vec3 p_C = R_NC.transpose() * (target_points_N_[k] - p_NC_N);
     r.true_points_px[k] = p_C.z() > 0 ? ProjectToPixel(sc_.camera, p_C) : Vec2(kNaN, kNaN);
   }
   r.features.t_s = r.t_s;  // ideal features, or no frame
   if (sc_.perception_mode == PerceptionMode::kIdeal) {
-    r.features.s = MomentsFromPose(p_NC_N, R_NC, features_.target_N, features_);
+    r.features.s = MomentsFromPose(p_NC_N, R_NC, target_points_N_, features_);
     r.features.valid = r.features.s.finite();
   } else if (r.frame) {
     // The image shows the scene at its measurement time: project it with the attitude then.
@@ -356,7 +380,7 @@ void ClosedLoop::RunInnerLoop(const StepRecord& r, long inner0) {
     if (sc_.perception_mode == PerceptionMode::kIdeal) {
       const PlantState x = plant_->state();
       const ImageMoments s = MomentsFromPose(x.p_NB_N + x.R_NB * sc_.camera_offset_body_m, x.R_NB,
-                                             features_.target_N, features_);
+                                             target_points_N_, features_);
       estimator_->OnMeasurement(sc_.inner_period_s, x.t_s, Vec3(s.s1, s.s2, s.s3));
     }
   }
@@ -366,6 +390,7 @@ void ClosedLoop::PhysicsStep(const RotorCommand& rotors) {
   // Drag through xfrc_applied (the plant's external wrench): MuJoCo 2.2.2's own wind/fluid
   // model has one global wind and no per-axis quadratic drag.
   const PlantState x = plant_->state();
+  MoveTarget(x.t_s);  // the board where it is at the start of the step (contacts, render)
   if (air_.drag_enabled()) {
     const AeroWrench w = air_.Wrench(x.R_NB, x.v_NB_N);
     plant_->SetExternalWrench(w.force_N, w.torque_B);

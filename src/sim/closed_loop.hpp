@@ -91,6 +91,9 @@ class ClosedLoop {
   void UpdateSetpoint(double yaw_m_rad, double t_s);
   /// One physics step with the air's drag wrench.
   void PhysicsStep(const RotorCommand& rotors);
+  /// A moving target to its pose at t_s: in the plant, the rendered scene, the true points and
+  /// the safety monitor (no-op for a static one).
+  void MoveTarget(double t_s);
   /// Simulated time after a number of physics steps.
   double StepTime(long physics_steps) const;
 
@@ -104,7 +107,11 @@ class ClosedLoop {
   std::vector<VehicleContact> contacts_;  ///< scratch: the vehicle's contacts of a step
   std::unique_ptr<vision::BlobTracker> tracker_;
   FeatureParams features_;
-  ImuHistory imu_history_;  ///< attitude at a frame's measurement time
+  TargetMotion target_motion_;
+  TargetState target_;             ///< the board frame T now
+  TargetPointsN target_points_N_;  ///< the disc centres in N now (features_.target_N at rest)
+  int target_body_ = -1;           ///< MuJoCo body of the board (moving targets only)
+  ImuHistory imu_history_;         ///< attitude at a frame's measurement time
   std::unique_ptr<VelocityEstimator> estimator_;
   /// The last valid s4 of a rendered frame and the measured yaw at its time: s4 predicted to
   /// the present by ṡ4 = −ψ̇ (2.28) for estimators that predict the features (in ideal mode the

@@ -52,6 +52,13 @@ void MetricsAccumulator::OnStep(const StepRecord& r) {
   AccumulateOutcome(r);
 }
 
+Vec3 MetricsAccumulator::GoalPosition(const StepRecord& r) const {
+  // Above the disc-centre centroid of the board where it is now (a moving target: T's origin
+  // has moved by p_NT_N; its tilt is left out), at Z*.
+  const Vec3& d = r.target.p_NT_N;
+  return Vec3(p_.target_centre_N.x() + d.x(), p_.target_centre_N.y() + d.y(), d.z() - p_.z_star_m);
+}
+
 void MetricsAccumulator::AccumulateOutcome(const StepRecord& r) {
   const bool valid = r.features.valid;
   if (valid) {
@@ -63,11 +70,16 @@ void MetricsAccumulator::AccumulateOutcome(const StepRecord& r) {
   }
   prev_valid_ = valid;
   // Settled interval: within the success radius and yaw of the goal pose.
-  const Vec3 p_des(p_.target_centre_N.x(), p_.target_centre_N.y(), -p_.z_star_m);
   const double yaw_err = WrapAngle(2.0 * EulerFromRotation(r.truth.R_NB).yaw_rad) / 2.0;
-  const bool within = (r.truth.p_NB_N - p_des).norm() <= p_.success_radius_m &&
+  const bool within = (r.truth.p_NB_N - GoalPosition(r)).norm() <= p_.success_radius_m &&
                       std::fabs(yaw_err) <= p_.success_yaw_rad;
   if (!within) settle_since_ = -1.0;
+  if (p_.target_moving && r.t_s >= p_.tracking_from_s - 1e-9) {
+    const double e = (r.truth.p_NB_N - GoalPosition(r)).norm();
+    track_sq_sum_ += e * e;
+    track_max_ = std::max(track_max_, e);
+    ++track_rows_;
+  }
   if (within && settle_since_ < 0) settle_since_ = r.t_s;
 }
 
@@ -159,8 +171,7 @@ void MetricsAccumulator::AccumulateConvergence(const StepRecord& r) {
   last_valid_converged_ = r.features.valid && converged_since_ >= 0;
   // Wind: largest position deviation from the desired point after the first convergence.
   if (ever_converged_) {
-    const Vec3 p_des(p_.target_centre_N.x(), p_.target_centre_N.y(), -p_.z_star_m);
-    max_dev_after_conv_ = std::max(max_dev_after_conv_, (r.truth.p_NB_N - p_des).norm());
+    max_dev_after_conv_ = std::max(max_dev_after_conv_, (r.truth.p_NB_N - GoalPosition(r)).norm());
   }
 }
 
@@ -175,14 +186,13 @@ nlohmann::ordered_json MetricsAccumulator::Json(const RunSummary& sum) const {
   ordered_json fe = ordered_json::array();
   for (double e : last_error_) fe.push_back(have_error_ ? ordered_json(e) : ordered_json(nullptr));
   j["final_feature_error"] = fe;
-  const Vec2& c = p_.target_centre_N;
-  const Vec3 p_des(c.x(), c.y(), -p_.z_star_m);
-  j["final_position_error_m"] = (last_servo_.truth.p_NB_N - p_des).norm();
+  j["final_position_error_m"] = (last_servo_.truth.p_NB_N - GoalPosition(last_servo_)).norm();
   const double yaw = EulerFromRotation(last_servo_.truth.R_NB).yaw_rad;
   double yaw_err = WrapAngle(2.0 * yaw) / 2.0;  // (−π/2, π/2]
   j["final_yaw_error_rad"] = yaw_err;
   if (landing_started_) {
-    j["landing_position_error_m"] = (last_.truth.p_NB_N.head<2>() - c).norm();
+    j["landing_position_error_m"] =
+        (last_.truth.p_NB_N.head<2>() - GoalPosition(last_).head<2>()).norm();
   }
   j["max_abs_roll_cmd_rad"] = max_roll_;
   j["max_abs_pitch_cmd_rad"] = max_pitch_;
@@ -205,6 +215,11 @@ nlohmann::ordered_json MetricsAccumulator::Json(const RunSummary& sum) const {
   ordered_json rec = ordered_json::array();
   for (double g : gust_recovery_s_) rec.push_back(g >= 0 ? ordered_json(g) : ordered_json(nullptr));
   j["gust_recovery_s"] = rec;
+  if (p_.target_moving) {
+    j["tracking_error_rms_m"] =
+        track_rows_ ? ordered_json(std::sqrt(track_sq_sum_ / track_rows_)) : ordered_json(nullptr);
+    j["tracking_error_max_m"] = track_rows_ ? ordered_json(track_max_) : ordered_json(nullptr);
+  }
   j["observer_error_rms_mps"] = obs_n_ ? std::sqrt(obs_err_sq_ / obs_n_) : 0.0;
   j["observer_error_max_mps"] = obs_err_max_;
   j["measurement_age_mean_s"] = age_n_ ? nlohmann::json(age_sum_s_ / age_n_) : nlohmann::json();

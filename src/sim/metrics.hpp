@@ -5,7 +5,8 @@
 //   convergence_time_s   is the time of the first step after which every step with a valid
 //                        measurement has |e|∞ < tol (null when not converged);
 //   final_feature_error  e at the last step with a valid measurement (nulls if none);
-//   final_position_error_m  ‖p_NB_N − p*‖ at the end, p* = (disc-centre centroid, −Z*);
+//   final_position_error_m  ‖p_NB_N − p*‖ at the end, p* = (disc-centre centroid, −Z*), moved
+//                    with a moving board (StepRecord::target);
 //   final_yaw_error_rad  ψ − β at the end wrapped to (−π/2, π/2] (the target is symmetric
 //                        under a half turn; β = 0: board long axis along n1);
 //   max_abs_roll_cmd_rad, max_abs_pitch_cmd_rad  largest |φ_d|, |θ_d| while servoing;
@@ -84,6 +85,10 @@ struct MetricsParams {
   double outer_period_s = 0.03;          ///< Ts: the time one step stands for
   double ground_depth_m = 0.002;         ///< ground plane below z_N = 0 (altitude reference)
   bool servoing_task = true;             ///< false: the inner-loop study (outcome no_servoing)
+  /// A moving target (issue 17): also tracking_error_rms_m / _max_m, the position error
+  /// relative to the goal above the moving board over t ≥ tracking_from_s.
+  bool target_moving = false;
+  double tracking_from_s = 0.0;
 };
 
 class MetricsAccumulator final : public StepObserver {
@@ -102,6 +107,8 @@ class MetricsAccumulator final : public StepObserver {
   void AccumulateConvergence(const StepRecord& r);
   /// Altitude, speed, target loss and re-acquisition, the settled interval.
   void AccumulateOutcome(const StepRecord& r);
+  /// p* of a row: above the board's disc-centre centroid where the board is then, at Z*.
+  Vec3 GoalPosition(const StepRecord& r) const;
   /// Within the success radius for the last settle_window_s of the servoing.
   bool Settled() const;
   /// The outcome rule of the header from what was accumulated.
@@ -114,6 +121,8 @@ class MetricsAccumulator final : public StepObserver {
   std::vector<double> gust_recovery_s_;
   bool ever_converged_ = false;
   double max_dev_after_conv_ = 0.0;
+  double track_sq_sum_ = 0.0, track_max_ = 0.0;  // tracking error over t ≥ tracking_from_s
+  long track_rows_ = 0;
   StepRecord last_, last_servo_;
   double max_roll_ = 0, max_pitch_ = 0, min_margin_ = 1e300, converged_since_ = -1;
   bool any_point_ = false, have_error_ = false, last_valid_converged_ = false;

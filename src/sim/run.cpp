@@ -38,6 +38,8 @@ MetricsParams MetricsParamsOf(const Scenario& s, std::vector<double> gust_ends) 
   m.outer_period_s = s.outer_period_s;
   m.ground_depth_m = s.safety.ground_depth_m;
   m.servoing_task = s.controller_type != ControllerType::kAttitudeSquareWave;
+  m.target_moving = s.target_motion.moving();
+  m.tracking_from_s = 0.5 * s.duration_s;
   return m;
 }
 
@@ -56,6 +58,7 @@ RunResult RunScenario(const Scenario& scenario, const RunOptions& options) {
   lo.frames_every = scenario.frames_every;
   lo.outer_period_s = scenario.outer_period_s;
   lo.camera = scenario.camera;
+  lo.target_columns = scenario.target_motion.moving();
   LogWriter log(dir, lo);
   MetricsAccumulator metrics(MetricsParamsOf(scenario, loop.gust_end_times_s()));
   Tee tee;

@@ -10,18 +10,22 @@
 
 namespace ibvs {
 
-std::string LogCsvHeader() {
-  return "t,x,y,z,roll,pitch,yaw,vn_x,vn_y,vn_z,v1,v2,v3,p,q,r,status,controller,solver_failed,"
-         "solver_iterations,"
-         "roll_max,pitch_max,scaling_factor,s1,s2,s3,s4,"
-         "v1_hat,v2_hat,v3_hat,psi_rate_d,f1_d,f2_d,f3_d,phi_d,theta_d,psi_d,thrust_d,"
-         "rotor1,rotor2,rotor3,rotor4,wind_n,wind_e,wind_d,"
-         "pt1_col,pt1_row,pt2_col,pt2_row,pt3_col,pt3_row,pt4_col,pt4_row,"
-         "vp1_u,vp1_n,vp2_u,vp2_n,vp3_u,vp3_n,vp4_u,vp4_n,"
-         "vsens1,vsens2,vsens3,acc_b1,acc_b2,acc_b3,t_meas,meas_age";
+std::string LogCsvHeader(bool target_columns) {
+  return std::string(
+             "t,x,y,z,roll,pitch,yaw,vn_x,vn_y,vn_z,v1,v2,v3,p,q,r,status,controller,solver_failed,"
+             "solver_iterations,"
+             "roll_max,pitch_max,scaling_factor,s1,s2,s3,s4,"
+             "v1_hat,v2_hat,v3_hat,psi_rate_d,f1_d,f2_d,f3_d,phi_d,theta_d,psi_d,thrust_d,"
+             "rotor1,rotor2,rotor3,rotor4,wind_n,wind_e,wind_d,"
+             "pt1_col,pt1_row,pt2_col,pt2_row,pt3_col,pt3_row,pt4_col,pt4_row,"
+             "vp1_u,vp1_n,vp2_u,vp2_n,vp3_u,vp3_n,vp4_u,vp4_n,"
+             "vsens1,vsens2,vsens3,acc_b1,acc_b2,acc_b3,t_meas,meas_age") +
+         (target_columns ? ",target_n,target_e,target_d,target_vn,target_ve,target_vd,target_roll,"
+                           "target_pitch"
+                         : "");
 }
 
-std::string LogCsvRow(const StepRecord& r) {
+std::string LogCsvRow(const StepRecord& r, bool target_columns) {
   const EulerRPY eta = EulerFromRotation(r.truth.R_NB);
   CsvRow l;
   l << r.t_s;
@@ -70,6 +74,13 @@ std::string LogCsvRow(const StepRecord& r) {
   const double t_meas = r.features_used.valid ? r.features_used.t_s : kNaN;
   l << t_meas;
   l << r.t_s - t_meas;
+  if (target_columns) {
+    for (int i = 0; i < 3; ++i) l << r.target.p_NT_N[i];
+    for (int i = 0; i < 3; ++i) l << r.target.v_NT_N[i];
+    const EulerRPY e = EulerFromRotation(r.target.R_NT);
+    l << e.roll_rad;
+    l << e.pitch_rad;
+  }
   return l.str();
 }
 
@@ -116,11 +127,11 @@ FrameSinkOptions SinkOptions(const LogOptions& o) {
 
 LogWriter::LogWriter(OutputDir& dir, const LogOptions& options)
     : dir_(dir), options_(options), csv_(dir.Open("log.csv")), frames_(dir, SinkOptions(options)) {
-  csv_ << LogCsvHeader() << '\n';
+  csv_ << LogCsvHeader(options.target_columns) << '\n';
 }
 
 void LogWriter::OnStep(const StepRecord& r) {
-  csv_ << LogCsvRow(r) << '\n';
+  csv_ << LogCsvRow(r, options_.target_columns) << '\n';
   dir_.Check(csv_, "log.csv");
   if (frames_.enabled() && r.frame && r.step % options_.frames_every == 0) {
     frames_.Write(r.step / options_.frames_every,

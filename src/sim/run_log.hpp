@@ -15,18 +15,22 @@
 namespace ibvs {
 
 /// The log.csv header (column names, in order).
-std::string LogCsvHeader();
+/// With `target_columns` (a moving target), 8 more columns: the board frame's position
+/// target_n, target_e, target_d (m, N), velocity target_vn, target_ve, target_vd (m/s) and tilt
+/// target_roll, target_pitch (rad). Static targets keep the columns of before.
+std::string LogCsvHeader(bool target_columns = false);
 /// One log.csv row (no newline).
-std::string LogCsvRow(const StepRecord& r);
+std::string LogCsvRow(const StepRecord& r, bool target_columns = false);
 /// The frame in colour with the detected points (green; orange where completed), the
 /// virtual-plane points (blue crosses), the extraction status, the law and the FOV margin.
 cv::Mat OverlayImage(const StepRecord& r, const CameraIntrinsics& K);
 
 struct LogOptions {
-  bool frames = false;   ///< frames/NNNNNN.png
-  bool video = false;    ///< video.mp4
-  bool overlay = false;  ///< draw the overlay on frames and video
-  int frames_every = 1;  ///< write every n-th camera frame
+  bool frames = false;          ///< frames/NNNNNN.png
+  bool video = false;           ///< video.mp4
+  bool overlay = false;         ///< draw the overlay on frames and video
+  int frames_every = 1;         ///< write every n-th camera frame
+  bool target_columns = false;  ///< the moving target's columns (LogCsvHeader)
   double outer_period_s = 0.03;
   CameraIntrinsics camera;
 };

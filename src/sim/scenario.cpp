@@ -89,6 +89,29 @@ void VisitTarget(Scenario& s, V& v) {
   v.Pair("target.board_size_m", s.target.board_length_m, s.target.board_width_m, Positive);
   v.Num("target.disc_radius_m", s.target.disc_radius_m, Positive);
   v.Points("target.disc_centres_ned", s.target.disc_centres_N);
+  // Motion of the board (target/target_motion.hpp); checked as a whole by ValidateTarget
+  TargetMotionParams& m = s.target_motion;
+  v.Enum("target.motion.type", m.type);
+  v.Vec("target.motion.velocity_ned_mps", m.velocity_ned_mps, AnyFinite);
+  std::vector<std::array<double, 2>> wp;
+  for (const Vec2& w : m.waypoints_ne_m) wp.push_back({w.x(), w.y()});
+  v.Rows("target.motion.waypoints_ne_m", wp, "a list of [n, e] pairs (m)");
+  m.waypoints_ne_m.clear();
+  for (const auto& w : wp) m.waypoints_ne_m.emplace_back(w[0], w[1]);
+  v.Num("target.motion.speed_mps", m.speed_mps, AnyFinite);
+  v.Num("target.motion.accel_mps2", m.accel_mps2, Positive);
+  v.Vec("target.motion.circle_centre_ne_m", m.circle_centre_ne_m, AnyFinite);
+  v.Num("target.motion.speed_std_mps", m.speed_std_mps, NonNegative);
+  v.Num("target.motion.correlation_time_s", m.correlation_time_s, Positive);
+  for (auto [key, sines] : {std::pair{"target.motion.heave_m", &m.heave_m},
+                            std::pair{"target.motion.roll_rad", &m.roll_rad},
+                            std::pair{"target.motion.pitch_rad", &m.pitch_rad}}) {
+    std::vector<std::array<double, 3>> rows;
+    for (const Sinusoid& q : *sines) rows.push_back({q.amplitude, q.frequency_hz, q.phase_rad});
+    v.Rows(key, rows, "a list of [amplitude, frequency_hz, phase_rad] triples");
+    sines->clear();
+    for (const auto& r : rows) sines->push_back({r[0], r[1], r[2]});
+  }
 }
 
 template <class V>
@@ -511,6 +534,17 @@ class Loader {
       }
     }
   }
+  template <size_t K>
+  void Rows(const std::string& path, std::vector<std::array<double, K>>& out, const char* what) {
+    if (YAML::Node n = Find(path)) {
+      if (!n.IsSequence()) Fail(path, what, n);
+      out.assign(n.size(), {});
+      for (size_t k = 0; k < n.size(); ++k) {
+        if (!n[k].IsSequence() || n[k].size() != K) Fail(path, what, n[k]);
+        for (size_t i = 0; i < K; ++i) out[k][i] = ToDouble(path, n[k][i], AnyFinite, what);
+      }
+    }
+  }
   void Points(const std::string& path, std::array<Vec2, kNumTargetPoints>& out) {
     if (YAML::Node n = Find(path)) {
       const char* what = "a list of 4 [x, y] pairs (m)";
@@ -618,6 +652,10 @@ struct KeyCollector {
     keys.insert(p);
   }
   template <class... A>
+  void Rows(const std::string& p, A&&...) {
+    keys.insert(p);
+  }
+  template <class... A>
   void Bounds(const std::string& p, A&&...) {
     keys.insert(p);
   }
@@ -697,6 +735,16 @@ struct YamlWriter {
     for (size_t i = 0; i < bursts.size(); ++i) {
       s += std::string(i ? ", " : "") + "{start_s: " + FormatDouble(bursts[i].start_s) +
            ", duration_s: " + FormatDouble(bursts[i].duration_s) + "}";
+    }
+    Key(p, s + "]");
+  }
+  template <size_t K>
+  void Rows(const std::string& p, std::vector<std::array<double, K>>& rows, const char*) {
+    std::string s = "[";
+    for (size_t k = 0; k < rows.size(); ++k) {
+      s += std::string(k ? ", " : "") + "[";
+      for (size_t i = 0; i < K; ++i) s += (i ? ", " : "") + FormatDouble(rows[k][i]);
+      s += "]";
     }
     Key(p, s + "]");
   }
@@ -874,7 +922,18 @@ void ValidateSensorsAndFiles(const Scenario& s, const std::string& source) {
 }
 
 /// Checks that involve several keys or the file system.
+/// The target motion as a whole (target/target_motion.hpp names the parameter at fault).
+void ValidateTarget(const Scenario& s, const std::string& source) {
+  const std::string e = s.target_motion.Invalid();
+  if (!e.empty()) {
+    const size_t colon = e.find(':');
+    FailKey(source, "target.motion." + e.substr(0, colon),
+            e.substr(colon + 2) + " (target.motion.type: " + NameOf(s.target_motion.type) + ")");
+  }
+}
+
 void ValidateScenario(const Scenario& s, const std::string& source) {
+  ValidateTarget(s, source);
   ValidateRatesVehicleAndStart(s, source);
   ValidateControllers(s, source);
   ValidateSensorsAndFiles(s, source);
@@ -922,6 +981,16 @@ const EnumNames<ControllerType>& Names(ControllerType) {
       {"empc", ControllerType::kEmpc},
       {"hover", ControllerType::kHover},
       {"attitude_square_wave", ControllerType::kAttitudeSquareWave}};
+  return n;
+}
+const EnumNames<TargetMotionType>& Names(TargetMotionType) {
+  static const EnumNames<TargetMotionType> n{
+      {"static", TargetMotionType::kStatic},
+      {"constant_velocity", TargetMotionType::kConstantVelocity},
+      {"waypoints", TargetMotionType::kWaypoints},
+      {"circle", TargetMotionType::kCircle},
+      {"random_walk", TargetMotionType::kRandomWalk},
+      {"ship_deck", TargetMotionType::kShipDeck}};
   return n;
 }
 const EnumNames<PerceptionMode>& Names(PerceptionMode) {
@@ -1042,6 +1111,8 @@ Scenario ParseScenario(const std::string& yaml_text, const std::string& source,
   }
   s.imu.gravity_mps2 = s.gravity_mps2;
   s.safety.target_centre_N = s.target.centroid_N();
+  s.target_motion.dt_s = s.physics_dt_s;
+  s.target_motion.seed = MixSeed(s.seed, 0x74617267ULL);  // "targ"
   s.inner_loop.inertia_B = s.inertia_diag_kgm2.asDiagonal();
   ValidateScenario(s, source);
   return s;

@@ -33,6 +33,7 @@
 #include "sensing/velocity_sensor.hpp"
 #include "sim/command_queue.hpp"
 #include "sim/fault_injection.hpp"
+#include "target/target_motion.hpp"
 
 namespace ibvs {
 
@@ -64,6 +65,7 @@ template <class E>
 using EnumNames = std::vector<EnumName<E>>;
 const EnumNames<ControllerType>& Names(ControllerType);
 const EnumNames<PerceptionMode>& Names(PerceptionMode);
+const EnumNames<TargetMotionType>& Names(TargetMotionType);
 const EnumNames<VelocitySource>& Names(VelocitySource);
 const EnumNames<ObserverType>& Names(ObserverType);
 const EnumNames<OffsetCompensation>& Names(OffsetCompensation);
@@ -114,6 +116,9 @@ struct Scenario {
 
   // ---- Target (§3.8.1) ----
   TargetGeometry target;  ///< board size, disc radius, disc centres
+  /// Scripted motion of the board (issue 17); static by default. dt_s and seed are set by the
+  /// loader (the physics step; a stream of `seed`).
+  TargetMotionParams target_motion;
 
   // ---- Camera (§3.8.1) ----
   bool camera_enabled = true;                ///< false: no rendering at all

@@ -7,6 +7,7 @@
 #include "features/feature_pipeline.hpp"
 #include "safety/safety_monitor.hpp"
 #include "sensing/renderer.hpp"
+#include "target/target_motion.hpp"
 
 namespace ibvs {
 
@@ -15,8 +16,9 @@ struct StepRecord {
   long step = 0;
   double t_s = 0.0;
   PlantState truth;              ///< true state at the instant
-  Vec3 v_V_true = Vec3::Zero();  ///< true velocity expressed in V
+  Vec3 v_V_true = Vec3::Zero();  ///< true velocity relative to the board, expressed in V
   Vec3 wind_N = Vec3::Zero();    ///< air velocity at the vehicle, m/s in N
+  TargetState target;            ///< true pose and velocity of the board frame T (N)
   ImuReading imu;
   VelocityMeasurement velocity_sensor;  ///< onboard velocity sensor (V frame)
   const CameraFrame* frame = nullptr;   ///< frame delivered at this instant (null: none)

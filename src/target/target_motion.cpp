@@ -74,9 +74,9 @@ std::string TargetMotionParams::Invalid() const {
       return "";
     case TargetMotionType::kShipDeck: {
       if (!velocity_ned_mps.allFinite()) return "velocity_ned_mps: expected finite values";
-      std::string e = InvalidSines(heave_m, "heave", INFINITY);
-      if (e.empty()) e = InvalidSines(roll_rad, "roll", 0.5 * M_PI);
-      if (e.empty()) e = InvalidSines(pitch_rad, "pitch", 0.5 * M_PI);
+      std::string e = InvalidSines(heave_m, "heave_m", INFINITY);
+      if (e.empty()) e = InvalidSines(roll_rad, "roll_rad", 0.5 * M_PI);
+      if (e.empty()) e = InvalidSines(pitch_rad, "pitch_rad", 0.5 * M_PI);
       return e;
     }
   }

@@ -133,6 +133,57 @@ TEST(Perception, RenderedFeaturesMatchIdealOnTiltedViews) {
   }
 }
 
+// A board moved kinematically (a moving target, issue 17: the plant's and the renderer's body
+// poses) is rendered where it is: the extracted points match the projection of the moved disc
+// centres P_k = p_NT + R_NT (x_k, y_k, 0) within 1 px, translated and on a tilted, heaving
+// deck, and the features of a translated level board equal those of the vehicle moved the
+// other way.
+TEST(Perception, MovedBoardIsRenderedAtItsPose) {
+  Scene scene(1400);
+  const int target = mj_name2id(scene.plant.model(), mjOBJ_BODY, "target");
+  ASSERT_GE(target, 0);
+  struct Case {
+    Vec3 p_NT;
+    EulerRPY tilt;
+  };
+  for (const Case& c : {Case{Vec3(0.7, -0.4, 0.0), {0.0, 0.0, 0.0}},
+                        Case{Vec3(-0.2, 0.3, -0.15), {5.0 * M_PI / 180, -3.0 * M_PI / 180, 0.0}}}) {
+    const Mat3 R_NT = RotationFromEuler(c.tilt);
+    scene.plant.SetTargetPose(c.p_NT, R_NT);
+    scene.renderer->SetBodyPose(target, QuadrotorPlant::TargetBodyPose(c.p_NT, R_NT));
+    const Vec3 p_NB = c.p_NT + Vec3(-0.3, 0.2, -1.8);
+    const cv::Mat img = scene.Render(p_NB, {0.1, -0.05, 0.4});
+    const TargetPointsPx pts = vision::ExtractTargetPoints(img);
+    ASSERT_EQ(pts.status, ExtractionStatus::kFound);
+    double worst = 0.0;
+    for (const Vec2& q : pts.point_px) {
+      double best = 1e9;
+      for (const Vec2& d : scene.plant.params().target.disc_centres_N) {
+        const Vec3 P_N = c.p_NT + R_NT * Vec3(d.x(), d.y(), 0.0);
+        best = std::min(
+            best,
+            (q - ProjectToPixel(scene.K, scene.pose_R.transpose() * (P_N - scene.pose_p))).norm());
+      }
+      worst = std::max(worst, best);
+    }
+    EXPECT_LT(worst, 1.0);
+    if (c.tilt.roll_rad == 0.0) {  // level: the relative pose is what the features see
+      const ImageMoments moved = ComputeFeatures(pts, {0.1, -0.05, 0.4}, Features(scene.K)).s;
+      scene.plant.SetTargetPose(Vec3::Zero(), Mat3::Identity());
+      scene.renderer->SetBodyPose(target,
+                                  QuadrotorPlant::TargetBodyPose(Vec3::Zero(), Mat3::Identity()));
+      const cv::Mat still = scene.Render(p_NB - c.p_NT, {0.1, -0.05, 0.4});
+      const ImageMoments rest =
+          ComputeFeatures(vision::ExtractTargetPoints(still), {0.1, -0.05, 0.4}, Features(scene.K))
+              .s;
+      EXPECT_NEAR(moved.s1, rest.s1, 1e-3);
+      EXPECT_NEAR(moved.s2, rest.s2, 1e-3);
+      EXPECT_NEAR(moved.s3, rest.s3, 1e-3);
+      EXPECT_NEAR(moved.s4, rest.s4, 1e-3);
+    }
+  }
+}
+
 // ---- Robustness: correct points within a stated tolerance, or a clear "not found" -------------
 
 TEST(PerceptionRobustness, BrighterAndDarkerLighting) {

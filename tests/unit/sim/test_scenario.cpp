@@ -114,6 +114,26 @@ TEST(Scenario, ImpossibleValuesAreRejected) {
             "");
   ExpectMentions(ErrorOf("controller: {nmpc: {move_block_stages: 0}}\n"),
                  {"controller.nmpc.move_block_stages", ">= 1"});
+  // Target motion (issue 17): the key at fault, what was expected and the motion type
+  ExpectMentions(ErrorOf("target: {motion: {type: spiral}}\n"),
+                 {"target.motion.type",
+                  "static, constant_velocity, waypoints, circle, "
+                  "random_walk, ship_deck",
+                  "spiral"});
+  ExpectMentions(ErrorOf("target: {motion: {type: waypoints}}\n"),
+                 {"target.motion.waypoints_ne_m", "at least one waypoint", "waypoints"});
+  ExpectMentions(ErrorOf("target: {motion: {waypoints_ne_m: [[1, 2, 3]]}}\n"),
+                 {"target.motion.waypoints_ne_m", "[n, e] pairs"});
+  ExpectMentions(ErrorOf("target: {motion: {type: circle, circle_centre_ne_m: [0, 0]}}\n"),
+                 {"target.motion.circle_centre_ne_m", "away from the start", "circle"});
+  ExpectMentions(ErrorOf("target: {motion: {type: ship_deck, roll_rad: [[1, 0.1, 0], [0.6, 0.2, "
+                         "0]]}}\n"),
+                 {"target.motion.roll_rad", "below pi/2", "ship_deck"});
+  ExpectMentions(ErrorOf("target: {motion: {type: random_walk, correlation_time_s: 0}}\n"),
+                 {"target.motion.correlation_time_s", "> 0"});
+  EXPECT_EQ(ErrorOf("target: {motion: {type: ship_deck, heave_m: [[0.2, 0.2, 0]], roll_rad: "
+                    "[[0.087, 0.1, 0]]}}\n"),
+            "");
   ExpectMentions(
       ErrorOf("observer: {type: kalman}\n"),
       {"observer.type", "one of: high_gain, high_gain_delay_compensated, ekf", "kalman"});
