@@ -103,6 +103,7 @@ void VisitTarget(Scenario& s, V& v) {
   v.Vec("target.motion.circle_centre_ne_m", m.circle_centre_ne_m, AnyFinite);
   v.Num("target.motion.speed_std_mps", m.speed_std_mps, NonNegative);
   v.Num("target.motion.correlation_time_s", m.correlation_time_s, Positive);
+  v.Num("target.motion.height_m", m.height_m, NonNegative);
   for (auto [key, sines] : {std::pair{"target.motion.heave_m", &m.heave_m},
                             std::pair{"target.motion.roll_rad", &m.roll_rad},
                             std::pair{"target.motion.pitch_rad", &m.pitch_rad}}) {

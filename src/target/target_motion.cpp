@@ -83,8 +83,13 @@ std::string TargetMotionParams::Invalid() const {
   return "type: unknown";
 }
 
+std::string TargetMotionParams::InvalidHeight() const {
+  return height_m >= 0.0 && std::isfinite(height_m) ? "" : "height_m: expected >= 0";
+}
+
 TargetMotion::TargetMotion(const TargetMotionParams& params) : p_(params), rng_(params.seed) {
-  const std::string e = p_.Invalid();
+  std::string e = p_.InvalidHeight();
+  if (e.empty()) e = p_.Invalid();
   if (!e.empty()) throw std::invalid_argument("target motion: " + e);
   if (p_.type == TargetMotionType::kWaypoints) {
     // Trapezoidal profile from rest to rest on each segment; triangular when it is too short
@@ -113,6 +118,12 @@ TargetMotion::TargetMotion(const TargetMotionParams& params) : p_(params), rng_(
 }
 
 TargetState TargetMotion::At(double t_s) {
+  TargetState x = Motion(t_s);
+  x.p_NT_N.z() -= p_.height_m;
+  return x;
+}
+
+TargetState TargetMotion::Motion(double t_s) {
   TargetState x;
   x.t_s = t_s;
   switch (p_.type) {
@@ -182,7 +193,8 @@ TargetState TargetMotion::Waypoints(double t_s) const {
 
 TargetState TargetMotion::RandomWalk(double t_s) {
   const double dt = p_.dt_s, tau = p_.correlation_time_s;
-  const long n = static_cast<long>(std::floor(t_s / dt + 1e-9));
+  // (the plant's clock accumulates rounding: a time a few ulps below a grid point is that point)
+  const long n = static_cast<long>(std::floor(t_s / dt + 1e-6));
   if (n < rw_n_) throw std::logic_error("target motion: random walk asked for an earlier time");
   // Exact OU step: v' = a v + σ √(1 − a²) ξ; p' = p + dt (v + v')/2.
   const double a = std::exp(-dt / tau), b = p_.speed_std_mps * std::sqrt(1.0 - a * a);

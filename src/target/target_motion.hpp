@@ -23,7 +23,8 @@
 //   ship_deck         heave, roll and pitch as sums of sinusoids (amplitudes, frequencies in Hz,
 //                     phases) on top of an optional constant velocity (the ship's way):
 //                     p = v t + (0, 0, −Σ a_i sin(2π f_i t + φ_i)) (positive heave = up),
-//                     R_NT = Rx(φ(t)) Ry(θ(t))… as RotationFromEuler(φ, θ, 0) of (2.1).
+//                     R_NT = RotationFromEuler(φ(t), θ(t), 0) of (2.1).
+// `height_m` lifts every motion (p_z −= height_m): a board above the ground plane.
 // Velocities are the exact time derivatives of the positions (tests/unit/target compare them
 // with central differences), and ω_T the angular velocity of T in T.
 #pragma once
@@ -70,10 +71,14 @@ struct TargetMotionParams {
   std::uint64_t seed = 1;
   // ship deck (heave positive up, roll and pitch in rad)
   std::vector<Sinusoid> heave_m, roll_rad, pitch_rad;
+  /// Every motion: the board this high above its rest pose (m, ≥ 0), e.g. a deck above the
+  /// ground plane, which would otherwise hide a board that heaves or tilts below z_N = 0.
+  double height_m = 0.0;
 
   /// "" when the parameters are usable, else what is wrong (the parameter's name first).
   std::string Invalid() const;
-  bool moving() const { return type != TargetMotionType::kStatic; }
+  std::string InvalidHeight() const;
+  bool moving() const { return type != TargetMotionType::kStatic || height_m != 0.0; }
 };
 
 /// Truth of the board frame T at one time.
@@ -101,6 +106,7 @@ class TargetMotion {
   const TargetMotionParams& params() const { return p_; }
 
  private:
+  TargetState Motion(double t_s);  // without height_m
   TargetState Waypoints(double t_s) const;
   TargetState RandomWalk(double t_s);
 

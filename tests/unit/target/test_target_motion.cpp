@@ -73,6 +73,17 @@ TEST(TargetMotion, EveryMotionStartsAtTheStaticPose) {
   const TargetState x = TargetMotion(s).At(12.0);
   EXPECT_EQ(x.p_NT_N, Vec3::Zero());
   EXPECT_EQ(x.v_NT_N, Vec3::Zero());
+  EXPECT_FALSE(s.moving());
+  // height_m lifts every motion (and makes a static board a moved one)
+  s.height_m = 0.5;
+  EXPECT_TRUE(s.moving());
+  EXPECT_EQ(TargetMotion(s).At(3.0).p_NT_N, Vec3(0.0, 0.0, -0.5));
+  TargetMotionParams d = Deck();
+  d.height_m = 0.5;
+  EXPECT_NEAR(TargetMotion(d).At(2.0).p_NT_N.z() - TargetMotion(Deck()).At(2.0).p_NT_N.z(), -0.5,
+              1e-15);
+  s.height_m = -0.1;
+  EXPECT_THROW(TargetMotion{s}, std::invalid_argument);
 }
 
 TEST(TargetMotion, CircleKeepsItsRadiusAndSpeed) {
