@@ -2,11 +2,15 @@
 
 namespace ibvs {
 
-OuterCommand LandingCommand(const LandingParams& p, const Vec3& v_V) {
+OuterCommand LandingCommand(const LandingParams& p, const Vec3& v_V, const Vec2* offset_V) {
   OuterCommand u;
   u.psi_rate_d = 0.0;
   u.f_V = Vec3(-p.velocity_gain_per_s * v_V.x(), -p.velocity_gain_per_s * v_V.y(),
                p.velocity_gain_per_s * (p.descent_rate_mps - v_V.z()));
+  if (p.position_gain_per_s2 > 0.0 && offset_V != nullptr) {
+    u.f_V.x() += p.position_gain_per_s2 * offset_V->x();
+    u.f_V.y() += p.position_gain_per_s2 * offset_V->y();
+  }
   return u;
 }
 

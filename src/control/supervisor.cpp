@@ -39,7 +39,15 @@ OuterCommand Supervisor::Compute(const OuterLoopInput& in) {
     return u;
   }
   // Landing: the descent law until touchdown.
-  const OuterCommand u = LandingCommand(params_.landing, in.velocity.v_V);
+  // The target's offset for the centring term: measured, else dead-reckoned (landing.hpp)
+  if (in.features.valid) {
+    landing_offset_V_ = params_.z_star_m * Vec2(in.features.s.s1, in.features.s.s2);
+    have_landing_offset_ = true;
+  } else if (have_landing_offset_) {
+    landing_offset_V_ -= params_.outer_period_s * in.velocity.v_V.head<2>();
+  }
+  const OuterCommand u = LandingCommand(params_.landing, in.velocity.v_V,
+                                        have_landing_offset_ ? &landing_offset_V_ : nullptr);
   if (in.height_above_ground_m < params_.landing.touchdown_height_m) phase_ = Phase::kLanded;
   diag_ = {};
   diag_.mode = phase_ == Phase::kLanded ? "landed" : "landing";

@@ -38,6 +38,7 @@ struct SupervisorParams {
   LostTargetParams lost_target;
   bool square_wave_study = false;  ///< §3.8.5: square-wave η_d instead of servoing
   SquareWaveReferenceParams square_wave;
+  double z_star_m = 1.0;         ///< Z* of (2.30) (the landing's centring term)
   double mass_kg = 1.2;          ///< m of (3.23)
   double gravity_mps2 = 9.8;     ///< g of (3.23)
   double outer_period_s = 0.03;  ///< Ts of (3.24)
@@ -70,6 +71,8 @@ class Supervisor final : public OuterLoopController {
   std::unique_ptr<OuterLoopController> servo_;
   Phase phase_ = Phase::kServoing;
   double terminated_at_s_ = -1.0;
+  Vec2 landing_offset_V_ = Vec2::Zero();  // target offset from the vehicle in V (landing)
+  bool have_landing_offset_ = false;
   LostTargetLaw lost_;
   OuterLoopDiagnostics diag_;
 };

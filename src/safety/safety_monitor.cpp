@@ -38,8 +38,11 @@ void SafetyMonitor::Step(const PlantState& x, const std::vector<VehicleContact>&
     e.t_s = x.t_s;
     e.surface = surface;
     e.p_NB_N = x.p_NB_N;
-    e.normal_speed_mps = x.v_NB_N.z();
-    e.tangential_speed_mps = x.v_NB_N.head<2>().norm();
+    // On the board: relative to it (a moving deck); elsewhere: over the ground
+    const bool on_board = surface == "board" || surface.rfind("disc", 0) == 0;
+    const Vec3 v = on_board ? Vec3(x.v_NB_N - target_velocity_N_) : x.v_NB_N;
+    e.normal_speed_mps = v.z();
+    e.tangential_speed_mps = v.head<2>().norm();
     e.roll_rad = eta.roll_rad;
     e.pitch_rad = eta.pitch_rad;
     return e;
@@ -53,7 +56,10 @@ void SafetyMonitor::Step(const PlantState& x, const std::vector<VehicleContact>&
                         e.tangential_speed_mps <= p_.touchdown_max_tangential_speed_mps &&
                         tilt <= p_.touchdown_max_tilt_rad;
     if (landing_commanded && gentle) e.kind = ImpactEvent::Kind::kTouchdown;
-    Record(e);
+    // A landed vehicle that loses and regains contact gently (a heaving deck) has not touched
+    // down again: only the first touchdown of a landing is an event
+    if (e.kind != ImpactEvent::Kind::kTouchdown || !touched_down_) Record(e);
+    touched_down_ = touched_down_ || e.kind == ImpactEvent::Kind::kTouchdown;
   }
   in_contact_ = !contacts.empty();
 

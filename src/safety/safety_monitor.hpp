@@ -74,9 +74,13 @@ class SafetyMonitor {
   /// One physics step: `x` the state at the pose whose contacts are `contacts`.
   void Step(const PlantState& x, const std::vector<VehicleContact>& contacts,
             bool landing_commanded);
-  /// Where the target has moved to (its frame's origin, n and e in N, m): the fly-away
-  /// distance is measured from target_centre_N + offset.
-  void SetTargetOffset(const Vec2& offset_N) { target_offset_N_ = offset_N; }
+  /// Where a moving target is (its frame's origin in N, m) and its velocity (m/s): the fly-away
+  /// distance is measured from target_centre_N + the horizontal offset, and a contact with the
+  /// board ("board" or a "disc" geom) has its speeds relative to the board's velocity.
+  void SetTargetMotion(const Vec3& offset_N, const Vec3& velocity_N) {
+    target_offset_N_ = offset_N.head<2>();
+    target_velocity_N_ = velocity_N;
+  }
   /// True once the run must end (crash with on_crash stop, or fly-away).
   bool stop_requested() const { return !report_.stop_reason.empty(); }
   const SafetyReport& report() const { return report_; }
@@ -87,8 +91,9 @@ class SafetyMonitor {
 
   SafetyParams p_;
   Vec2 target_offset_N_ = Vec2::Zero();
+  Vec3 target_velocity_N_ = Vec3::Zero();
   SafetyReport report_;
-  bool in_contact_ = false, below_floor_ = false;
+  bool in_contact_ = false, below_floor_ = false, touched_down_ = false;
 };
 
 }  // namespace ibvs

@@ -161,6 +161,27 @@ ClosedLoop::ClosedLoop(const Scenario& scenario)
   }
 }
 
+bool ClosedLoop::OverMovingBoard(const Vec3& p_NB_N, double* height_m) const {
+  if (target_body_ < 0) return false;
+  const Vec3 p_T = target_.R_NT.transpose() * (p_NB_N - target_.p_NT_N);
+  *height_m = -p_T.z();
+  return std::fabs(p_T.x()) <= 0.5 * sc_.target.board_length_m &&
+         std::fabs(p_T.y()) <= 0.5 * sc_.target.board_width_m;
+}
+
+double ClosedLoop::HeightAboveSurface(const Vec3& p_NB_N) const {
+  double h = 0.0;
+  return OverMovingBoard(p_NB_N, &h) ? h : -p_NB_N.z() - sc_.safety.ground_depth_m;
+}
+
+PlantState ClosedLoop::SensedOverSurface(const PlantState& x) const {
+  double h = 0.0;
+  if (!OverMovingBoard(x.p_NB_N, &h)) return x;
+  PlantState rel = x;
+  rel.v_NB_N -= target_.v_NT_N;
+  return rel;
+}
+
 void ClosedLoop::MoveTarget(double t_s) {
   if (target_body_ < 0) return;
   target_ = target_motion_.At(t_s);
@@ -172,7 +193,7 @@ void ClosedLoop::MoveTarget(double t_s) {
   for (int k = 0; k < kNumTargetPoints; ++k) {
     target_points_N_[k] = target_.PointN(features_.target_N[k]);
   }
-  safety_.SetTargetOffset(target_.p_NT_N.head<2>());
+  safety_.SetTargetMotion(target_.p_NT_N, target_.v_NT_N);
 }
 
 ClosedLoop::~ClosedLoop() = default;
@@ -252,7 +273,7 @@ StepRecord ClosedLoop::Sense(long k, double t_s) {
       Rz(EulerFromRotation(r.truth.R_NB).yaw_rad).transpose() * (r.truth.v_NB_N - r.target.v_NT_N);
   r.imu = imu_.Measure(r.truth);
   imu_history_.Push(r.imu);
-  r.velocity_sensor = velocity_sensor_.Measure(r.truth);
+  r.velocity_sensor = velocity_sensor_.Measure(SensedOverSurface(r.truth));
   r.wind_N = air_.wind_N();
   if (camera_) {
     ScopedWallTime timer(stage_times_.render_s);
@@ -340,7 +361,7 @@ void ClosedLoop::Decide(StepRecord& r) {
   in.velocity = r.velocity;
   in.imu = r.imu;
   in.points = r.points;
-  in.height_above_ground_m = -r.truth.p_NB_N.z() - sc_.safety.ground_depth_m;
+  in.height_above_ground_m = HeightAboveSurface(r.truth.p_NB_N);
   in.velocity_sensor = r.velocity_sensor;
   const auto c0 = Clock::now();
   OuterCommand u = outer_.supervisor->Compute(in);

@@ -96,6 +96,14 @@ class ClosedLoop {
   void MoveTarget(double t_s);
   /// Simulated time after a number of physics steps.
   double StepTime(long physics_steps) const;
+  /// COG height (m) above the ground, or above a moving board's plane (along its normal) when
+  /// the COG is over the board: what the landing's touchdown and the search ceiling use.
+  double HeightAboveSurface(const Vec3& p_NB_N) const;
+  /// Whether the COG is over a moving board (and its height above the board's plane, m).
+  bool OverMovingBoard(const Vec3& p_NB_N, double* height_m) const;
+  /// What the downward optical-flow sensor sees: the velocity over the surface below, i.e.
+  /// relative to a moving board when over it (the truth otherwise).
+  PlantState SensedOverSurface(const PlantState& x) const;
 
   Scenario sc_;
   std::unique_ptr<QuadrotorPlant> plant_;

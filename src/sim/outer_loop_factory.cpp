@@ -127,6 +127,7 @@ OuterLoop MakeOuterLoop(const Scenario& s) {
   sp.q_diag = s.nmpc.q_diag;
   sp.x_ref = s.nmpc.x_ref;
   sp.landing = s.landing;
+  sp.z_star_m = s.z_star_m;
   sp.lost_target = s.lost_target;
   sp.lost_target.image_width_px = s.camera.width_px;
   sp.lost_target.image_height_px = s.camera.height_px;

@@ -214,6 +214,7 @@ void VisitController(Scenario& s, V& v) {
   v.Num("controller.landing.descent_rate_mps", s.landing.descent_rate_mps, Positive);
   v.Num("controller.landing.velocity_gain_per_s", s.landing.velocity_gain_per_s, Positive);
   v.Num("controller.landing.touchdown_height_m", s.landing.touchdown_height_m, Positive);
+  v.Num("controller.landing.position_gain_per_s2", s.landing.position_gain_per_s2, NonNegative);
   v.Num("controller.z_star_m", s.z_star_m, Positive);
   v.Num("controller.lost_hold_s", s.lost_hold_s, NonNegative);
   LostTargetParams& l = s.lost_target;

@@ -84,6 +84,33 @@ TEST(Supervisor, TerminationThenLandingThenTouchdown) {
   EXPECT_EQ(sp.euler_d.vec(), Vec3::Zero());
 }
 
+// The landing's centring term (landing.position_gain_per_s2, issue 17): f_h += k_p r with the
+// target offset r = Z* (s1, s2) while measured, then dead-reckoned r ← r − v Ts when the
+// features are lost; without the gain the thesis's law (no horizontal term at v = 0).
+TEST(Supervisor, LandingCentresOnTheMeasuredThenDeadReckonedOffset) {
+  SupervisorParams p;
+  p.termination_weighted_error = 0.8;
+  p.q_diag << 10, 10, 10, 1, 1, 1, 1;
+  p.z_star_m = 1.5;
+  p.landing.position_gain_per_s2 = 2.0;
+  Supervisor sup(p, std::make_unique<FixedLaw>());
+  sup.Compute(Measured(0.0, 0.1, 1.0));  // 10 · 0.1² < 0.8: landing from the next step
+  ASSERT_EQ(sup.phase(), Supervisor::Phase::kLanding);
+  OuterLoopInput in = Measured(0.03, 0.1, 0.5);
+  EXPECT_NEAR(sup.Compute(in).f_V.x(), 2.0 * 1.5 * 0.1, 1e-12);  // r1 = Z* s1 = 0.15 m
+  EXPECT_NEAR(sup.Compute(in).f_V.y(), 0.0, 1e-12);
+  // Lost: r1 ← 0.15 − 0.03 · 1.0 with v1 = 1 m/s; the damping −k v1 adds −2
+  in.features.valid = false;
+  in.velocity.v_V = Vec3(1.0, 0.0, 0.0);
+  EXPECT_NEAR(sup.Compute(in).f_V.x(), 2.0 * (0.15 - 0.03) - 2.0 * 1.0, 1e-12);
+  EXPECT_NEAR(sup.Compute(in).f_V.x(), 2.0 * (0.15 - 0.06) - 2.0 * 1.0, 1e-12);
+  // Without the gain: no centring
+  p.landing.position_gain_per_s2 = 0.0;
+  Supervisor plain(p, std::make_unique<FixedLaw>());
+  plain.Compute(Measured(0.0, 0.1, 1.0));
+  EXPECT_EQ(plain.Compute(Measured(0.03, 0.1, 0.5)).f_V.x(), 0.0);
+}
+
 TEST(Supervisor, SetpointWhileServoingIsTheInputTransform) {
   SupervisorParams p;
   Supervisor sup(p, std::make_unique<FixedLaw>());

@@ -1,0 +1,24 @@
+# Landing on a moving deck (issue 17): scenarios/moving/nmpc_deck_landing.yaml (the deck heaves
+# 0.2 m at 0.2 Hz, rolls 5 deg at 0.1 Hz and pitches 2 deg, 0.5 m above the ground) from 100
+# random starts above it, in calm air (drag on, no turbulence: the runs differ by their start
+# only). The issue's goal: lateral touchdown error <= 10 cm and relative vertical speed
+# <= 0.5 m/s in >= 95 % of the runs (README "Moving targets": the numbers, and
+# scripts/deck_landing_report.py, which checks them).
+name: deck_landing_nmpc_calm
+base: ../moving/nmpc_deck_landing.yaml
+set:
+  duration_s: 20
+  drag: {enabled: true}
+random:
+  initial.position_ned:
+    - {uniform: [-0.4, 0.4]}
+    - {uniform: [-0.4, 0.4]}
+    - {uniform: [-3.0, -2.0]}
+  initial.euler_rpy:
+    - {uniform: [-0.05, 0.05]}
+    - {uniform: [-0.05, 0.05]}
+    - {uniform: [-0.5, 0.5]}
+  seed: {uniform: [100000, 999000]}   # 6 significant digits: an integer in the text
+count: 100
+seed: 17
+digits: 6
