@@ -400,6 +400,7 @@ void ClosedLoop::RunInnerLoop(const StepRecord& r, long inner0) {
     // Ideal measurements (thesis simulation assumption): the observer runs at the inner rate.
     if (sc_.perception_mode == PerceptionMode::kIdeal) {
       const PlantState x = plant_->state();
+      MoveTarget(x.t_s);  // the board at the measurement's time
       const ImageMoments s = MomentsFromPose(x.p_NB_N + x.R_NB * sc_.camera_offset_body_m, x.R_NB,
                                              target_points_N_, features_);
       estimator_->OnMeasurement(sc_.inner_period_s, x.t_s, Vec3(s.s1, s.s2, s.s3));
