@@ -16,6 +16,7 @@ target:
 controller:
   type: empc
   z_star_m: 1
+  disturbance_feedforward: {enabled: true}   # the board's acceleration, estimated (README "Moving targets")
   empc:
     prediction_step_s: 0.5
     horizon_steps: 10

@@ -16,6 +16,7 @@ target:
 controller:
   type: empc
   z_star_m: 1
+  disturbance_feedforward: {enabled: true}   # the board's acceleration, estimated (README "Moving targets")
   termination_weighted_error: 0.1   # (3.19) with controller.nmpc.q_diag, as nmpc_deck_landing
   landing: {descent_rate_mps: 0.3, touchdown_height_m: 0.025, position_gain_per_s2: 1}
   empc:

@@ -31,6 +31,7 @@ target:
 controller:
   type: nmpc
   z_star_m: 1
+  disturbance_feedforward: {enabled: true}   # the board's acceleration, estimated (README "Moving targets")
   termination_weighted_error: 0.1
   landing: {descent_rate_mps: 0.3, touchdown_height_m: 0.025,   # the COG rests 2 cm above the deck
             position_gain_per_s2: 1}   # centre on the features while they are measured

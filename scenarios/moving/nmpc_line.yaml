@@ -21,6 +21,7 @@ target:
 controller:
   type: nmpc
   z_star_m: 1
+  disturbance_feedforward: {enabled: true}   # the board's acceleration, estimated (README "Moving targets")
   nmpc:
     Np: 10
     Nc: 1

@@ -138,6 +138,7 @@ ClosedLoop::ClosedLoop(const Scenario& scenario)
       target_points_N_(features_.target_N),
       imu_history_(ImuHistorySpan(sc_)),
       estimator_(MakeEstimator(sc_)),
+      disturbance_(sc_.disturbance_ff),
       outer_(MakeOuterLoop(sc_)),
       queue_(QueueParamsOf(sc_)),
       inject_(sc_.inject_nan),
@@ -345,6 +346,15 @@ void ClosedLoop::Estimate(StepRecord& r) {
                          last_s4_ - WrapAngle(r.imu.euler.yaw_rad - last_s4_yaw_rad_)};
   }
   if (sc_.velocity_source == VelocitySource::kTrue) r.velocity.v_V = r.v_V_true;
+  // The unmodelled acceleration since the last instant, under the command applied over it
+  if (sc_.disturbance_ff.enabled) {
+    if (r.features.valid && !estimator_->stale()) {
+      const OuterCommand& applied = queue_.active();
+      disturbance_.Update(sc_.outer_period_s, r.velocity.v_V, applied.psi_rate_d, applied.f_V);
+    } else {
+      disturbance_.Restart();
+    }
+  }
   if (inject_.Fire(NanInjectionStage::kEstimate, r.t_s)) r.velocity.v_V.y() = kNaN;
   RequireFinite(r.velocity.v_V.allFinite(), "velocity estimate", r.t_s);
 }
@@ -366,6 +376,11 @@ void ClosedLoop::Decide(StepRecord& r) {
   const auto c0 = Clock::now();
   OuterCommand u = outer_.supervisor->Compute(in);
   r.outer = outer_.supervisor->diagnostics();
+  // Feed-forward: the MPC's f is for v̇ = f (+ ψ̇ coupling); the plant adds d̂ to it
+  if (sc_.disturbance_ff.enabled && in.features.valid &&
+      outer_.supervisor->phase() == Supervisor::Phase::kServoing) {
+    u.f_V -= disturbance_.estimate_mps2();
+  }
   r.controller_solve_ms = std::chrono::duration<double, std::milli>(Clock::now() - c0).count();
   stage_times_.controller_s += 1e-3 * r.controller_solve_ms;
   last_diag_ = r.outer;

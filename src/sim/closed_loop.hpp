@@ -121,6 +121,7 @@ class ClosedLoop {
   int target_body_ = -1;           ///< MuJoCo body of the board (moving targets only)
   ImuHistory imu_history_;         ///< attitude at a frame's measurement time
   std::unique_ptr<VelocityEstimator> estimator_;
+  AccelerationDisturbanceEstimator disturbance_;  ///< controller.disturbance_feedforward
   /// The last valid s4 of a rendered frame and the measured yaw at its time: s4 predicted to
   /// the present by ṡ4 = −ψ̇ (2.28) for estimators that predict the features (in ideal mode the
   /// measurement is current and is used as it is).

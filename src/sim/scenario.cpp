@@ -215,6 +215,10 @@ void VisitController(Scenario& s, V& v) {
   v.Num("controller.landing.velocity_gain_per_s", s.landing.velocity_gain_per_s, Positive);
   v.Num("controller.landing.touchdown_height_m", s.landing.touchdown_height_m, Positive);
   v.Num("controller.landing.position_gain_per_s2", s.landing.position_gain_per_s2, NonNegative);
+  v.Bool("controller.disturbance_feedforward.enabled", s.disturbance_ff.enabled);
+  v.Num("controller.disturbance_feedforward.time_constant_s", s.disturbance_ff.time_constant_s,
+        Positive);
+  v.Num("controller.disturbance_feedforward.max_mps2", s.disturbance_ff.max_mps2, Positive);
   v.Num("controller.z_star_m", s.z_star_m, Positive);
   v.Num("controller.lost_hold_s", s.lost_hold_s, NonNegative);
   LostTargetParams& l = s.lost_target;

@@ -24,6 +24,7 @@
 #include "control/nmpc/nmpc_outer_loop.hpp"
 #include "disturbance/drag.hpp"
 #include "disturbance/wind.hpp"
+#include "estimation/acceleration_disturbance.hpp"
 #include "estimation/feature_ekf.hpp"
 #include "estimation/high_gain_observer.hpp"
 #include "features/feature_params.hpp"
@@ -119,6 +120,8 @@ struct Scenario {
   /// Scripted motion of the board (issue 17); static by default. dt_s and seed are set by the
   /// loader (the physics step; a stream of `seed`).
   TargetMotionParams target_motion;
+  /// Feed-forward of the estimated unmodelled acceleration (estimation/acceleration_disturbance)
+  AccelerationDisturbanceParams disturbance_ff;
 
   // ---- Camera (§3.8.1) ----
   bool camera_enabled = true;                ///< false: no rendering at all

@@ -12,3 +12,8 @@ ibvs_add_test(test_velocity_estimators
   SOURCES test_velocity_estimators.cpp
   LIBS ibvs_estimation
   LABELS unit)
+
+ibvs_add_test(test_acceleration_disturbance
+  SOURCES test_acceleration_disturbance.cpp
+  LIBS ibvs_estimation
+  LABELS unit)
