@@ -16,8 +16,7 @@ AccelerationDisturbanceEstimator::AccelerationDisturbanceEstimator(
 
 void AccelerationDisturbanceEstimator::Update(double dt_s, const Vec3& v_hat_V,
                                               double psi_rate_radps, const Vec3& f_V) {
-  if (!v_hat_V.allFinite() || !f_V.allFinite() || !std::isfinite(psi_rate_radps) ||
-      !(dt_s > 0.0)) {
+  if (!v_hat_V.allFinite() || !f_V.allFinite() || !std::isfinite(psi_rate_radps) || !(dt_s > 0.0)) {
     have_prev_ = false;
     return;
   }
