@@ -24,7 +24,7 @@ class AccelerationDisturbanceEstimator {
  public:
   explicit AccelerationDisturbanceEstimator(const AccelerationDisturbanceParams& p);
   /// One step: v̂ now, and the command (ψ̇, f in V) applied since the previous step, dt later.
-  /// The first call (or the first after Reset) only stores v̂.
+  /// The first call (or the first after Restart or a non-finite input) only stores v̂.
   void Update(double dt_s, const Vec3& v_hat_V, double psi_rate_radps, const Vec3& f_V);
   /// Forget the history (after a gap in the velocity estimate); the estimate is kept.
   void Restart() { have_prev_ = false; }

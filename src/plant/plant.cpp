@@ -159,9 +159,9 @@ BodyPose QuadrotorPlant::TargetBodyPose(const Vec3& p_NT_N, const Mat3& R_NT) {
   return b;
 }
 
-void QuadrotorPlant::SetTargetPose(const Vec3& p_NT_N, const Mat3& R_NT) {
+void QuadrotorPlant::SetTargetPose(const BodyPose& pose) {
   if (target_body_id_ < 0) target_body_id_ = RequireId(model_.get(), mjOBJ_BODY, "target");
-  SetBodyPose(model_.get(), target_body_id_, TargetBodyPose(p_NT_N, R_NT));
+  SetBodyPose(model_.get(), target_body_id_, pose);
 }
 
 void QuadrotorPlant::SetExternalWrench(const Vec3& force_N, const Vec3& torque_B) {

@@ -53,11 +53,12 @@ class QuadrotorPlant {
   void Step(const RotorCommand& cmd);
   /// External force (in N) and torque (in B) at the COG, held until changed (wind, faults).
   void SetExternalWrench(const Vec3& force_N, const Vec3& torque_B);
-  /// Moves the target body kinematically to the pose of its frame T in N (p_NT_N, R_NT; see
-  /// target/target_motion.hpp), from the next step on. The board has no velocity in MuJoCo:
-  /// contacts with it see a board at rest. Throws MujocoError if the model has no "target" body.
-  void SetTargetPose(const Vec3& p_NT_N, const Mat3& R_NT);
-  /// The MuJoCo body pose (W) of the target frame T at (p_NT_N, R_NT).
+  /// Moves the target body kinematically to `pose` (TargetBodyPose of its frame T), from the
+  /// next step on. The board has no velocity in MuJoCo: contacts with it see a board at rest.
+  /// Throws MujocoError if the model has no "target" body.
+  void SetTargetPose(const BodyPose& pose);
+  /// The MuJoCo body pose (W) of the target frame T at (p_NT_N, R_NT) in N (see
+  /// target/target_motion.hpp); the renderer's copy of the model takes the same pose.
   static BodyPose TargetBodyPose(const Vec3& p_NT_N, const Mat3& R_NT);
 
   PlantState state() const;

@@ -186,11 +186,9 @@ PlantState ClosedLoop::SensedOverSurface(const PlantState& x) const {
 void ClosedLoop::MoveTarget(double t_s) {
   if (target_body_ < 0) return;
   target_ = target_motion_.At(t_s);
-  plant_->SetTargetPose(target_.p_NT_N, target_.R_NT);
-  if (camera_) {
-    camera_->SetBodyPose(target_body_,
-                         QuadrotorPlant::TargetBodyPose(target_.p_NT_N, target_.R_NT));
-  }
+  const BodyPose pose = QuadrotorPlant::TargetBodyPose(target_.p_NT_N, target_.R_NT);
+  plant_->SetTargetPose(pose);
+  if (camera_) camera_->SetBodyPose(target_body_, pose);
   for (int k = 0; k < kNumTargetPoints; ++k) {
     target_points_N_[k] = target_.PointN(features_.target_N[k]);
   }

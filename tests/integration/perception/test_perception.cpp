@@ -149,8 +149,9 @@ TEST(Perception, MovedBoardIsRenderedAtItsPose) {
   for (const Case& c : {Case{Vec3(0.7, -0.4, 0.0), {0.0, 0.0, 0.0}},
                         Case{Vec3(-0.2, 0.3, -0.15), {5.0 * M_PI / 180, -3.0 * M_PI / 180, 0.0}}}) {
     const Mat3 R_NT = RotationFromEuler(c.tilt);
-    scene.plant.SetTargetPose(c.p_NT, R_NT);
-    scene.renderer->SetBodyPose(target, QuadrotorPlant::TargetBodyPose(c.p_NT, R_NT));
+    const BodyPose moved_pose = QuadrotorPlant::TargetBodyPose(c.p_NT, R_NT);
+    scene.plant.SetTargetPose(moved_pose);
+    scene.renderer->SetBodyPose(target, moved_pose);
     const Vec3 p_NB = c.p_NT + Vec3(-0.3, 0.2, -1.8);
     const cv::Mat img = scene.Render(p_NB, {0.1, -0.05, 0.4});
     const TargetPointsPx pts = vision::ExtractTargetPoints(img);
@@ -169,9 +170,9 @@ TEST(Perception, MovedBoardIsRenderedAtItsPose) {
     EXPECT_LT(worst, 1.0);
     if (c.tilt.roll_rad == 0.0) {  // level: the relative pose is what the features see
       const ImageMoments moved = ComputeFeatures(pts, {0.1, -0.05, 0.4}, Features(scene.K)).s;
-      scene.plant.SetTargetPose(Vec3::Zero(), Mat3::Identity());
-      scene.renderer->SetBodyPose(target,
-                                  QuadrotorPlant::TargetBodyPose(Vec3::Zero(), Mat3::Identity()));
+      const BodyPose rest_pose = QuadrotorPlant::TargetBodyPose(Vec3::Zero(), Mat3::Identity());
+      scene.plant.SetTargetPose(rest_pose);
+      scene.renderer->SetBodyPose(target, rest_pose);
       const cv::Mat still = scene.Render(p_NB - c.p_NT, {0.1, -0.05, 0.4});
       const ImageMoments rest =
           ComputeFeatures(vision::ExtractTargetPoints(still), {0.1, -0.05, 0.4}, Features(scene.K))
