@@ -1,9 +1,11 @@
 #!/usr/bin/env python3
 """Touchdown statistics of deck-landing batches (issue 17): for each run of `ibvs batch` folders,
-the first touchdown's speed relative to the deck (metrics.json impact_events, normal_speed_mps)
-and its lateral error from the board centre at that instant (the touchdown position against the
-board's target_n/target_e in log.csv at the last row at or before it), and how many runs touch
-down within the limits (default 0.10 m and 0.5 m/s, the issue's goal).
+the first contact's speed relative to the deck (metrics.json impact_events, normal_speed_mps)
+and its lateral error from the board centre at that instant (lateral_error_m; for outputs older
+than it, the contact position against the board's target_n/target_e in log.csv at the last row
+at or before it), and how many runs touch down within the limits (default 0.10 m and 0.5 m/s,
+the issue's goal; the scenarios/moving landings set the same safety.touchdown_* limits, so
+their outcome `landed` counts the same runs).
 
     scripts/deck_landing_report.py OUT_BATCH [OUT_BATCH ...] [--max-error-m 0.1] [--max-speed-mps 0.5]
 """
@@ -20,11 +22,16 @@ def quantile(values, f):
 
 
 def run_stats(run_dir):
+    """The outcome, and the first contact of the landing (a touchdown, or a crash when it broke a
+    safety.touchdown_* limit): its lateral error (m) and relative vertical speed (m/s)."""
     with open(os.path.join(run_dir, "metrics.json")) as f:
         m = json.load(f)
-    td = [e for e in m.get("impact_events") or [] if e["kind"] == "touchdown"]
+    td = [e for e in m.get("impact_events") or [] if e["kind"] in ("touchdown", "crash")]
     if not td:
         return m["outcome"], None, None
+    if "lateral_error_m" in td[0]:
+        return m["outcome"], td[0]["lateral_error_m"], td[0]["normal_speed_mps"]
+    # older outputs: the board centre from log.csv at the last row at or before the contact
     t, p = td[0]["t_s"], td[0]["position_ned_m"]
     with open(os.path.join(run_dir, "log.csv")) as f:
         rows = list(csv.DictReader(f))

@@ -16,7 +16,9 @@ target:
 controller:
   type: empc
   z_star_m: 1
-  disturbance_feedforward: {enabled: true}   # the board's acceleration, estimated (README "Moving targets")
+  disturbance_feedforward:   # the board's acceleration, estimated (README "Moving targets"), and the
+    enabled: true            # turbulence's, also while landing (blind below 0.45 m: from the
+    during_landing: true     # optical-flow sensor there)
   termination_weighted_error: 0.1   # (3.19) with controller.nmpc.q_diag, as nmpc_deck_landing
   landing: {descent_rate_mps: 0.3, touchdown_height_m: 0.025, position_gain_per_s2: 1}
   empc:
@@ -35,3 +37,6 @@ controller:
     switch_back_above: 1.0
     yaw_tolerance_rad: 0.01
     yaw_retrigger_rad: 0.03
+safety:   # the issue limits: 0.5 m/s down and 10 cm from the board centre, relative to the deck
+  touchdown_max_normal_speed_mps: 0.5
+  touchdown_max_lateral_error_m: 0.1

@@ -6,8 +6,9 @@
 # 0.5 m above the ground. Landing (§4.4.1): once the weighted error (3.19) is below 0.1, the
 # landing law descends at 0.3 m/s relative to the deck (the observer's velocity is relative)
 # and cuts the motors 2.5 cm above it (the COG rests 2 cm above it; the default 5 cm adds a
-# free fall of 3 cm, 0.77 m/s); a touchdown within the safety.touchdown_* limits, measured
-# relative to the deck, is `landed`, any other contact a crash.
+# free fall of 3 cm, 0.77 m/s); a touchdown within the issue's limits (0.5 m/s down and 10 cm
+# from the board centre, both relative to the deck, plus the default tangential-speed and tilt
+# limits) is `landed`, any other contact a crash.
 # Keys not listed keep their defaults (`build/ibvs resolve FILE` prints every key).
 name: moving_nmpc_deck_landing
 duration_s: 30
@@ -31,7 +32,9 @@ target:
 controller:
   type: nmpc
   z_star_m: 1
-  disturbance_feedforward: {enabled: true}   # the board's acceleration, estimated (README "Moving targets")
+  disturbance_feedforward:   # the board's acceleration, estimated (README "Moving targets"), and the
+    enabled: true            # turbulence's, also while landing (blind below 0.45 m: from the
+    during_landing: true     # optical-flow sensor there)
   termination_weighted_error: 0.1
   landing: {descent_rate_mps: 0.3, touchdown_height_m: 0.025,   # the COG rests 2 cm above the deck
             position_gain_per_s2: 1}   # centre on the features while they are measured
@@ -46,4 +49,5 @@ controller:
     yaw_rate_max_radps: 0.4
     thrust_min_mg: 0.5
     thrust_max_mg: 1.5
+safety: {touchdown_max_normal_speed_mps: 0.5, touchdown_max_lateral_error_m: 0.1}
 inner_loop: {kp: [3600, 3600, 3600], kd: [100, 100, 100]}

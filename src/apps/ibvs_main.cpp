@@ -94,7 +94,7 @@ int RunCommand(const std::string& scenario_path, const std::string& out_dir,
   opt.overlay = overlay;
   std::printf("ibvs run: scenario '%s' (%s), %.3g s simulated, camera %dx%d, controller %s\n",
               s.name.c_str(), scenario_path.empty() ? "embedded default" : scenario_path.c_str(),
-              s.duration_s, s.camera.width_px, s.camera.height_px, NameOf(s.controller_type));
+              s.duration_s, s.camera.width_px, s.camera.height_px, ControllerName(s).c_str());
   const RunResult r = RunScenario(s, opt);
   std::printf("ibvs run: %ld outer steps in %.2f s wall (%.2fx real time)\n", r.summary.outer_steps,
               r.summary.wall_time_s, r.summary.sim_time_s / std::max(r.summary.wall_time_s, 1e-9));

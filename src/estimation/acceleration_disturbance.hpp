@@ -18,6 +18,9 @@ struct AccelerationDisturbanceParams {
   bool enabled = false;
   double time_constant_s = 1.0;  ///< τ > 0 of the low-pass, s
   double max_mps2 = 1.0;         ///< d_max > 0: bound on each component, m/s²
+  /// Also during the landing descent (the loop's choice): blind below the image's reach, v̂ is
+  /// the optical-flow sensor's there
+  bool during_landing = false;
 };
 
 class AccelerationDisturbanceEstimator {

@@ -31,6 +31,7 @@ SafetyMonitor::SafetyMonitor(const SafetyParams& params) : p_(params) {}
 void SafetyMonitor::Step(const PlantState& x, const std::vector<VehicleContact>& contacts,
                          bool landing_commanded) {
   const double height_m = -x.p_NB_N.z() - p_.ground_depth_m;
+  const double dist = (x.p_NB_N.head<2>() - (p_.target_centre_N + target_offset_N_)).norm();
   auto event = [&](ImpactEvent::Kind kind, const std::string& surface) {
     ImpactEvent e;
     const EulerRPY eta = EulerFromRotation(x.R_NB);
@@ -43,6 +44,7 @@ void SafetyMonitor::Step(const PlantState& x, const std::vector<VehicleContact>&
     const Vec3 v = on_board ? Vec3(x.v_NB_N - target_velocity_N_) : x.v_NB_N;
     e.normal_speed_mps = v.z();
     e.tangential_speed_mps = v.head<2>().norm();
+    e.lateral_error_m = dist;
     e.roll_rad = eta.roll_rad;
     e.pitch_rad = eta.pitch_rad;
     return e;
@@ -54,7 +56,9 @@ void SafetyMonitor::Step(const PlantState& x, const std::vector<VehicleContact>&
     const double tilt = std::acos(std::clamp(x.R_NB(2, 2), -1.0, 1.0));  // b3 vs n3
     const bool gentle = e.normal_speed_mps <= p_.touchdown_max_normal_speed_mps &&
                         e.tangential_speed_mps <= p_.touchdown_max_tangential_speed_mps &&
-                        tilt <= p_.touchdown_max_tilt_rad;
+                        tilt <= p_.touchdown_max_tilt_rad &&
+                        (p_.touchdown_max_lateral_error_m <= 0 ||
+                         e.lateral_error_m <= p_.touchdown_max_lateral_error_m);
     if (landing_commanded && gentle) e.kind = ImpactEvent::Kind::kTouchdown;
     // A landed vehicle that loses and regains contact gently (a heaving deck) has not touched
     // down again: only the first touchdown of a landing is an event
@@ -70,7 +74,6 @@ void SafetyMonitor::Step(const PlantState& x, const std::vector<VehicleContact>&
   below_floor_ = below;
 
   // Fly-away bounds.
-  const double dist = (x.p_NB_N.head<2>() - (p_.target_centre_N + target_offset_N_)).norm();
   const bool far = p_.flyaway_distance_m > 0 && dist > p_.flyaway_distance_m;
   const bool high = p_.altitude_ceiling_m > 0 && height_m > p_.altitude_ceiling_m;
   if ((far || high) && !report_.flyaway) {
@@ -86,7 +89,7 @@ void SafetyMonitor::Step(const PlantState& x, const std::vector<VehicleContact>&
 void SafetyMonitor::Record(const ImpactEvent& e) {
   report_.events.push_back(e);
   if (e.kind == ImpactEvent::Kind::kTouchdown || p_.on_crash == OnCrash::kContinue) return;
-  char buf[200];
+  char buf[240];
   if (e.kind == ImpactEvent::Kind::kFloor) {
     std::snprintf(buf, sizeof buf,
                   "crash: below safety.altitude_floor_m at t=%.3f s (down speed %.2f m/s)", e.t_s,
@@ -94,9 +97,9 @@ void SafetyMonitor::Record(const ImpactEvent& e) {
   } else {
     std::snprintf(buf, sizeof buf,
                   "crash: %s contact at t=%.3f s (normal %.2f m/s, tangential %.2f m/s, roll "
-                  "%.2f rad, pitch %.2f rad)",
+                  "%.2f rad, pitch %.2f rad, %.3f m from the target)",
                   e.surface.c_str(), e.t_s, e.normal_speed_mps, e.tangential_speed_mps, e.roll_rad,
-                  e.pitch_rad);
+                  e.pitch_rad, e.lateral_error_m);
   }
   RequestStop(buf, e.t_s);
 }

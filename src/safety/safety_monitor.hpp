@@ -13,7 +13,9 @@
 //              positive), tangential = the horizontal speed. It is a `touchdown` (a landing,
 //              not a crash) when a landing was commanded and normal speed ≤
 //              touchdown_max_normal_speed_mps, tangential ≤ touchdown_max_tangential_speed_mps
-//              and tilt ≤ touchdown_max_tilt_rad; otherwise a `crash`.
+//              tilt ≤ touchdown_max_tilt_rad and (when set) its lateral error, the horizontal
+//              distance of the COG from the target centre, ≤ touchdown_max_lateral_error_m;
+//              otherwise a `crash`.
 //   floor      the COG below altitude_floor_m above the ground outside a commanded landing:
 //              a crash without contact (models without collision geoms, or a vehicle about to
 //              hit); recorded once per descent below the floor.
@@ -40,7 +42,8 @@ struct SafetyParams {
   double altitude_ceiling_m = 10.0;  ///< COG height above ground; 0 = off
   double touchdown_max_normal_speed_mps = 1.0;      ///< a commanded landing's vertical speed
   double touchdown_max_tangential_speed_mps = 0.5;  ///< … its horizontal speed
-  double touchdown_max_tilt_rad = 0.3;              ///< … and its tilt (angle of b3 from n3)
+  double touchdown_max_tilt_rad = 0.3;              ///< … its tilt (angle of b3 from n3)
+  double touchdown_max_lateral_error_m = 0.0;  ///< … and its distance from the target; 0 = off
   Vec2 target_centre_N = Vec2::Zero();              ///< for the fly-away distance, m
   /// The ground plane below z_N = 0 (models/quadrotor_scene.xml), m: the altitude reference.
   double ground_depth_m = 0.002;
@@ -54,6 +57,7 @@ struct ImpactEvent {
   Vec3 p_NB_N = Vec3::Zero();     ///< COG position, m
   double normal_speed_mps = 0.0;  ///< down positive
   double tangential_speed_mps = 0.0;
+  double lateral_error_m = 0.0;  ///< horizontal distance of the COG from the target centre
   double roll_rad = 0.0, pitch_rad = 0.0;
 };
 const char* ToString(ImpactEvent::Kind k);
@@ -77,6 +81,7 @@ class SafetyMonitor {
   /// Where a moving target is (its frame's origin in N, m) and its velocity (m/s): the fly-away
   /// distance is measured from target_centre_N + the horizontal offset, and a contact with the
   /// board ("board" or a "disc" geom) has its speeds relative to the board's velocity.
+  /// The touchdown's lateral error is measured from the same moving centre.
   void SetTargetMotion(const Vec3& offset_N, const Vec3& velocity_N) {
     target_offset_N_ = offset_N.head<2>();
     target_velocity_N_ = velocity_N;

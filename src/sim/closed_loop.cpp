@@ -7,6 +7,7 @@
 #include "estimation/delay_compensated_hgo.hpp"
 #include "estimation/feature_ekf.hpp"
 #include "estimation/high_gain_observer.hpp"
+#include "plugin/registry.hpp"
 
 namespace ibvs {
 namespace {
@@ -93,6 +94,8 @@ std::unique_ptr<VelocityEstimator> MakeEstimator(const Scenario& s) {
       return std::make_unique<DelayCompensatedHgo>(s.observer);
     case ObserverType::kEkf:
       return std::make_unique<FeatureEkf>(s.ekf);
+    case ObserverType::kPlugin:
+      return plugin::MakeEstimator(s.observer_plugin.name, EstimatorContextOf(s));
     case ObserverType::kHighGain:
       break;
   }
@@ -345,12 +348,19 @@ void ClosedLoop::Estimate(StepRecord& r) {
   }
   if (sc_.velocity_source == VelocitySource::kTrue) r.velocity.v_V = r.v_V_true;
   // The unmodelled acceleration since the last instant, under the command applied over it
+  // (from the observer while the features are measured; when landing with the option, from
+  // the velocity sensor once the observer is stale; a change of source restarts the history)
   if (sc_.disturbance_ff.enabled) {
-    if (r.features.valid && !estimator_->stale()) {
+    const bool landing = sc_.disturbance_ff.during_landing &&
+                         outer_.supervisor->phase() == Supervisor::Phase::kLanding;
+    const int source = r.features.valid && !estimator_->stale()                 ? 1
+                       : landing && estimator_->stale() && r.velocity_sensor.valid ? 2
+                                                                                   : 0;
+    if (source != disturbance_source_) disturbance_.Restart();
+    disturbance_source_ = source;
+    if (source != 0) {
       const OuterCommand& applied = queue_.active();
       disturbance_.Update(sc_.outer_period_s, r.velocity.v_V, applied.psi_rate_d, applied.f_V);
-    } else {
-      disturbance_.Restart();
     }
   }
   if (inject_.Fire(NanInjectionStage::kEstimate, r.t_s)) r.velocity.v_V.y() = kNaN;
@@ -375,8 +385,10 @@ void ClosedLoop::Decide(StepRecord& r) {
   OuterCommand u = outer_.supervisor->Compute(in);
   r.outer = outer_.supervisor->diagnostics();
   // Feed-forward: the MPC's f is for v̇ = f (+ ψ̇ coupling); the plant adds d̂ to it
-  if (sc_.disturbance_ff.enabled && in.features.valid &&
-      outer_.supervisor->phase() == Supervisor::Phase::kServoing) {
+  const Supervisor::Phase phase = outer_.supervisor->phase();
+  if (sc_.disturbance_ff.enabled &&
+      ((in.features.valid && phase == Supervisor::Phase::kServoing) ||
+       (sc_.disturbance_ff.during_landing && phase == Supervisor::Phase::kLanding))) {
     u.f_V -= disturbance_.estimate_mps2();
   }
   r.controller_solve_ms = std::chrono::duration<double, std::milli>(Clock::now() - c0).count();

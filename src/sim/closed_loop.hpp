@@ -122,6 +122,7 @@ class ClosedLoop {
   ImuHistory imu_history_;         ///< attitude at a frame's measurement time
   std::unique_ptr<VelocityEstimator> estimator_;
   AccelerationDisturbanceEstimator disturbance_;  ///< controller.disturbance_feedforward
+  int disturbance_source_ = 0;  ///< v̂ it was fed last: 0 none, 1 observer, 2 velocity sensor
   /// The last valid s4 of a rendered frame and the measured yaw at its time: s4 predicted to
   /// the present by ṡ4 = −ψ̇ (2.28) for estimators that predict the features (in ideal mode the
   /// measurement is current and is used as it is).

@@ -233,6 +233,7 @@ nlohmann::ordered_json MetricsAccumulator::Json(const RunSummary& sum) const {
                       {"position_ned_m", {e.p_NB_N.x(), e.p_NB_N.y(), e.p_NB_N.z()}},
                       {"normal_speed_mps", e.normal_speed_mps},
                       {"tangential_speed_mps", e.tangential_speed_mps},
+                      {"lateral_error_m", e.lateral_error_m},
                       {"roll_rad", e.roll_rad},
                       {"pitch_rad", e.pitch_rad}});
   }

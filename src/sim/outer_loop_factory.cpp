@@ -9,6 +9,7 @@
 #include "control/empc/empc_outer_loop.hpp"
 #include "control/nmpc/nmpc_outer_loop.hpp"
 #include "features/image_moments.hpp"
+#include "plugin/registry.hpp"
 
 namespace ibvs {
 
@@ -120,6 +121,9 @@ OuterLoop MakeOuterLoop(const Scenario& s) {
     case ControllerType::kHover:
     case ControllerType::kAttitudeSquareWave:
       servo = std::make_unique<HoverHold>();
+      break;
+    case ControllerType::kPlugin:  // its library was loaded when the scenario was
+      servo = plugin::MakeController(s.controller_plugin.name, ControllerContextOf(s));
       break;
   }
   SupervisorParams sp;

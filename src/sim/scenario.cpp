@@ -2,6 +2,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -13,6 +14,7 @@
 #include <sstream>
 
 #include "plant/plant.hpp"
+#include "plugin/registry.hpp"
 
 namespace ibvs {
 namespace {
@@ -167,7 +169,9 @@ void VisitObserver(Scenario& s, V& v) {
   v.Enum("observer.init", s.observer.init);
   v.Enum("observer.velocity_source", s.velocity_source);
   v.Num("observer.gap_reset_s", s.observer.gap_reset_s, NonNegative);
-  v.Enum("observer.type", s.observer_type);
+  v.Kind("observer.type", s.observer_type, s.observer_plugin.name);
+  v.Str("observer.plugin", s.observer_plugin.library, kAnyString);
+  v.Params("observer.params", s.observer_plugin.params);
   v.Num("observer.ekf.accel_noise_std_mps2", s.ekf.accel_noise_std_mps2, Positive);
   v.Num("observer.ekf.accel_bias_walk_std", s.ekf.accel_bias_walk_std, Positive);
   v.Num("observer.ekf.feature_noise_std", s.ekf.feature_noise_std, Positive);
@@ -207,7 +211,9 @@ void VisitImu(Scenario& s, V& v) {
 
 template <class V>
 void VisitController(Scenario& s, V& v) {
-  v.Enum("controller.type", s.controller_type);
+  v.Kind("controller.type", s.controller_type, s.controller_plugin.name);
+  v.Str("controller.plugin", s.controller_plugin.library, kAnyString);
+  v.Params("controller.params", s.controller_plugin.params);
   v.Num("controller.square_wave.amplitude_rad", s.square_wave.amplitude_rad, NonNegative);
   v.Num("controller.square_wave.period_s", s.square_wave.period_s, Positive);
   v.Num("controller.termination_weighted_error", s.termination_weighted_error, NonNegative);
@@ -219,6 +225,7 @@ void VisitController(Scenario& s, V& v) {
   v.Num("controller.disturbance_feedforward.time_constant_s", s.disturbance_ff.time_constant_s,
         Positive);
   v.Num("controller.disturbance_feedforward.max_mps2", s.disturbance_ff.max_mps2, Positive);
+  v.Bool("controller.disturbance_feedforward.during_landing", s.disturbance_ff.during_landing);
   v.Num("controller.z_star_m", s.z_star_m, Positive);
   v.Num("controller.lost_hold_s", s.lost_hold_s, NonNegative);
   LostTargetParams& l = s.lost_target;
@@ -333,6 +340,7 @@ void VisitSafety(Scenario& s, V& v) {
   v.Num("safety.touchdown_max_tangential_speed_mps", p.touchdown_max_tangential_speed_mps,
         Positive);
   v.Num("safety.touchdown_max_tilt_rad", p.touchdown_max_tilt_rad, Positive);
+  v.Num("safety.touchdown_max_lateral_error_m", p.touchdown_max_lateral_error_m, NonNegative);
 }
 
 template <class V>
@@ -454,6 +462,51 @@ class Loader {
       Fail(path, "one of: " + list, n);
     }
   }
+  /// A built-in name of E, or any other name: a plug-in (E::kPlugin; ValidatePlugins checks it
+  /// against the registry once the plug-in libraries are loaded).
+  template <class E>
+  void Kind(const std::string& path, E& out, std::string& plugin) {
+    if (YAML::Node n = Find(path)) {
+      if (!n.IsScalar() || n.Scalar().empty()) Fail(path, "a name", n);
+      plugin.clear();
+      for (const EnumName<E>& e : Names(out)) {
+        if (n.Scalar() == e.name) {
+          out = e.value;
+          return;
+        }
+      }
+      out = E::kPlugin;
+      plugin = n.Scalar();
+    }
+  }
+  /// A plug-in's block: names to numbers, lists of numbers or texts (one level).
+  void Params(const std::string& path, std::map<std::string, plugin::ParamValue>& out) {
+    if (YAML::Node n = Find(path)) {
+      const char* what = "a number, a list of numbers or a text";
+      if (!n.IsMap()) Fail(path, "a mapping of parameter names to values", n);
+      out.clear();
+      for (const auto& kv : n) {
+        const std::string k = KeyName(kv.first, path);
+        const std::string kp = path + "." + k;
+        plugin::ParamValue v;
+        double d = 0;
+        if (kv.second.IsScalar() && YAML::convert<double>::decode(kv.second, d)) {
+          v.number = ToDouble(kp, kv.second, AnyFinite, "a finite number");
+        } else if (kv.second.IsScalar()) {
+          v.kind = plugin::ParamValue::Kind::kText;
+          v.text = kv.second.Scalar();
+        } else if (kv.second.IsSequence()) {
+          v.kind = plugin::ParamValue::Kind::kNumbers;
+          for (const YAML::Node& x : kv.second) {
+            v.numbers.push_back(ToDouble(kp, x, AnyFinite, "a list of finite numbers"));
+          }
+        } else {
+          Fail(kp, what, kv.second);
+        }
+        out[k] = v;
+      }
+    }
+  }
   template <int N>
   void Vec(const std::string& path, Eigen::Matrix<double, N, 1>& out, const CheckD& check) {
     if (YAML::Node n = Find(path)) {
@@ -569,8 +622,11 @@ class Loader {
     return key.as<std::string>();
   }
 
-  /// Every leaf of the document must be a known key.
-  void RejectUnknown(const std::set<std::string>& known) const { Walk(root_, "", known); }
+  /// Every leaf of the document must be a known key; `blocks` (plug-in params) are read whole.
+  void RejectUnknown(const std::set<std::string>& known, const std::set<std::string>& blocks) {
+    blocks_ = blocks;
+    Walk(root_, "", known);
+  }
 
  private:
   YAML::Node Find(const std::string& path) {
@@ -596,6 +652,7 @@ class Loader {
 
   void Walk(const YAML::Node& n, const std::string& prefix,
             const std::set<std::string>& known) const {
+    if (blocks_.count(prefix)) return;
     if (!n.IsMap()) {
       if (!prefix.empty() && !known.count(prefix)) {
         std::string where = set_by_.count(prefix) ? set_by_.at(prefix) : source_;
@@ -616,11 +673,22 @@ class Loader {
   YAML::Node root_;
   std::string source_;
   std::map<std::string, std::string> set_by_;
+  std::set<std::string> blocks_;
 };
 
 /// Collects the key names (for the unknown-key check).
 struct KeyCollector {
   std::set<std::string> keys;
+  std::set<std::string> blocks;  ///< keys whose value is a mapping read as a whole
+  template <class... A>
+  void Kind(const std::string& p, A&&...) {
+    keys.insert(p);
+  }
+  template <class... A>
+  void Params(const std::string& p, A&&...) {
+    keys.insert(p);
+    blocks.insert(p);
+  }
   template <class... A>
   void Num(const std::string& p, A&&...) {
     keys.insert(p);
@@ -706,6 +774,29 @@ struct YamlWriter {
   void Enum(const std::string& p, E& v) {
     std::string name = NameOf(v);
     Str(p, name, {});
+  }
+  template <class E>
+  void Kind(const std::string& p, E& v, std::string& plugin) {
+    std::string name = v == E::kPlugin ? plugin : NameOf(v);
+    Str(p, name, {});
+  }
+  void Params(const std::string& p, std::map<std::string, plugin::ParamValue>& params) {
+    std::string s = "{";
+    for (const auto& [k, v] : params) {
+      s += (s.size() > 1 ? ", " : "") + k + ": ";
+      if (v.kind == plugin::ParamValue::Kind::kNumber) {
+        s += FormatDouble(v.number);
+      } else if (v.kind == plugin::ParamValue::Kind::kNumbers) {
+        s += "[";
+        for (size_t i = 0; i < v.numbers.size(); ++i) s += (i ? ", " : "") + FormatDouble(v.numbers[i]);
+        s += "]";
+      } else {
+        YAML::Emitter e;
+        e << YAML::DoubleQuoted << v.text;
+        s += e.c_str();
+      }
+    }
+    Key(p, s + "}");
   }
   template <int N>
   void Vec(const std::string& p, Eigen::Matrix<double, N, 1>& v, const CheckD&) {
@@ -938,7 +1029,59 @@ void ValidateTarget(const Scenario& s, const std::string& source) {
   }
 }
 
+/// Plug-ins: their libraries load, their names are registered, and their params blocks hold
+/// only keys they read, with values they accept (the plug-in is built once to know).
+void ValidatePlugins(const Scenario& s, const std::string& source) {
+  plugin::Registry& registry = plugin::Registry::Global();
+  for (const char* section : {"controller", "observer"}) {
+    const bool is_controller = section == std::string("controller");
+    const PluginSelection& sel = is_controller ? s.controller_plugin : s.observer_plugin;
+    const bool chosen = is_controller ? s.controller_type == ControllerType::kPlugin
+                                      : s.observer_type == ObserverType::kPlugin;
+    const std::string prefix = section;
+    if (!sel.library.empty()) {
+      try {
+        registry.LoadLibrary(sel.library);
+      } catch (const plugin::PluginError& e) {
+        FailKey(source, prefix + ".plugin", e.what());
+      }
+    }
+    if (!chosen) {
+      if (!sel.params.empty()) {
+        FailKey(source, prefix + ".params",
+                "only for a plug-in (" + prefix + ".type names a built-in one)");
+      }
+      continue;
+    }
+    const std::vector<std::string> names =
+        is_controller ? registry.ControllerNames() : registry.EstimatorNames();
+    if (std::find(names.begin(), names.end(), sel.name) == names.end()) {
+      std::string builtin, registered;
+      if (is_controller) {
+        for (const auto& n : Names(ControllerType{})) builtin += (builtin.empty() ? "" : ", ") + std::string(n.name);
+      } else {
+        for (const auto& n : Names(ObserverType{})) builtin += (builtin.empty() ? "" : ", ") + std::string(n.name);
+      }
+      for (const auto& n : names) registered += (registered.empty() ? "" : ", ") + n;
+      FailKey(source, prefix + ".type",
+              "expected a built-in name (" + builtin + ") or a registered plug-in (" +
+                  (registered.empty() ? std::string("none") : registered) + "), got '" + sel.name +
+                  "'" + (sel.library.empty() ? " (" + prefix + ".plugin names no library)" : ""));
+    }
+    try {
+      if (is_controller) {
+        plugin::MakeController(sel.name, ControllerContextOf(s));
+      } else {
+        plugin::MakeEstimator(sel.name, EstimatorContextOf(s));
+      }
+    } catch (const std::exception& e) {  // PluginError names the key
+      throw ScenarioError(source + ": " + e.what());
+    }
+  }
+}
+
 void ValidateScenario(const Scenario& s, const std::string& source) {
+  ValidatePlugins(s, source);
   ValidateTarget(s, source);
   ValidateRatesVehicleAndStart(s, source);
   ValidateControllers(s, source);
@@ -981,6 +1124,40 @@ void ApplyOverride(YAML::Node& root, const std::string& assignment,
 }  // namespace
 
 // ---- Enum names (the scenario spelling) -----------------------------------------------------
+plugin::ControllerContext ControllerContextOf(const Scenario& s) {
+  plugin::ControllerContext c;
+  c.mass_kg = s.mass_kg;
+  c.gravity_mps2 = s.gravity_mps2;
+  c.z_star_m = s.z_star_m;
+  c.outer_period_s = s.outer_period_s;
+  c.thrust_min_N = 4 * std::max(0.0, s.rotor_thrust_min_N);
+  c.thrust_max_N = 4 * s.rotor_thrust_max_N;
+  c.camera = s.camera;
+  const TargetPointsN points = s.target.points_N();
+  for (int k = 0; k < kNumTargetPoints; ++k) c.target_points_N[k] = points[k];
+  c.lost_hold_s = s.lost_hold_s;
+  c.params = plugin::ParamBlock("controller.params", s.controller_plugin.params);
+  return c;
+}
+
+plugin::EstimatorContext EstimatorContextOf(const Scenario& s) {
+  plugin::EstimatorContext c;
+  c.z_star_m = s.z_star_m;
+  c.gravity_mps2 = s.gravity_mps2;
+  c.outer_period_s = s.outer_period_s;
+  c.inner_period_s = s.inner_period_s;
+  c.params = plugin::ParamBlock("observer.params", s.observer_plugin.params);
+  return c;
+}
+
+std::string ControllerName(const Scenario& s) {
+  return s.controller_type == ControllerType::kPlugin ? s.controller_plugin.name
+                                                      : NameOf(s.controller_type);
+}
+std::string ObserverName(const Scenario& s) {
+  return s.observer_type == ObserverType::kPlugin ? s.observer_plugin.name : NameOf(s.observer_type);
+}
+
 const EnumNames<ControllerType>& Names(ControllerType) {
   static const EnumNames<ControllerType> n{
       {"nmpc", ControllerType::kNmpc},
@@ -1086,7 +1263,7 @@ Scenario ParseScenario(const std::string& yaml_text, const std::string& source,
   Loader loader(root, source, set_by);
   KeyCollector keys;
   VisitScenario(s, keys);
-  loader.RejectUnknown(keys.keys);
+  loader.RejectUnknown(keys.keys, keys.blocks);
   VisitScenario(s, loader);
 
   // Relative model paths are relative to the scenario file's folder; empty = the default model.
@@ -1096,9 +1273,10 @@ Scenario ParseScenario(const std::string& yaml_text, const std::string& source,
     s.model =
         (std::filesystem::path(base_dir.empty() ? "." : base_dir) / s.model).lexically_normal();
   }
-  if (!s.empc_file.empty() && std::filesystem::path(s.empc_file).is_relative()) {
-    s.empc_file =
-        (std::filesystem::path(base_dir.empty() ? "." : base_dir) / s.empc_file).lexically_normal();
+  for (std::string* file : {&s.empc_file, &s.controller_plugin.library, &s.observer_plugin.library}) {
+    if (!file->empty() && std::filesystem::path(*file).is_relative()) {
+      *file = (std::filesystem::path(base_dir.empty() ? "." : base_dir) / *file).lexically_normal();
+    }
   }
   // Values that several modules' params share are declared once and copied in here.
   s.empc.z_star_m = s.z_star_m;
@@ -1158,6 +1336,8 @@ std::string ScenarioToYaml(const Scenario& s, const std::string& yaml_dir) {
                    ? std::string()
                    : PortablePath(s.model, yaml_dir);
   copy.empc_file = PortablePath(s.empc_file, yaml_dir);
+  copy.controller_plugin.library = PortablePath(s.controller_plugin.library, yaml_dir);
+  copy.observer_plugin.library = PortablePath(s.observer_plugin.library, yaml_dir);
   YamlWriter w;
   w.out << "# Fully resolved scenario (defaults and overrides applied); re-run with\n"
            "#   build/ibvs run scenario.yaml\n";

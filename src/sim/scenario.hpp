@@ -8,6 +8,7 @@
 
 #include <array>
 #include <cstdint>
+#include <map>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -22,6 +23,7 @@
 #include "control/landing.hpp"
 #include "control/lost_target.hpp"
 #include "control/nmpc/nmpc_outer_loop.hpp"
+#include "plugin/plugin.hpp"
 #include "disturbance/drag.hpp"
 #include "disturbance/wind.hpp"
 #include "estimation/acceleration_disturbance.hpp"
@@ -44,7 +46,8 @@ struct ScenarioError : std::runtime_error {
 
 /// Outer loop: the NMPC, the EMPC + yaw law, hover (u = 0), or the §3.8.5 inner-loop study
 /// (square-wave η_d, no servoing).
-enum class ControllerType { kNmpc, kEmpc, kHover, kAttitudeSquareWave };
+/// kPlugin: a controller registered by name (src/plugin/plugin.hpp); controller.type is its name.
+enum class ControllerType { kNmpc, kEmpc, kHover, kAttitudeSquareWave, kPlugin };
 /// rendered: features from the extracted points of each rendered frame; ideal: features from
 /// the true camera pose (the thesis's simulation assumption), no image processing.
 enum class PerceptionMode { kRendered, kIdeal };
@@ -54,7 +57,8 @@ enum class VelocitySource { kHighGain, kTrue };
 /// observer.type: the velocity estimator (src/estimation/velocity_estimator.hpp): the thesis's
 /// high-gain observer, the same run at the measurement time with a predictor over the delay,
 /// or the IMU-aided Kalman filter.
-enum class ObserverType { kHighGain, kHighGainDelayCompensated, kEkf };
+/// kPlugin: an estimator registered by name (src/plugin/plugin.hpp); observer.type is its name.
+enum class ObserverType { kHighGain, kHighGainDelayCompensated, kEkf, kPlugin };
 
 /// The scenario spelling of every enum value (the YAML names; one table per enum).
 template <class E>
@@ -86,6 +90,21 @@ const char* NameOf(E value) {
   }
   return "?";
 }
+
+/// A plug-in chosen by a scenario (controller.* or observer.*).
+struct PluginSelection {
+  std::string name;     ///< the registered name (the `type` key)
+  std::string library;  ///< `plugin`: path of the shared library (relative: to the scenario file)
+  std::map<std::string, plugin::ParamValue> params;  ///< `params`
+};
+
+struct Scenario;
+/// controller.type as written: a built-in name or the plug-in's.
+std::string ControllerName(const Scenario& s);
+std::string ObserverName(const Scenario& s);
+/// What a plug-in's factory gets from the scenario (plugin.hpp).
+plugin::ControllerContext ControllerContextOf(const Scenario& s);
+plugin::EstimatorContext EstimatorContextOf(const Scenario& s);
 
 struct Scenario {
   // ---- Run ----
@@ -144,6 +163,10 @@ struct Scenario {
   HighGainObserverParams observer;
   VelocitySource velocity_source = VelocitySource::kHighGain;
   ObserverType observer_type = ObserverType::kHighGain;
+  /// A plug-in estimator (observer_type kPlugin): observer.type (its name), observer.plugin
+  /// (the shared library providing it; empty: in-tree or registered in-process) and
+  /// observer.params (its block).
+  PluginSelection observer_plugin;
   /// observer.ekf.*; Z*, g and the gap limit are copied in by the loader, and the
   /// accelerometer noise, unless set, is derived from the IMU keys.
   FeatureEkfParams ekf;
@@ -169,6 +192,9 @@ struct Scenario {
 
   // ---- Control ----
   ControllerType controller_type = ControllerType::kNmpc;
+  /// A plug-in controller (controller_type kPlugin): controller.type (its name),
+  /// controller.plugin (the library) and controller.params (its block).
+  PluginSelection controller_plugin;
   SquareWaveReferenceParams square_wave;
   /// §4.4.1: stop servoing when (x − x_ref)ᵀQ(x − x_ref) of (3.19) falls below this (0 = never),
   /// then land with `landing`.

@@ -75,6 +75,33 @@ TEST(SafetyMonitor, ACommandedLandingOutsideTheLimitsIsACrash) {
   }
 }
 
+TEST(SafetyMonitor, ALandingOffTheMovingTargetIsACrashWhenTheLateralLimitIsSet) {
+  // The board's centre has moved to (1.0, 0.5); the vehicle lands gently at (1.08, 0.56), i.e.
+  // 0.10 m from it. Limit 0.12 m: a touchdown; 0.09 m: a crash; 0 (default): no limit.
+  const Vec3 at(1.08, 0.56, -0.02), board_velocity(0.5, 0, 0);
+  const std::vector<VehicleContact> board{{"board", Vec3::Zero()}};
+  for (const auto& [limit, kind] :
+       {std::pair<double, ImpactEvent::Kind>{0.12, ImpactEvent::Kind::kTouchdown},
+        {0.09, ImpactEvent::Kind::kCrash},
+        {0.0, ImpactEvent::Kind::kTouchdown}}) {
+    SafetyParams p;
+    p.touchdown_max_lateral_error_m = limit;
+    SafetyMonitor m(p);
+    m.SetTargetMotion(Vec3(1.0, 0.5, 0), board_velocity);
+    // 0.55 m/s over the ground, 0.05 m/s relative to the board: gentle relative to it
+    m.Step(State(3.0, at, Vec3(0.55, 0, 0.3)), board, true);
+    ASSERT_EQ(m.report().events.size(), 1u);
+    const ImpactEvent& e = m.report().events[0];
+    EXPECT_EQ(e.kind, kind) << "limit " << limit;
+    EXPECT_NEAR(e.lateral_error_m, 0.1, 1e-12);
+    EXPECT_NEAR(e.tangential_speed_mps, 0.05, 1e-12);
+    if (kind == ImpactEvent::Kind::kCrash) {
+      EXPECT_NE(m.report().stop_reason.find("0.100 m from the target"), std::string::npos)
+          << m.report().stop_reason;
+    }
+  }
+}
+
 TEST(SafetyMonitor, AGrazeWhileServoingIsACrash) {
   // Skimming the board at 1.5 m/s horizontally, 0.05 m/s down: any uncommanded contact is one.
   SafetyMonitor m(SafetyParams{});
