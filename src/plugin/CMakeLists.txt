@@ -1,7 +1,7 @@
 # ibvs_plugin: the plug-in interface (plugin.hpp, issue 18) and the registry, with every in-tree
 # plug-in of src/plugins/NAME/ (its *.cpp; plugin.cpp holds IBVS_PLUGIN_REGISTER) compiled in.
-# Each in-tree plug-in is also built as build/plugins/libNAME.so, the form an out-of-tree
-# plug-in takes (`controller.plugin: .../libNAME.so`), from the same sources.
+# An out-of-tree plug-in is a shared library of the same sources without
+# IBVS_PLUGIN_IN_TREE_NAME (tests/unit/plugin builds one from the classical IBVS law).
 file(GLOB IBVS_PLUGIN_DIRS LIST_DIRECTORIES true ${CMAKE_SOURCE_DIR}/src/plugins/*)
 list(SORT IBVS_PLUGIN_DIRS)
 set(IBVS_INTREE_SOURCES "")
@@ -17,10 +17,6 @@ foreach(dir ${IBVS_PLUGIN_DIRS})
     list(APPEND IBVS_INTREE_SOURCES $<TARGET_OBJECTS:ibvs_plugin_${name}_in_tree>)
     string(APPEND IBVS_INTREE_DECLS "void ibvs_plugin_register_${name}(Registrar& registrar);\n")
     string(APPEND IBVS_INTREE_CALLS "  ibvs_plugin_register_${name}(registrar);\n")
-    # The shared-library form (loaded by path; nothing of the testbed linked in)
-    add_library(${name} MODULE ${sources})
-    target_link_libraries(${name} PRIVATE Eigen3::Eigen)
-    set_target_properties(${name} PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/plugins)
   endif()
 endforeach()
 set(generated ${CMAKE_CURRENT_BINARY_DIR}/in_tree_plugins.cpp)

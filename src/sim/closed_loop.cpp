@@ -128,7 +128,7 @@ PlantParams PlantParamsFromScenario(const Scenario& s) {
 }
 
 // Each random stream has its own seed (IMU noise draws do not change the wind, etc.).
-ClosedLoop::ClosedLoop(const Scenario& scenario)
+ClosedLoop::ClosedLoop(const Scenario& scenario, std::unique_ptr<OuterLoopController> servo)
     : sc_(scenario),
       plant_(std::make_unique<QuadrotorPlant>(PlantParamsFromScenario(sc_))),
       imu_(sc_.imu, sc_.imu_fault, sc_.seed),
@@ -142,7 +142,7 @@ ClosedLoop::ClosedLoop(const Scenario& scenario)
       imu_history_(ImuHistorySpan(sc_)),
       estimator_(MakeEstimator(sc_)),
       disturbance_(sc_.disturbance_ff),
-      outer_(MakeOuterLoop(sc_)),
+      outer_(MakeOuterLoop(sc_, std::move(servo))),
       queue_(QueueParamsOf(sc_)),
       inject_(sc_.inject_nan),
       pd_(sc_.inner_loop),
@@ -210,37 +210,57 @@ double ClosedLoop::StepTime(long physics_steps) const {
 }
 
 RunSummary ClosedLoop::Run(StepObserver* observer) {
-  const auto wall0 = Clock::now();
-  const long physics_per_outer = physics_per_inner_ * inner_per_outer_;
-  const long outer_steps = std::lround(sc_.duration_s / sc_.physics_dt_s) / physics_per_outer;
-  long steps_run = outer_steps;
-
-  for (long k = 0; k < outer_steps; ++k) {
-    StepRecord r = Sense(k, StepTime(k * physics_per_outer));
-    Decide(r);
-    // What is applied from now on: the commands due at this inner step.
-    const long inner0 = k * inner_per_outer_;
-    queue_.Activate(inner0);
-    UpdateSetpoint(r.imu.euler.yaw_rad, r.t_s);
-    r.command = queue_.active();
-    r.setpoint = setpoint_;
-    if (observer) {
-      ScopedWallTime timer(stage_times_.logging_s);
-      observer->OnStep(r);
-    }
-    {
-      ScopedWallTime timer(stage_times_.inner_s);
-      RunInnerLoop(r, inner0);
-    }
-    if (safety_.stop_requested()) {
-      steps_run = k + 1 < outer_steps ? LogStoppedRow(k + 1, observer) : k + 1;
-      break;
-    }
+  Start();
+  while (Advance(observer)) {
   }
+  return Summary();
+}
+
+void ClosedLoop::Start() {
+  if (started_) return;
+  started_ = true;
+  wall0_ = Clock::now();
+  outer_steps_ = std::lround(sc_.duration_s / sc_.physics_dt_s) / physics_per_outer();
+  pending_ = Sense(0, 0.0);
+}
+
+bool ClosedLoop::Advance(StepObserver* observer) {
+  Start();
+  if (finished_) return false;
+  StepRecord& r = pending_;
+  Decide(r);
+  // What is applied from now on: the commands due at this inner step.
+  const long inner0 = k_ * inner_per_outer_;
+  queue_.Activate(inner0);
+  UpdateSetpoint(r.imu.euler.yaw_rad, r.t_s);
+  r.command = queue_.active();
+  r.setpoint = setpoint_;
+  if (observer) {
+    ScopedWallTime timer(stage_times_.logging_s);
+    observer->OnStep(r);
+  }
+  {
+    ScopedWallTime timer(stage_times_.inner_s);
+    RunInnerLoop(r, inner0);
+  }
+  ++k_;
+  if (safety_.stop_requested()) {
+    steps_run_ = k_ < outer_steps_ ? LogStoppedRow(k_, observer) : k_;
+    finished_ = true;
+  } else if (k_ >= outer_steps_) {
+    steps_run_ = k_;
+    finished_ = true;
+  } else {
+    pending_ = Sense(k_, StepTime(k_ * physics_per_outer()));
+  }
+  return !finished_;
+}
+
+RunSummary ClosedLoop::Summary() const {
   RunSummary summary;
-  summary.outer_steps = steps_run;
-  summary.sim_time_s = StepTime(steps_run * physics_per_outer);
-  summary.wall_time_s = std::chrono::duration<double>(Clock::now() - wall0).count();
+  summary.outer_steps = steps_run_;
+  summary.sim_time_s = StepTime(steps_run_ * physics_per_outer());
+  summary.wall_time_s = std::chrono::duration<double>(Clock::now() - wall0_).count();
   summary.stages = stage_times_;
   summary.safety = safety_.report();
   summary.landed = landed();
@@ -248,8 +268,7 @@ RunSummary ClosedLoop::Run(StepObserver* observer) {
 }
 
 long ClosedLoop::LogStoppedRow(long k, StepObserver* observer) {
-  const long physics_per_outer = physics_per_inner_ * inner_per_outer_;
-  StepRecord last = Sense(k, StepTime(k * physics_per_outer));
+  StepRecord last = Sense(k, StepTime(k * physics_per_outer()));
   last.outer = OuterLoopDiagnostics{};
   last.outer.mode = "stopped";
   last.command = queue_.active();

@@ -28,6 +28,7 @@
 // run's log and metrics), in time order.
 #pragma once
 
+#include <chrono>
 #include <memory>
 #include <vector>
 
@@ -54,10 +55,27 @@ namespace ibvs {
 
 class ClosedLoop {
  public:
-  /// Builds every stage from the scenario; throws on invalid models or parameters.
-  explicit ClosedLoop(const Scenario& scenario);
+  /// Builds every stage from the scenario; throws on invalid models or parameters. `servo`,
+  /// when given, is the servoing law instead of the scenario's controller.type (the Python
+  /// module's step-by-step commands).
+  explicit ClosedLoop(const Scenario& scenario,
+                      std::unique_ptr<OuterLoopController> servo = nullptr);
   ~ClosedLoop();
+  /// The whole run: Start, then Advance until it ends.
   RunSummary Run(StepObserver* observer);
+
+  // Step by step (what Run does, one outer period at a time):
+  /// Senses the first instant (t = 0); once, and implicitly by the first Advance.
+  void Start();
+  /// The pending instant's decision, its outer period (inner loop and physics) and the next
+  /// instant's sensing; the record goes to the observer. False once the run has ended (the
+  /// duration, or a safety stop: then the stopped row is logged too).
+  bool Advance(StepObserver* observer);
+  /// The instant sensed and not yet decided (its features, estimate, IMU, truth, frame).
+  const StepRecord& pending() const { return pending_; }
+  bool finished() const { return finished_; }
+  /// The run so far (all of it once finished).
+  RunSummary Summary() const;
 
   const QuadrotorPlant& plant() const { return *plant_; }
   /// Time the §4.4.1 termination rule fired (negative: never).
@@ -96,6 +114,7 @@ class ClosedLoop {
   void MoveTarget(double t_s);
   /// Simulated time after a number of physics steps.
   double StepTime(long physics_steps) const;
+  long physics_per_outer() const { return physics_per_inner_ * inner_per_outer_; }
   /// COG height (m) above the ground, or above a moving board's plane (along its normal) when
   /// the COG is over the board: what the landing's touchdown and the search ceiling use.
   double HeightAboveSurface(const Vec3& p_NB_N) const;
@@ -136,6 +155,11 @@ class ClosedLoop {
   AttitudeSetpoint setpoint_;       ///< set-point in effect
   OuterLoopDiagnostics last_diag_;  ///< of the last controller instant
   StageWallTimes stage_times_;
+  // Progress of the run (Start / Advance)
+  StepRecord pending_;
+  long k_ = 0, outer_steps_ = 0, steps_run_ = 0;
+  bool started_ = false, finished_ = false;
+  std::chrono::steady_clock::time_point wall0_;
 };
 
 /// Plant parameters from a scenario (shared with tests and benchmarks).

@@ -103,29 +103,30 @@ std::shared_ptr<const empc::ExplicitController> SharedEmpcController(const Scena
   return controller;
 }
 
-}  // namespace
-
-OuterLoop MakeOuterLoop(const Scenario& s) {
-  OuterLoop loop;
-  std::unique_ptr<OuterLoopController> servo;
+/// The servoing law of controller.type (and the explicit controller's region count).
+std::unique_ptr<OuterLoopController> MakeServo(const Scenario& s, long long* empc_regions) {
   switch (s.controller_type) {
     case ControllerType::kNmpc:
-      servo = std::make_unique<NmpcOuterLoop>(NmpcLoopParams(s));
-      break;
+      return std::make_unique<NmpcOuterLoop>(NmpcLoopParams(s));
     case ControllerType::kEmpc: {
       std::shared_ptr<const empc::ExplicitController> controller = SharedEmpcController(s);
-      loop.empc_regions = controller->region_count();
-      servo = std::make_unique<EmpcOuterLoop>(controller, s.empc_loop);
-      break;
+      *empc_regions = controller->region_count();
+      return std::make_unique<EmpcOuterLoop>(controller, s.empc_loop);
     }
+    case ControllerType::kPlugin:  // its library was loaded when the scenario was
+      return plugin::MakeController(s.controller_plugin.name, ControllerContextOf(s));
     case ControllerType::kHover:
     case ControllerType::kAttitudeSquareWave:
-      servo = std::make_unique<HoverHold>();
-      break;
-    case ControllerType::kPlugin:  // its library was loaded when the scenario was
-      servo = plugin::MakeController(s.controller_plugin.name, ControllerContextOf(s));
       break;
   }
+  return std::make_unique<HoverHold>();
+}
+
+}  // namespace
+
+OuterLoop MakeOuterLoop(const Scenario& s, std::unique_ptr<OuterLoopController> servo) {
+  OuterLoop loop;
+  if (!servo) servo = MakeServo(s, &loop.empc_regions);
   SupervisorParams sp;
   sp.termination_weighted_error = s.termination_weighted_error;
   sp.q_diag = s.nmpc.q_diag;

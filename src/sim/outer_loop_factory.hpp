@@ -32,6 +32,7 @@ struct OuterLoop {
 /// The supervised outer loop of the scenario. Throws ScenarioError for a bad EMPC file. The
 /// explicit controller is built or loaded once per process for the same settings and file
 /// (shared, immutable) and reused by later runs, e.g. in a batch worker.
-OuterLoop MakeOuterLoop(const Scenario& s);
+/// `servo`, when given, replaces the scenario's servoing law (under the same Supervisor).
+OuterLoop MakeOuterLoop(const Scenario& s, std::unique_ptr<OuterLoopController> servo = nullptr);
 
 }  // namespace ibvs

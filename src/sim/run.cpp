@@ -8,14 +8,6 @@
 namespace ibvs {
 namespace {
 
-/// Fans one record out to several observers.
-struct Tee final : StepObserver {
-  std::vector<StepObserver*> sinks;
-  void OnStep(const StepRecord& r) override {
-    for (StepObserver* s : sinks) s->OnStep(r);
-  }
-};
-
 void WriteFile(OutputDir& dir, const std::string& name, const std::string& text) {
   std::ofstream f = dir.Open(name);
   f << text;
@@ -45,53 +37,100 @@ MetricsParams MetricsParamsOf(const Scenario& s, std::vector<double> gust_ends) 
 
 }  // namespace
 
-RunResult RunScenario(const Scenario& scenario, const RunOptions& options) {
+RunSession::RunSession(const Scenario& scenario, const RunOptions& options,
+                       std::unique_ptr<OuterLoopController> servo)
+    : scenario_(scenario) {
   // Outputs first: a read-only or missing location fails before anything is simulated.
-  OutputDir dir(options.out_dir);
-  WriteFile(dir, "scenario.yaml", ScenarioToYaml(scenario, dir.path().string()));
+  if (!options.out_dir.empty()) {
+    dir_ = std::make_unique<OutputDir>(options.out_dir);
+    WriteFile(*dir_, "scenario.yaml", ScenarioToYaml(scenario, dir_->path().string()));
+  }
+  loop_ = std::make_unique<ClosedLoop>(scenario, std::move(servo));
+  if (dir_) {
+    LogOptions lo;
+    lo.frames = options.write_frames;
+    lo.video = options.write_video;
+    lo.overlay = options.overlay;
+    lo.frames_every = scenario.frames_every;
+    lo.outer_period_s = scenario.outer_period_s;
+    lo.camera = scenario.camera;
+    lo.target_columns = scenario.target_motion.moving();
+    log_ = std::make_unique<LogWriter>(*dir_, lo);
+    tee_.sinks.push_back(log_.get());
+  }
+  metrics_ = std::make_unique<MetricsAccumulator>(
+      MetricsParamsOf(scenario, loop_->gust_end_times_s()));
+  tee_.sinks.push_back(metrics_.get());
+  Guarded([&] { loop_->Start(); });
+}
 
-  ClosedLoop loop(scenario);
-  LogOptions lo;
-  lo.frames = options.write_frames;
-  lo.video = options.write_video;
-  lo.overlay = options.overlay;
-  lo.frames_every = scenario.frames_every;
-  lo.outer_period_s = scenario.outer_period_s;
-  lo.camera = scenario.camera;
-  lo.target_columns = scenario.target_motion.moving();
-  LogWriter log(dir, lo);
-  MetricsAccumulator metrics(MetricsParamsOf(scenario, loop.gust_end_times_s()));
-  Tee tee;
-  tee.sinks = {&log, &metrics};
-  RunResult result;
-  std::string numerical_error;
+RunSession::~RunSession() = default;
+
+template <class F>
+void RunSession::Guarded(F&& f) {
   try {
-    result.summary = loop.Run(&tee);
+    f();
   } catch (const NumericalHealthError& e) {
     // Stop at the first non-finite signal: keep the log up to there and record where.
-    numerical_error = e.what();
-    result.summary.wall_time_s = 0;
-    result.summary.numerical_error = numerical_error;
-    result.summary.safety = loop.safety_report();
-    result.summary.landed = loop.landed();
+    numerical_error_ = e.what();
   }
-  log.Close();
+}
 
-  nlohmann::ordered_json mj = metrics.Json(result.summary);
-  mj["status"] = numerical_error.empty() ? "completed" : "numerical_error";
-  if (!numerical_error.empty()) mj["numerical_error"] = numerical_error;
-  mj["imu_fault_steps"] = loop.imu_fault_steps();
-  mj["terminated_at_s"] = loop.terminated_at_s() >= 0
-                              ? nlohmann::ordered_json(loop.terminated_at_s())
+bool RunSession::done() const { return finished_ || !numerical_error_.empty() || loop_->finished(); }
+
+const StepRecord& RunSession::observation() const { return loop_->pending(); }
+const ClosedLoop& RunSession::loop() const { return *loop_; }
+
+void RunSession::Advance() {
+  if (done()) return;
+  Guarded([&] { loop_->Advance(&tee_); });
+}
+
+nlohmann::ordered_json RunSession::MetricsJson(const RunSummary& summary) const {
+  nlohmann::ordered_json mj = metrics_->Json(summary);
+  mj["status"] = numerical_error_.empty() ? "completed" : "numerical_error";
+  if (!numerical_error_.empty()) mj["numerical_error"] = numerical_error_;
+  mj["imu_fault_steps"] = loop_->imu_fault_steps();
+  mj["terminated_at_s"] = loop_->terminated_at_s() >= 0
+                              ? nlohmann::ordered_json(loop_->terminated_at_s())
                               : nlohmann::ordered_json(nullptr);
-  mj["landed"] = loop.landed();
-  if (scenario.controller_type == ControllerType::kEmpc) mj["empc_regions"] = loop.empc_regions();
-  result.metrics_json = mj.dump(2) + "\n";
-  WriteFile(dir, "metrics.json", result.metrics_json);
-  dir.Commit("metrics.json");
-  result.out_dir = dir.path().string();
-  if (!numerical_error.empty())
-    throw SimulationStopped(numerical_error + " (outputs in " + result.out_dir + ")");
+  mj["landed"] = loop_->landed();
+  if (scenario_.controller_type == ControllerType::kEmpc) mj["empc_regions"] = loop_->empc_regions();
+  return mj;
+}
+
+RunSummary RunSession::SummarySoFar() const {
+  RunSummary summary = loop_->Summary();
+  if (!numerical_error_.empty()) {
+    summary.wall_time_s = 0;
+    summary.numerical_error = numerical_error_;
+  }
+  return summary;
+}
+
+std::string RunSession::MetricsSoFar() const { return MetricsJson(SummarySoFar()).dump(2) + "\n"; }
+
+const RunResult& RunSession::Finish() {
+  if (finished_) return result_;
+  finished_ = true;
+  result_.summary = SummarySoFar();
+  result_.metrics_json = MetricsJson(result_.summary).dump(2) + "\n";
+  if (dir_) {
+    log_->Close();
+    WriteFile(*dir_, "metrics.json", result_.metrics_json);
+    dir_->Commit("metrics.json");
+    result_.out_dir = dir_->path().string();
+  }
+  return result_;
+}
+
+RunResult RunScenario(const Scenario& scenario, const RunOptions& options) {
+  RunSession session(scenario, options);
+  while (!session.done()) session.Advance();
+  RunResult result = session.Finish();
+  if (!session.numerical_error().empty()) {
+    throw SimulationStopped(session.numerical_error() + " (outputs in " + result.out_dir + ")");
+  }
   return result;
 }
 

@@ -388,14 +388,21 @@ class Loader {
   Loader(const YAML::Node& root, std::string source, std::map<std::string, std::string> set_by)
       : root_(root), source_(std::move(source)), set_by_(std::move(set_by)) {}
 
-  [[noreturn]] void Fail(const std::string& path, const std::string& expected,
-                         const YAML::Node& n) const {
+  /// Where the value of `path` comes from: the file and line, or the --set that gave it.
+  std::string Where(const std::string& path, const YAML::Node& n) const {
     std::string where = source_;
     bool from_set = false;
     for (const auto& [key, tag] : set_by_) {  // the value came from --set key (or key.sub...)
       if (key == path || key.rfind(path + ".", 0) == 0) where = tag, from_set = true;
     }
     if (!from_set && n.Mark().line >= 0) where += ":" + std::to_string(n.Mark().line + 1);
+    return where;
+  }
+  std::string Where(const std::string& path) { return Where(path, Find(path)); }
+
+  [[noreturn]] void Fail(const std::string& path, const std::string& expected,
+                         const YAML::Node& n) const {
+    const std::string where = Where(path, n);
     std::string got;
     if (n.IsScalar())
       got = ", got '" + n.Scalar() + "'";
@@ -1031,7 +1038,10 @@ void ValidateTarget(const Scenario& s, const std::string& source) {
 
 /// Plug-ins: their libraries load, their names are registered, and their params blocks hold
 /// only keys they read, with values they accept (the plug-in is built once to know).
-void ValidatePlugins(const Scenario& s, const std::string& source) {
+void ValidatePlugins(const Scenario& s, const std::function<std::string(const std::string&)>& where) {
+  auto fail = [&](const std::string& key, const std::string& msg) {
+    throw ScenarioError(where(key) + ": key '" + key + "': " + msg);
+  };
   plugin::Registry& registry = plugin::Registry::Global();
   for (const char* section : {"controller", "observer"}) {
     const bool is_controller = section == std::string("controller");
@@ -1043,13 +1053,12 @@ void ValidatePlugins(const Scenario& s, const std::string& source) {
       try {
         registry.LoadLibrary(sel.library);
       } catch (const plugin::PluginError& e) {
-        FailKey(source, prefix + ".plugin", e.what());
+        fail(prefix + ".plugin", e.what());
       }
     }
     if (!chosen) {
       if (!sel.params.empty()) {
-        FailKey(source, prefix + ".params",
-                "only for a plug-in (" + prefix + ".type names a built-in one)");
+        fail(prefix + ".params", "only for a plug-in (" + prefix + ".type names a built-in one)");
       }
       continue;
     }
@@ -1063,10 +1072,10 @@ void ValidatePlugins(const Scenario& s, const std::string& source) {
         for (const auto& n : Names(ObserverType{})) builtin += (builtin.empty() ? "" : ", ") + std::string(n.name);
       }
       for (const auto& n : names) registered += (registered.empty() ? "" : ", ") + n;
-      FailKey(source, prefix + ".type",
-              "expected a built-in name (" + builtin + ") or a registered plug-in (" +
-                  (registered.empty() ? std::string("none") : registered) + "), got '" + sel.name +
-                  "'" + (sel.library.empty() ? " (" + prefix + ".plugin names no library)" : ""));
+      fail(prefix + ".type",
+           "expected one of: " + builtin + ", or a registered plug-in (" +
+               (registered.empty() ? std::string("none") : registered) + "), got '" + sel.name +
+               "'" + (sel.library.empty() ? " (" + prefix + ".plugin names no library)" : ""));
     }
     try {
       if (is_controller) {
@@ -1075,13 +1084,12 @@ void ValidatePlugins(const Scenario& s, const std::string& source) {
         plugin::MakeEstimator(sel.name, EstimatorContextOf(s));
       }
     } catch (const std::exception& e) {  // PluginError names the key
-      throw ScenarioError(source + ": " + e.what());
+      throw ScenarioError(where(prefix + ".params") + ": " + e.what());
     }
   }
 }
 
 void ValidateScenario(const Scenario& s, const std::string& source) {
-  ValidatePlugins(s, source);
   ValidateTarget(s, source);
   ValidateRatesVehicleAndStart(s, source);
   ValidateControllers(s, source);
@@ -1298,6 +1306,7 @@ Scenario ParseScenario(const std::string& yaml_text, const std::string& source,
   s.target_motion.dt_s = s.physics_dt_s;
   s.target_motion.seed = MixSeed(s.seed, 0x74617267ULL);  // "targ"
   s.inner_loop.inertia_B = s.inertia_diag_kgm2.asDiagonal();
+  ValidatePlugins(s, [&](const std::string& key) { return loader.Where(key); });
   ValidateScenario(s, source);
   return s;
 }
