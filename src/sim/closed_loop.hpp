@@ -81,6 +81,8 @@ class ClosedLoop {
   /// Time the §4.4.1 termination rule fired (negative: never).
   double terminated_at_s() const { return outer_.supervisor->terminated_at_s(); }
   bool landed() const { return outer_.supervisor->landed(); }
+  /// The mission phase (servoing, landing, landed).
+  Supervisor::Phase phase() const { return outer_.supervisor->phase(); }
   /// Inner steps whose IMU sample was non-finite or stale (the last valid one was used).
   long imu_fault_steps() const { return imu_.fault_samples(); }
   /// Impacts, fly-away and the stop reason so far.

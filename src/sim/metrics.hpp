@@ -97,6 +97,8 @@ class MetricsAccumulator final : public StepObserver {
   void OnStep(const StepRecord& r) override;
   /// The metrics so far, in metrics.json order.
   nlohmann::ordered_json Json(const RunSummary& summary) const;
+  /// p* of a row: above the board's disc-centre centroid where the board is then, at Z*.
+  Vec3 GoalPosition(const StepRecord& r) const;
 
  private:
   /// Set-points, attitude error, solver and observer (servoing steps).
@@ -107,8 +109,6 @@ class MetricsAccumulator final : public StepObserver {
   void AccumulateConvergence(const StepRecord& r);
   /// Altitude, speed, target loss and re-acquisition, the settled interval.
   void AccumulateOutcome(const StepRecord& r);
-  /// p* of a row: above the board's disc-centre centroid where the board is then, at Z*.
-  Vec3 GoalPosition(const StepRecord& r) const;
   /// Within the success radius for the last settle_window_s of the servoing.
   bool Settled() const;
   /// The outcome rule of the header from what was accumulated.

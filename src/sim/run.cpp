@@ -80,6 +80,7 @@ bool RunSession::done() const { return finished_ || !numerical_error_.empty() ||
 
 const StepRecord& RunSession::observation() const { return loop_->pending(); }
 const ClosedLoop& RunSession::loop() const { return *loop_; }
+Vec3 RunSession::GoalPosition(const StepRecord& r) const { return metrics_->GoalPosition(r); }
 
 void RunSession::Advance() {
   if (done()) return;

@@ -71,6 +71,8 @@ class RunSession {
   /// The health check's message when one stopped the run ("" otherwise).
   const std::string& numerical_error() const { return numerical_error_; }
   const ClosedLoop& loop() const;
+  /// The goal position (N, m) at an instant: Z* above the board's disc-centre centroid.
+  Vec3 GoalPosition(const StepRecord& r) const;
 
  private:
   struct Tee final : StepObserver {
