@@ -53,8 +53,8 @@ class ClassicalIbvs:
         f = [self.k_v * (vd[0] - v[0]) - w * v[1],
              self.k_v * (vd[1] - v[1]) + w * v[0],
              self.k_v * (vd[2] - v[2])]
-        f[0], f[1] = limited(f[0], f[1], self.g * math.tan(self.tilt_max))
         f[2] = min(max(f[2], self.f3_min), self.f3_max)
+        f[0], f[1] = limited(f[0], f[1], (self.g - f[2]) * math.tan(self.tilt_max))
         self.last = [w, f[0], f[1], f[2]]
         return self.last
 

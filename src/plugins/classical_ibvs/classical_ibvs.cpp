@@ -31,9 +31,9 @@ OuterCommand ClassicalIbvs::Compute(const OuterLoopInput& in) {
   v_d.head<2>() = Limited(Vec2(v_d.head<2>()), p_.speed_max_mps);
   v_d.z() = std::clamp(v_d.z(), -p_.speed_max_mps, p_.speed_max_mps);
   Vec3 f = p_.velocity_gain_per_s * (v_d - v) - Vec3(w * v.y(), -w * v.x(), 0.0);
-  f.head<2>() = Limited(Vec2(f.head<2>()), p_.gravity_mps2 * std::tan(p_.tilt_max_rad));
   f.z() = std::clamp(f.z(), p_.gravity_mps2 - p_.thrust_max_N / p_.mass_kg,
                      p_.gravity_mps2 - p_.thrust_min_N / p_.mass_kg);
+  f.head<2>() = Limited(Vec2(f.head<2>()), (p_.gravity_mps2 - f.z()) * std::tan(p_.tilt_max_rad));
   u.f_V = f;
   lost_.Remember(u);
   return u;

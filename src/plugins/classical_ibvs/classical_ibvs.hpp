@@ -11,9 +11,10 @@
 // the desired velocity in V limited to speed_max (horizontal and vertical separately, the
 // direction kept). The velocity loop on (3.2) v̇ = (ψ̇ v2, −ψ̇ v1, 0) + f:
 //   f = k_v (v_d − v̂) − (ψ̇_d v̂2, −ψ̇_d v̂1, 0),
-// then |f_h| ≤ g tan(tilt_max) (the tilt (3.23) gives a level thrust m g a horizontal
-// acceleration g tan φ: the bound keeps the camera near level, the thesis's visibility means)
-// and f3 in the range the thrust allows, g − T_max/m ≤ f3 ≤ g − T_min/m.
+// then f3 in the range the thrust allows, g − T_max/m ≤ f3 ≤ g − T_min/m, and
+// |f_h| ≤ (g − f3) tan(tilt_max): by (3.23) the thrust's vertical part is m (g − f3) and its
+// horizontal part m |f_h|, so the tilt of b3 is atan(|f_h| / (g − f3)) ≤ tilt_max — the camera
+// stays near level, the thesis's visibility means.
 // Without a measurement: hold the last command for lost_hold_s, then hover (LostTargetPolicy).
 // Pure algorithm: no MuJoCo, YAML or logging; only the inline parts of the testbed's headers,
 // so the same source builds into `ibvs` and into a stand-alone plug-in library.

@@ -73,9 +73,11 @@ TEST(ClassicalIbvs, OutputsRespectTheTiltThrustAndYawRateBounds) {
   for (const ImageMoments& s :
        {ImageMoments{3.0, -2.0, 6.0, 3.0}, ImageMoments{-4.0, 0.5, 0.1, -3.0}}) {
     const OuterCommand u = law.Compute(Input(s, Vec3(-2, 1, 3)));
-    EXPECT_LE(u.f_V.head<2>().norm(), p.gravity_mps2 * std::tan(p.tilt_max_rad) + 1e-12);
     EXPECT_GE(u.f_V.z(), -0.5 * p.gravity_mps2 - 1e-12);
     EXPECT_LE(u.f_V.z(), 0.5 * p.gravity_mps2 + 1e-12);
+    // The tilt (3.23) asks for: atan(|f_h| / (g − f3)), here at its bound
+    const double tilt = std::atan2(u.f_V.head<2>().norm(), p.gravity_mps2 - u.f_V.z());
+    EXPECT_NEAR(tilt, p.tilt_max_rad, 1e-12);
     EXPECT_LE(std::fabs(u.psi_rate_d), p.yaw_rate_max_radps + 1e-15);
     EXPECT_STREQ(law.diagnostics().mode, "classical_ibvs");
   }
