@@ -8,13 +8,15 @@ One mode per call, for farm-bench to time whole processes in pairs:
     PYTHONPATH=build/python scripts/examples/python_overhead.py cpp_law  # ibvs.run, the C++ law
 
 `step` builds every observation (the image view, points, features, IMU, truth) and the info of
-each step; `run` is the loop alone. The thesis NMPC scenario at 700 x 700 px, 20 s simulated.
+each step; `run` is the loop alone. numpy is imported in every mode (the first observation
+needs it; a Python user has it loaded anyway), so its import time is not counted as overhead. The thesis NMPC scenario at 700 x 700 px, 20 s simulated.
 """
 import os
 import sys
 import tempfile
 
 import ibvs
+import numpy  # noqa: F401  loaded in every mode (the observations need it), not timed as overhead
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 SETS = ["camera.width=700", "camera.height=700", "camera.pixel_size_m=5.6e-6"]

@@ -1,6 +1,6 @@
 // One contract suite run over every OuterLoopController (Crocoddyl's pattern: the same tests
 // for every implementation of an interface): NMPC with fixed bounds, NMPC with the adjustment
-// law (3.27)–(3.29), EMPC + yaw law, hover, and the Supervisor over the NMPC (with the thesis
+// law (3.27)–(3.29), EMPC + yaw law, hover, the classical IBVS plug-in, and the Supervisor over the NMPC (with the thesis
 // lost-target policy, and with the recover law of control/lost_target.hpp).
 //   1. never throws and returns finite commands, for valid inputs across the envelope and for
 //      invalid ones (NaN features or velocity, a lost target);
@@ -21,6 +21,7 @@
 #include "control/input_transform.hpp"
 #include "control/nmpc/nmpc_outer_loop.hpp"
 #include "control/supervisor.hpp"
+#include "plugins/classical_ibvs/classical_ibvs.hpp"
 
 namespace ibvs {
 namespace {
@@ -63,6 +64,15 @@ std::vector<Implementation> Implementations() {
       {"empc", [ep] { return std::make_unique<EmpcOuterLoop>(Empc(), ep); }, M_PI / 2, 2.0, true,
        "empc"},
       {"hover", [] { return std::make_unique<HoverHold>(); }, 0.0, 0.0, false, "hover"},
+      {"classical_ibvs",
+       [] {
+         classical_ibvs::Params p;
+         p.thrust_min_N = 0.5 * kMassKg * kG;
+         p.thrust_max_N = 1.5 * kMassKg * kG;
+         p.lost_hold_s = kHoldS;
+         return std::make_unique<classical_ibvs::ClassicalIbvs>(p);
+       },
+       0.1, 2 * kG, true, "classical_ibvs"},
       {"supervisor(nmpc)",
        [] {
          SupervisorParams sp;
