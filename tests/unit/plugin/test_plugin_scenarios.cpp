@@ -1,13 +1,16 @@
 // Plug-ins from a scenario: `controller.type` names a registered controller, `controller.params`
 // is validated by it, `controller.plugin` loads a library — and every mistake is an error that
 // names the file and the key. An out-of-tree library of the classical law flies exactly the
-// trajectory of the in-tree one, and the law converges from the thesis start.
+// trajectory of the in-tree one, and the law converges from the thesis start. An estimator
+// plug-in is wired like the built-in estimators.
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
+#include "estimation/high_gain_observer.hpp"
+#include "plugin/registry.hpp"
 #include "sim/run.hpp"
 #include "sim/scenario.hpp"
 
@@ -128,6 +131,48 @@ TEST(PluginScenario, TheClassicalLawConvergesFromTheThesisStart) {
       RunScenario(ParseScenario(ThesisStart("{type: classical_ibvs}", 12.0), "c.yaml", {}), o);
   const std::string m = r.metrics_json;
   EXPECT_NE(m.find("\"outcome\": \"converged\""), std::string::npos) << m;
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace ibvs
+
+namespace ibvs {
+namespace {
+
+/// An estimator plug-in registered in-process: the thesis's observer under another name, its
+/// ε from observer.params (the other settings at their defaults).
+void RegisterTestObserver() {
+  static bool done = false;
+  if (done) return;
+  done = true;
+  plugin::Registry::Global().AddEstimator("test_high_gain", [](const plugin::EstimatorContext& c) {
+    HighGainObserverParams p;
+    p.epsilon = c.params.Number("epsilon", p.epsilon, 1e-6);
+    p.z_star_m = c.z_star_m;
+    p.gap_reset_s = c.params.Number("gap_reset_s", p.gap_reset_s, 0.0);
+    return std::make_unique<HighGainEstimator>(p);
+  });
+}
+
+TEST(PluginScenario, AnEstimatorPluginRunsInTheLoopLikeTheBuiltInOne) {
+  RegisterTestObserver();
+  const std::string dir = std::filesystem::temp_directory_path() / "ibvs_test_estimator_plugin";
+  std::filesystem::remove_all(dir);
+  RunOptions a, b;
+  a.out_dir = dir + "/built_in";
+  b.out_dir = dir + "/plugin";
+  const std::string start = "duration_s: 3\nperception: {mode: ideal}\n";
+  RunScenario(ParseScenario(start + "observer: {epsilon: 0.02}\n", "a.yaml", {}), a);
+  RunScenario(ParseScenario(start + "observer: {type: test_high_gain, params: {epsilon: 0.02}}\n",
+                            "b.yaml", {}),
+              b);
+  const std::string log_a = ReadFile(a.out_dir + "/log.csv");
+  EXPECT_GT(log_a.size(), 10000u);
+  EXPECT_EQ(log_a, ReadFile(b.out_dir + "/log.csv"));
+  ExpectMentions(ErrorOf("observer: {type: test_high_gain, params: {epsilonn: 0.02}}\n"),
+                 {"key 'observer.params.epsilonn'", "not a parameter of the estimator",
+                  "epsilon, gap_reset_s"});
   std::filesystem::remove_all(dir);
 }
 
