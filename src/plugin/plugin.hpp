@@ -147,16 +147,16 @@ class ParamBlock {
 /// What a controller factory gets: the scenario's facts a servoing law needs (units in the
 /// names; N = the NED world frame of §2.1) and its params block.
 struct ControllerContext {
-  double mass_kg = 1.2;                ///< m of (3.23)
-  double gravity_mps2 = 9.8;           ///< g
-  double z_star_m = 1.0;               ///< Z*, the desired height above the target (2.30)
-  double outer_period_s = 0.03;        ///< Ts: the camera / controller period
-  double thrust_min_N = 0.0;           ///< collective thrust range the vehicle can produce
+  double mass_kg = 1.2;          ///< m of (3.23)
+  double gravity_mps2 = 9.8;     ///< g
+  double z_star_m = 1.0;         ///< Z*, the desired height above the target (2.30)
+  double outer_period_s = 0.03;  ///< Ts: the camera / controller period
+  double thrust_min_N = 0.0;     ///< collective thrust range the vehicle can produce
   double thrust_max_N = 0.0;
-  CameraIntrinsics camera;             ///< the rendered camera
+  CameraIntrinsics camera;                ///< the rendered camera
   std::array<Vec3, 4> target_points_N{};  ///< disc centres of the board at rest, m
-  double lost_hold_s = 0.5;            ///< controller.lost_hold_s: hold before hover
-  ParamBlock params;                   ///< controller.params
+  double lost_hold_s = 0.5;               ///< controller.lost_hold_s: hold before hover
+  ParamBlock params;                      ///< controller.params
 };
 
 /// What an estimator factory gets.
@@ -170,8 +170,7 @@ struct EstimatorContext {
 
 using ControllerFactory =
     std::function<std::unique_ptr<OuterLoopController>(const ControllerContext&)>;
-using EstimatorFactory =
-    std::function<std::unique_ptr<VelocityEstimator>(const EstimatorContext&)>;
+using EstimatorFactory = std::function<std::unique_ptr<VelocityEstimator>(const EstimatorContext&)>;
 
 /// Where a plug-in registers its factories (the testbed's Registry implements it; virtual so a
 /// plug-in library calls it without linking the testbed).
@@ -190,17 +189,17 @@ class Registrar {
 #define IBVS_PLUGIN_CAT2(a, b) a##b
 #define IBVS_PLUGIN_CAT(a, b) IBVS_PLUGIN_CAT2(a, b)
 #ifdef IBVS_PLUGIN_IN_TREE_NAME
-#define IBVS_PLUGIN_REGISTER(registrar)                                                     \
-  void IBVS_PLUGIN_CAT(ibvs_plugin_register_, IBVS_PLUGIN_IN_TREE_NAME)(                     \
-      ::ibvs::plugin::Registrar & registrar)
+#define IBVS_PLUGIN_REGISTER(registrar)       \
+  void IBVS_PLUGIN_CAT(ibvs_plugin_register_, \
+                       IBVS_PLUGIN_IN_TREE_NAME)(::ibvs::plugin::Registrar & registrar)
 #else
-#define IBVS_PLUGIN_REGISTER(registrar)                                                     \
-  extern "C" __attribute__((visibility("default"))) int ibvs_plugin_abi_version() {        \
-    return ::ibvs::plugin::kAbiVersion;                                                     \
-  }                                                                                         \
-  static void ibvs_plugin_register_impl(::ibvs::plugin::Registrar& registrar);              \
-  extern "C" __attribute__((visibility("default"))) void ibvs_plugin_register(void* r) {    \
-    ibvs_plugin_register_impl(*static_cast<::ibvs::plugin::Registrar*>(r));                 \
-  }                                                                                         \
+#define IBVS_PLUGIN_REGISTER(registrar)                                                  \
+  extern "C" __attribute__((visibility("default"))) int ibvs_plugin_abi_version() {      \
+    return ::ibvs::plugin::kAbiVersion;                                                  \
+  }                                                                                      \
+  static void ibvs_plugin_register_impl(::ibvs::plugin::Registrar& registrar);           \
+  extern "C" __attribute__((visibility("default"))) void ibvs_plugin_register(void* r) { \
+    ibvs_plugin_register_impl(*static_cast<::ibvs::plugin::Registrar*>(r));              \
+  }                                                                                      \
   static void ibvs_plugin_register_impl(::ibvs::plugin::Registrar& registrar)
 #endif

@@ -20,10 +20,11 @@ Registry& Registry::Global() {
 }
 
 template <class F>
-void Registry::Add(std::map<std::string, std::pair<F, std::string>>& table,
-                   const std::string& kind, const std::string& name, F factory) {
+void Registry::Add(std::map<std::string, std::pair<F, std::string>>& table, const std::string& kind,
+                   const std::string& name, F factory) {
   std::lock_guard<std::recursive_mutex> lock(mutex_);
-  if (name.empty() || !factory) throw PluginError(origin_ + ": an empty " + kind + " name or factory");
+  if (name.empty() || !factory)
+    throw PluginError(origin_ + ": an empty " + kind + " name or factory");
   auto it = table.find(name);
   if (it != table.end()) {
     throw PluginError(origin_ + ": a " + kind + " named '" + name + "' is already registered (" +
@@ -110,12 +111,13 @@ Made Checked(Made made, const std::string& kind, const std::string& name, const 
   if (!unread.empty()) {
     std::string read;
     for (const std::string& k : c.params.Requested()) {
-      if (std::find(unread.begin(), unread.end(), k) == unread.end()) read += (read.empty() ? "" : ", ") + k;
+      if (std::find(unread.begin(), unread.end(), k) == unread.end())
+        read += (read.empty() ? "" : ", ") + k;
     }
-    throw PluginError("key '" + c.params.prefix() + "." + unread.front() + "': not a parameter of the " +
-                      kind + " '" + name + "'" +
-                      (read.empty() ? std::string(" (it reads none)")
-                                    : " (it reads: " + read + ")"));
+    throw PluginError(
+        "key '" + c.params.prefix() + "." + unread.front() + "': not a parameter of the " + kind +
+        " '" + name + "'" +
+        (read.empty() ? std::string(" (it reads none)") : " (it reads: " + read + ")"));
   }
   return made;
 }

@@ -144,19 +144,21 @@ OuterCommand CommandFrom(const py::handle& command, const std::string& who) {
   try {
     u = py::cast<std::vector<double>>(command);
   } catch (const py::cast_error&) {
-    throw py::value_error(who + ": expected a command of 4 numbers [psi_rate_radps, f1_mps2, "
-                                "f2_mps2, f3_mps2], got " +
+    throw py::value_error(who +
+                          ": expected a command of 4 numbers [psi_rate_radps, f1_mps2, "
+                          "f2_mps2, f3_mps2], got " +
                           std::string(py::str(command)));
   }
   if (u.size() != 4) {
-    throw py::value_error(who + ": expected a command of 4 numbers [psi_rate_radps, f1_mps2, "
-                                "f2_mps2, f3_mps2], got " +
+    throw py::value_error(who +
+                          ": expected a command of 4 numbers [psi_rate_radps, f1_mps2, "
+                          "f2_mps2, f3_mps2], got " +
                           std::to_string(u.size()));
   }
   for (int i = 0; i < 4; ++i) {
     if (!std::isfinite(u[i])) {
-      throw py::value_error(who + ": command[" + std::to_string(i) + "] (" + kFields[i] +
-                            ") is " + std::to_string(u[i]) + ", expected a finite number");
+      throw py::value_error(who + ": command[" + std::to_string(i) + "] (" + kFields[i] + ") is " +
+                            std::to_string(u[i]) + ", expected a finite number");
     }
   }
   OuterCommand c;
@@ -211,8 +213,7 @@ class PythonController final : public OuterLoopController {
 /// Gymnasium-style stepping of one scenario (no dependency on gymnasium).
 class Env {
  public:
-  Env(std::string scenario, std::vector<std::string> overrides, std::string out_dir,
-      bool external)
+  Env(std::string scenario, std::vector<std::string> overrides, std::string out_dir, bool external)
       : path_(std::move(scenario)),
         overrides_(std::move(overrides)),
         out_dir_(std::move(out_dir)),
@@ -335,8 +336,9 @@ void RegisterController(const std::string& name, py::object factory) {
 
 PYBIND11_MODULE(ibvs, m) {
   using namespace ibvs;
-  m.doc() = "The IBVS quadrotor MPC testbed: run scenarios, step the rendered closed loop, "
-            "plug in controllers (README 'Your own controller').";
+  m.doc() =
+      "The IBVS quadrotor MPC testbed: run scenarios, step the rendered closed loop, "
+      "plug in controllers (README 'Your own controller').";
   m.attr("PLUGIN_ABI_VERSION") = plugin::kAbiVersion;
   py::register_exception<ScenarioError>(m, "ScenarioError", PyExc_ValueError);
   py::register_exception<plugin::PluginError>(m, "PluginError", PyExc_ValueError);
@@ -358,8 +360,9 @@ PYBIND11_MODULE(ibvs, m) {
   m.def("register_controller", &RegisterController, py::arg("name"), py::arg("factory"),
         "factory(params: Params, context: dict) -> object with compute(input: dict) -> "
         "[psi_rate_radps, f1_mps2, f2_mps2, f3_mps2]; then controller.type: NAME.");
-  m.def("controllers", [] { return plugin::Registry::Global().ControllerNames(); },
-        "Registered plug-in controller names.");
+  m.def(
+      "controllers", [] { return plugin::Registry::Global().ControllerNames(); },
+      "Registered plug-in controller names.");
 
   py::class_<Env>(m, "Env", "Step the closed loop one outer period at a time.")
       .def(py::init<std::string, std::vector<std::string>, std::string, bool>(),

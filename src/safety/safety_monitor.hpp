@@ -44,7 +44,7 @@ struct SafetyParams {
   double touchdown_max_tangential_speed_mps = 0.5;  ///< … its horizontal speed
   double touchdown_max_tilt_rad = 0.3;              ///< … its tilt (angle of b3 from n3)
   double touchdown_max_lateral_error_m = 0.0;  ///< … and its distance from the target; 0 = off
-  Vec2 target_centre_N = Vec2::Zero();              ///< for the fly-away distance, m
+  Vec2 target_centre_N = Vec2::Zero();         ///< for the fly-away distance, m
   /// The ground plane below z_N = 0 (models/quadrotor_scene.xml), m: the altitude reference.
   double ground_depth_m = 0.002;
 };

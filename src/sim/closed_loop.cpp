@@ -372,7 +372,7 @@ void ClosedLoop::Estimate(StepRecord& r) {
   if (sc_.disturbance_ff.enabled) {
     const bool landing = sc_.disturbance_ff.during_landing &&
                          outer_.supervisor->phase() == Supervisor::Phase::kLanding;
-    const int source = r.features.valid && !estimator_->stale()                 ? 1
+    const int source = r.features.valid && !estimator_->stale()                    ? 1
                        : landing && estimator_->stale() && r.velocity_sensor.valid ? 2
                                                                                    : 0;
     if (source != disturbance_source_) disturbance_.Restart();

@@ -58,8 +58,8 @@ RunSession::RunSession(const Scenario& scenario, const RunOptions& options,
     log_ = std::make_unique<LogWriter>(*dir_, lo);
     tee_.sinks.push_back(log_.get());
   }
-  metrics_ = std::make_unique<MetricsAccumulator>(
-      MetricsParamsOf(scenario, loop_->gust_end_times_s()));
+  metrics_ =
+      std::make_unique<MetricsAccumulator>(MetricsParamsOf(scenario, loop_->gust_end_times_s()));
   tee_.sinks.push_back(metrics_.get());
   Guarded([&] { loop_->Start(); });
 }
@@ -76,7 +76,9 @@ void RunSession::Guarded(F&& f) {
   }
 }
 
-bool RunSession::done() const { return finished_ || !numerical_error_.empty() || loop_->finished(); }
+bool RunSession::done() const {
+  return finished_ || !numerical_error_.empty() || loop_->finished();
+}
 
 const StepRecord& RunSession::observation() const { return loop_->pending(); }
 const ClosedLoop& RunSession::loop() const { return *loop_; }
@@ -96,7 +98,8 @@ nlohmann::ordered_json RunSession::MetricsJson(const RunSummary& summary) const 
                               ? nlohmann::ordered_json(loop_->terminated_at_s())
                               : nlohmann::ordered_json(nullptr);
   mj["landed"] = loop_->landed();
-  if (scenario_.controller_type == ControllerType::kEmpc) mj["empc_regions"] = loop_->empc_regions();
+  if (scenario_.controller_type == ControllerType::kEmpc)
+    mj["empc_regions"] = loop_->empc_regions();
   return mj;
 }
 

@@ -8,11 +8,10 @@
 // terminated_at_s, landed, and empc_regions (EMPC runs).
 #pragma once
 
-#include <stdexcept>
-#include <string>
-
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "control/outer_loop.hpp"

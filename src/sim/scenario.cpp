@@ -795,7 +795,8 @@ struct YamlWriter {
         s += FormatDouble(v.number);
       } else if (v.kind == plugin::ParamValue::Kind::kNumbers) {
         s += "[";
-        for (size_t i = 0; i < v.numbers.size(); ++i) s += (i ? ", " : "") + FormatDouble(v.numbers[i]);
+        for (size_t i = 0; i < v.numbers.size(); ++i)
+          s += (i ? ", " : "") + FormatDouble(v.numbers[i]);
         s += "]";
       } else {
         YAML::Emitter e;
@@ -1038,7 +1039,8 @@ void ValidateTarget(const Scenario& s, const std::string& source) {
 
 /// Plug-ins: their libraries load, their names are registered, and their params blocks hold
 /// only keys they read, with values they accept (the plug-in is built once to know).
-void ValidatePlugins(const Scenario& s, const std::function<std::string(const std::string&)>& where) {
+void ValidatePlugins(const Scenario& s,
+                     const std::function<std::string(const std::string&)>& where) {
   auto fail = [&](const std::string& key, const std::string& msg) {
     throw ScenarioError(where(key) + ": key '" + key + "': " + msg);
   };
@@ -1067,9 +1069,11 @@ void ValidatePlugins(const Scenario& s, const std::function<std::string(const st
     if (std::find(names.begin(), names.end(), sel.name) == names.end()) {
       std::string builtin, registered;
       if (is_controller) {
-        for (const auto& n : Names(ControllerType{})) builtin += (builtin.empty() ? "" : ", ") + std::string(n.name);
+        for (const auto& n : Names(ControllerType{}))
+          builtin += (builtin.empty() ? "" : ", ") + std::string(n.name);
       } else {
-        for (const auto& n : Names(ObserverType{})) builtin += (builtin.empty() ? "" : ", ") + std::string(n.name);
+        for (const auto& n : Names(ObserverType{}))
+          builtin += (builtin.empty() ? "" : ", ") + std::string(n.name);
       }
       for (const auto& n : names) registered += (registered.empty() ? "" : ", ") + n;
       fail(prefix + ".type",
@@ -1163,7 +1167,8 @@ std::string ControllerName(const Scenario& s) {
                                                       : NameOf(s.controller_type);
 }
 std::string ObserverName(const Scenario& s) {
-  return s.observer_type == ObserverType::kPlugin ? s.observer_plugin.name : NameOf(s.observer_type);
+  return s.observer_type == ObserverType::kPlugin ? s.observer_plugin.name
+                                                  : NameOf(s.observer_type);
 }
 
 const EnumNames<ControllerType>& Names(ControllerType) {
@@ -1281,7 +1286,8 @@ Scenario ParseScenario(const std::string& yaml_text, const std::string& source,
     s.model =
         (std::filesystem::path(base_dir.empty() ? "." : base_dir) / s.model).lexically_normal();
   }
-  for (std::string* file : {&s.empc_file, &s.controller_plugin.library, &s.observer_plugin.library}) {
+  for (std::string* file :
+       {&s.empc_file, &s.controller_plugin.library, &s.observer_plugin.library}) {
     if (!file->empty() && std::filesystem::path(*file).is_relative()) {
       *file = (std::filesystem::path(base_dir.empty() ? "." : base_dir) / *file).lexically_normal();
     }

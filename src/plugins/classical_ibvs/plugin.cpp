@@ -1,7 +1,8 @@
 // The classical IBVS baseline as a plug-in: `controller.type: classical_ibvs`, its gains in
 // `controller.params` (README "Your own controller"; scenarios/README.md lists the keys).
-#include "classical_ibvs.hpp"
 #include "plugin/plugin.hpp"
+
+#include "classical_ibvs.hpp"
 
 IBVS_PLUGIN_REGISTER(registrar) {
   registrar.AddController("classical_ibvs", [](const ibvs::plugin::ControllerContext& c) {
@@ -16,8 +17,8 @@ IBVS_PLUGIN_REGISTER(registrar) {
     p.speed_max_mps = b.Number("speed_max_mps", d.speed_max_mps, 1e-9);
     p.tilt_max_rad = b.Number("tilt_max_rad", d.tilt_max_rad, 1e-9, 1.5);
     p.yaw_rate_max_radps = b.Number("yaw_rate_max_radps", d.yaw_rate_max_radps, 1e-9);
-    const std::vector<double> r = b.Numbers(
-        "reference", {d.reference[0], d.reference[1], d.reference[2], d.reference[3]}, 4);
+    const std::vector<double> r =
+        b.Numbers("reference", {d.reference[0], d.reference[1], d.reference[2], d.reference[3]}, 4);
     p.reference = Eigen::Vector4d(r[0], r[1], r[2], r[3]);
     p.z_star_m = c.z_star_m;
     p.gravity_mps2 = c.gravity_mps2;

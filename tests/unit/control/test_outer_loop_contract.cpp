@@ -1,7 +1,7 @@
 // One contract suite run over every OuterLoopController (Crocoddyl's pattern: the same tests
 // for every implementation of an interface): NMPC with fixed bounds, NMPC with the adjustment
-// law (3.27)–(3.29), EMPC + yaw law, hover, the classical IBVS plug-in, and the Supervisor over the NMPC (with the thesis
-// lost-target policy, and with the recover law of control/lost_target.hpp).
+// law (3.27)–(3.29), EMPC + yaw law, hover, the classical IBVS plug-in, and the Supervisor over the
+// NMPC (with the thesis lost-target policy, and with the recover law of control/lost_target.hpp).
 //   1. never throws and returns finite commands, for valid inputs across the envelope and for
 //      invalid ones (NaN features or velocity, a lost target);
 //   2. bounded: the set-point (3.23) of every command respects the law's roll/pitch bounds

@@ -49,7 +49,8 @@ TEST(ClassicalIbvs, DesiredVelocityMakesTheFeatureErrorDecayExponentially) {
   const Eigen::Vector4d e(s.s1, s.s2, s.s3 - 1.0, s.s4);
   const Eigen::Vector4d expected(-p.gain_per_s * e[0], -p.gain_per_s * e[1],
                                  -p.height_gain_per_s * e[2], -p.yaw_gain_per_s * e[3]);
-  EXPECT_LT((s_dot - expected).norm(), 1e-12) << s_dot.transpose() << " vs " << expected.transpose();
+  EXPECT_LT((s_dot - expected).norm(), 1e-12)
+      << s_dot.transpose() << " vs " << expected.transpose();
 }
 
 TEST(ClassicalIbvs, VelocityLoopCancelsTheYawCoupling) {

@@ -75,9 +75,9 @@ TEST(PluginScenario, MistakesAreNamedWithTheKey) {
 }
 
 TEST(PluginScenario, BadLibrariesAreNamed) {
-  ExpectMentions(ErrorOf("controller: {type: x, plugin: /nonexistent/libx.so}\n"),
-                 {"test.yaml", "key 'controller.plugin'", "/nonexistent/libx.so",
-                  "no such plug-in library"});
+  ExpectMentions(
+      ErrorOf("controller: {type: x, plugin: /nonexistent/libx.so}\n"),
+      {"test.yaml", "key 'controller.plugin'", "/nonexistent/libx.so", "no such plug-in library"});
   const std::string wrong = kPluginDir + "/libwrong_abi_plugin.so";
   ExpectMentions(ErrorOf("controller: {type: x, plugin: " + wrong + "}\n"),
                  {"key 'controller.plugin'", wrong, "plug-in ABI version 999", "version 1"});
@@ -113,10 +113,12 @@ TEST(PluginScenario, AnOutOfTreeLibraryFliesTheInTreeTrajectory) {
   b.out_dir = dir + "/library";
   std::filesystem::remove_all(dir);
   RunScenario(ParseScenario(ThesisStart("{type: classical_ibvs}", 3.0), "a.yaml", {}), a);
-  RunScenario(ParseScenario(ThesisStart("{type: external_classical_ibvs, plugin: " + lib + "}", 3.0),
-                            "b.yaml", {}),
-              b);
-  const std::string log_a = ReadFile(a.out_dir + "/log.csv"), log_b = ReadFile(b.out_dir + "/log.csv");
+  RunScenario(
+      ParseScenario(ThesisStart("{type: external_classical_ibvs, plugin: " + lib + "}", 3.0),
+                    "b.yaml", {}),
+      b);
+  const std::string log_a = ReadFile(a.out_dir + "/log.csv"),
+                    log_b = ReadFile(b.out_dir + "/log.csv");
   EXPECT_GT(log_a.size(), 10000u);
   EXPECT_EQ(log_a, log_b) << "the library's law differs from the in-tree one";
   std::filesystem::remove_all(dir);
