@@ -21,6 +21,7 @@
 #pragma once
 
 #include "control/outer_loop.hpp"
+#include "plugin/plugin.hpp"
 
 namespace ibvs::classical_ibvs {
 
@@ -40,6 +41,10 @@ struct Params {
   double thrust_min_N = 0.0, thrust_max_N = 1e9;
   double lost_hold_s = 0.5;
 };
+
+/// The parameters from a scenario: controller.params (the keys and defaults above, checked) and
+/// the context's vehicle, Z* and hold time.
+Params ParamsFrom(const plugin::ControllerContext& c);
 
 class ClassicalIbvs final : public OuterLoopController {
  public:
