@@ -317,6 +317,11 @@ void ClosedLoop::Perceive(StepRecord& r) {
   for (int k = 0; k < kNumTargetPoints; ++k) {
     const Vec3 p_C = R_NC.transpose() * (target_points_N_[k] - p_NC_N);
     r.true_points_px[k] = p_C.z() > 0 ? ProjectToPixel(sc_.camera, p_C) : Vec2(kNaN, kNaN);
+    r.frame_true_points_px[k] = Vec2(kNaN, kNaN);
+    if (r.frame) {
+      const Vec3 q_C = r.frame->R_NC.transpose() * (target_points_N_[k] - r.frame->p_NC_N);
+      if (q_C.z() > 0) r.frame_true_points_px[k] = ProjectToPixel(sc_.camera, q_C);
+    }
   }
   r.features.t_s = r.t_s;  // ideal features, or no frame
   if (sc_.perception_mode == PerceptionMode::kIdeal) {

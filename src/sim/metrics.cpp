@@ -134,6 +134,25 @@ void MetricsAccumulator::AccumulateCommands(const StepRecord& r) {
 
 void MetricsAccumulator::AccumulateCamera(const StepRecord& r) {
   if (r.frame && !r.features.valid) ++frames_lost_;
+  if (r.frame && r.points.valid()) {
+    // The Hausdorff distance of the detected and the true point sets (the latter's finite
+    // points): a detected point far from every disc, or a disc with no detected point near it.
+    double worst = 0.0;
+    for (const Vec2& p : r.points.point_px) {
+      double nearest = HUGE_VAL;
+      for (const Vec2& q : r.frame_true_points_px) {
+        if (q.allFinite()) nearest = std::min(nearest, (p - q).norm());
+      }
+      worst = std::max(worst, nearest);
+    }
+    for (const Vec2& q : r.frame_true_points_px) {
+      if (!q.allFinite()) continue;
+      double nearest = HUGE_VAL;
+      for (const Vec2& p : r.points.point_px) nearest = std::min(nearest, (p - q).norm());
+      worst = std::max(worst, nearest);
+    }
+    frames_wrong_points_ += worst > p_.wrong_point_px;
+  }
   if (!r.frame && p_.count_dropped_frames) ++frames_dropped_;
   // FOV margin: detected points; where the target was lost, the true projections (so a
   // target that left the image gives a negative margin).
@@ -200,6 +219,7 @@ nlohmann::ordered_json MetricsAccumulator::Json(const RunSummary& sum) const {
       any_point_ && std::isfinite(min_margin_) ? ordered_json(min_margin_) : ordered_json(nullptr);
   j["frames_target_lost"] = frames_lost_;
   j["frames_dropped"] = frames_dropped_;
+  j["frames_wrong_points"] = frames_wrong_points_;
   j["solver_failures"] = solver_failures_;
   j["empc_outside_steps"] = empc_outside_;
   std::vector<double> t = solve_ms_;

@@ -16,6 +16,12 @@
 //                        target left the image); null when no point was ever detected or a
 //                        disc went behind the camera;
 //   frames_target_lost   camera frames without a valid measurement;
+//   frames_wrong_points  camera frames whose extraction reported the target found (or
+//                        completed) with a point farther than wrong_point_px from every true
+//                        disc-centre projection of that frame (log.csv tp1..tp4), or a true
+//                        projection with no reported point that near (the two sets' Hausdorff
+//                        distance): a wrong point set taken for the target (a distractor, a
+//                        shadow, glare);
 //   frames_dropped       camera instants without a frame (camera.drop_*, latency warm-up);
 //   solver_failures      controller instants whose optimiser did not converge;
 //   empc_outside_steps   EMPC steps whose state was outside the explored partition;
@@ -89,6 +95,7 @@ struct MetricsParams {
   /// relative to the goal above the moving board over t ≥ tracking_from_s.
   bool target_moving = false;
   double tracking_from_s = 0.0;
+  double wrong_point_px = 5.0;  ///< metrics.wrong_point_px: a detected point this far is wrong
 };
 
 class MetricsAccumulator final : public StepObserver {
@@ -135,6 +142,7 @@ class MetricsAccumulator final : public StepObserver {
   long age_n_ = 0;
   double landing_t_ = 0.0;
   std::array<double, 4> last_error_{};
+  long frames_wrong_points_ = 0;
   long frames_lost_ = 0, frames_dropped_ = 0, solver_failures_ = 0, empc_outside_ = 0;
   std::vector<double> solve_ms_;
   double min_altitude_ = 1e300, max_speed_ = 0.0, lost_time_ = 0.0, last_valid_t_ = -1.0;

@@ -32,6 +32,7 @@ MetricsParams MetricsParamsOf(const Scenario& s, std::vector<double> gust_ends) 
   m.servoing_task = s.controller_type != ControllerType::kAttitudeSquareWave;
   m.target_moving = s.target_motion.moving();
   m.tracking_from_s = 0.5 * s.duration_s;
+  m.wrong_point_px = s.wrong_point_px;
   return m;
 }
 

@@ -19,7 +19,8 @@ std::string LogCsvHeader(bool target_columns) {
              "rotor1,rotor2,rotor3,rotor4,wind_n,wind_e,wind_d,"
              "pt1_col,pt1_row,pt2_col,pt2_row,pt3_col,pt3_row,pt4_col,pt4_row,"
              "vp1_u,vp1_n,vp2_u,vp2_n,vp3_u,vp3_n,vp4_u,vp4_n,"
-             "vsens1,vsens2,vsens3,acc_b1,acc_b2,acc_b3,t_meas,meas_age") +
+             "vsens1,vsens2,vsens3,acc_b1,acc_b2,acc_b3,t_meas,meas_age,"
+             "tp1_col,tp1_row,tp2_col,tp2_row,tp3_col,tp3_row,tp4_col,tp4_row") +
          (target_columns ? ",target_n,target_e,target_d,target_vn,target_ve,target_vd,target_roll,"
                            "target_pitch"
                          : "");
@@ -74,6 +75,11 @@ std::string LogCsvRow(const StepRecord& r, bool target_columns) {
   const double t_meas = r.features_used.valid ? r.features_used.t_s : kNaN;
   l << t_meas;
   l << r.t_s - t_meas;
+  // The true disc-centre projections in the delivered frame (px; NaN: no frame / behind)
+  for (int k = 0; k < kNumTargetPoints; ++k) {
+    l << r.frame_true_points_px[k].x();
+    l << r.frame_true_points_px[k].y();
+  }
   if (target_columns) {
     for (int i = 0; i < 3; ++i) l << r.target.p_NT_N[i];
     for (int i = 0; i < 3; ++i) l << r.target.v_NT_N[i];

@@ -350,6 +350,7 @@ void VisitOutputs(Scenario& s, V& v) {
   v.Num("metrics.success_radius_m", s.success_radius_m, Positive);
   v.Num("metrics.success_yaw_rad", s.success_yaw_rad, Positive);
   v.Num("metrics.settle_window_s", s.settle_window_s, Positive);
+  v.Num("metrics.wrong_point_px", s.wrong_point_px, Positive);
 }
 
 /// Every key, in the order of the resolved YAML.

@@ -249,6 +249,8 @@ struct Scenario {
   double success_radius_m = 0.1;        ///< outcome settled: within this of the goal position
   double success_yaw_rad = 0.1;         ///< … and this of the goal yaw
   double settle_window_s = 3.0;         ///< … for (at least) the last this long of the run
+  /// frames_wrong_points: a detected point farther than this from every true projection, px
+  double wrong_point_px = 5.0;
 };
 
 /// Load a scenario file and apply `key=value` overrides (values are YAML). Throws ScenarioError.

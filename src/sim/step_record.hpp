@@ -24,6 +24,10 @@ struct StepRecord {
   const CameraFrame* frame = nullptr;   ///< frame delivered at this instant (null: none)
   TargetPointsPx points;                ///< extraction result (real image, px)
   std::array<Vec2, kNumTargetPoints> true_points_px{};  ///< (2.15)–(2.16) of the disc centres
+  /// The same from the delivered frame's camera pose: where the discs are in the image the
+  /// perception got (with latency, an older pose); NaN without a frame or behind the camera.
+  std::array<Vec2, kNumTargetPoints> frame_true_points_px{
+      Vec2::Constant(kNaN), Vec2::Constant(kNaN), Vec2::Constant(kNaN), Vec2::Constant(kNaN)};
   FeatureIntermediates feature_detail;  ///< metric and virtual-plane points, raw moments
   FeatureMeasurement features;          ///< measured s (valid == false when not measured)
   /// What the controller receives: `features`, or the estimator's prediction to now.

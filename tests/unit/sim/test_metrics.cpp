@@ -87,6 +87,28 @@ TEST(Metrics, FramesLostDroppedAndTheFovMarginOfALostTarget) {
   EXPECT_DOUBLE_EQ(j["min_fov_margin_px"].get<double>(), -7.0);
 }
 
+TEST(Metrics, AWrongPointSetReportedAsFoundIsCounted) {
+  const CameraFrame f;
+  MetricsAccumulator m(Params());  // wrong_point_px = 5
+  auto step = [&](long k, const std::array<Vec2, kNumTargetPoints>& detected) {
+    StepRecord r = Step(k, 0.1 * k, 0.01, &f);
+    r.frame_true_points_px = {Vec2(40, 40), Vec2(60, 40), Vec2(60, 60), Vec2(40, 60)};
+    r.points.point_px = detected;
+    return r;
+  };
+  // In another order and within 4.9 px: the right set. One point 5.1 px off, two points on
+  // one disc (a disc without a point), a distractor taken for a disc: wrong. A lost frame is
+  // not a wrong one.
+  StepRecord lost = step(3, {Vec2(0, 0), Vec2(0, 0), Vec2(0, 0), Vec2(0, 0)});
+  lost.points.status = ExtractionStatus::kNotFound;
+  const auto j =
+      Accumulate(m, {step(0, {Vec2(60, 60), Vec2(40, 40), Vec2(40, 64.9), Vec2(60, 40)}),
+                     step(1, {Vec2(40, 40), Vec2(60, 40), Vec2(60, 60), Vec2(40, 65.1)}),
+                     step(2, {Vec2(40, 40), Vec2(60, 40), Vec2(60, 60), Vec2(40.5, 40.5)}), lost,
+                     step(4, {Vec2(40, 40), Vec2(60, 40), Vec2(60, 60), Vec2(10, 60)})});
+  EXPECT_EQ(j["frames_wrong_points"].get<long>(), 3);  // steps 1, 2 and 4
+}
+
 TEST(Metrics, CommandsSolverObserverAndSequence) {
   const CameraFrame f;
   MetricsAccumulator m(Params());
