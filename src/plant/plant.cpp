@@ -105,6 +105,31 @@ void QuadrotorPlant::ApplyParams() {
     m->geom_rbound[g] = std::hypot(t.disc_radius_m, m->geom_size[3 * g + 1]);
   }
 
+  // Scene presets: distractors beside the board's edges, a glossy board.
+  const double r = t.disc_radius_m, d = p.distractor_distance_m;
+  const Vec2 at[4] = {
+      Vec2(0.5 * t.board_length_m + d + r, 0), Vec2(-0.5 * t.board_length_m - d - r, 0),
+      Vec2(0, 0.5 * t.board_width_m + d + r), Vec2(0, -0.5 * t.board_width_m - d - r)};
+  for (int k = 0; k < 4; ++k) {
+    const std::string name = "distractor" + std::to_string(k + 1);
+    const int g = mj_name2id(m, mjOBJ_GEOM, name.c_str());
+    if (g < 0 && k < p.distractors) {
+      throw MujocoError("model '" + p.model_path + "' has no geom '" + name +
+                        "' (scene.distractors needs a scene preset)");
+    }
+    if (g < 0 || k >= p.distractors) continue;
+    const Vec3 c_W = PositionWFromN(Vec3(at[k].x(), at[k].y(), -0.0005));
+    for (int i = 0; i < 3; ++i) m->geom_pos[3 * g + i] = c_W[i];
+    m->geom_size[3 * g + 0] = r;
+    m->geom_rbound[g] = std::hypot(r, m->geom_size[3 * g + 1]);
+  }
+  if (p.glossy_board) {
+    const int mat = m->geom_matid[board];
+    if (mat < 0) throw MujocoError("model '" + p.model_path + "': the board has no material");
+    m->mat_specular[mat] = 1.0f;
+    m->mat_shininess[mat] = 0.8f;
+  }
+
   // Motor lag as an exact first-order discretisation over one physics step.
   lag_alpha_ =
       p.motor_time_constant_s > 0 ? 1.0 - std::exp(-p.physics_dt_s / p.motor_time_constant_s) : 1.0;

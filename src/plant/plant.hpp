@@ -32,6 +32,13 @@ struct PlantParams {
   double motor_time_constant_s = 0.0;           ///< 0 = thrust follows the command instantly
   Vec3 camera_offset_B_m = Vec3::Zero();  ///< d: camera origin relative to the COG, in B (§4.3.3)
   TargetGeometry target;                  ///< where the board and discs geoms are placed
+  /// Scene presets (models/scene_*.xml, issue 19): how many of the geoms distractor1..4 to show,
+  /// as dark discs of the target's disc radius beside the board's four edges (+n1, −n1, +n2,
+  /// −n2 in that order), this far from the edge (edge to disc edge), m; the rest stay hidden.
+  int distractors = 0;
+  double distractor_distance_m = 0.3;
+  /// A specular, shiny board material (glare under the preset's lights).
+  bool glossy_board = false;
 };
 
 /// Initial condition in N.

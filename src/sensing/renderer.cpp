@@ -253,6 +253,7 @@ OffscreenRenderer::OffscreenRenderer(const mjModel* m, int camera_id, const Came
   mjv_makeScene(rm, &gl_->scn, 100);
   gl_->cam.type = mjCAMERA_FIXED;
   gl_->cam.fixedcamid = camera_id;
+  if (options.draw_airframe) gl_->opt.geomgroup[3] = 1;
   gl_->scn.flags[mjRND_SHADOW] = options.shadows;
   gl_->scn.flags[mjRND_REFLECTION] = options.reflections;
   gl_->scn.flags[mjRND_SKYBOX] = 0;
@@ -263,14 +264,18 @@ OffscreenRenderer::OffscreenRenderer(const mjModel* m, int camera_id, const Came
   mjr_setBuffer(want_window && gc.con.windowAvailable ? mjFB_WINDOW : mjFB_OFFSCREEN, &gc.con);
   gl_->viewport = {0, 0, W, H};
 
-  // Cropping needs the plain lighting model (uniform ground) and the window framebuffer, and a
-  // single ground plane; any other plane would be background we cannot predict.
+  // Cropping needs the plain lighting model (uniform ground: the headlight alone, no model
+  // light, no texture on the ground) and the window framebuffer, and a single ground plane;
+  // any other plane would be background we cannot predict. Shadows could fall outside the
+  // window too, the airframe's among them.
   crop_ = options.crop_to_content && !options.shadows && !options.reflections &&
-          gc.con.currentBuffer == mjFB_WINDOW;
+          !options.draw_airframe && rm->nlight == 0 && gc.con.currentBuffer == mjFB_WINDOW;
   for (int g = 0; g < rm->ngeom; ++g) {
     if (rm->geom_type[g] != mjGEOM_PLANE) continue;
     if (gl_->ground_geom >= 0) crop_ = false;
     gl_->ground_geom = g;
+    const int mat = rm->geom_matid[g];
+    if (mat >= 0 && rm->mat_texid[mat] >= 0) crop_ = false;
   }
 
   // Principal-point offset, distortion, non-square pixels: output pixel → ideal pixel.

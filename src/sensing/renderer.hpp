@@ -35,9 +35,11 @@
 // sub-frustum of the same camera, so its pixels sample the same rays as a full render — and
 // the rest of the image is filled with the ground's colour, which is uniform under the default
 // lighting (a directional headlight, per-vertex lighting, no specular, shadows, reflections or
-// fog). Rounding in the sub-frustum can flip a pixel lying exactly on an edge (measured: ≤ 2
-// pixels of 2.1 M at 2800×2800); tests/integration/camera compares both modes. Cropping is
-// off automatically with shadows, reflections or multisampling.
+// fog; a model light or a textured ground turns it off). Rounding in the sub-frustum can flip a
+// pixel lying exactly on an edge (measured: ≤ 2 pixels of 2.1 M at 2800×2800);
+// tests/integration/camera compares both modes. Cropping is off automatically with shadows,
+// reflections, multisampling, a drawn airframe, model lights, a textured ground or a second plane
+// (every scene preset but plain: tests/integration/camera).
 //
 // Context reuse (a process running scenarios one after another): a destroyed renderer leaves
 // its OSMesa context — with the llvmpipe shaders it compiled, its bound buffers and its
@@ -75,7 +77,11 @@ struct RenderOptions {
   int multisamples = 0;  ///< MSAA samples (0 = off; 4 = MuJoCo's default, ~2x slower)
   bool shadows = false;  ///< shadow mapping (~3x slower with reflections)
   bool reflections = false;
-  double light_scale = 1.0;     ///< scales the headlight's ambient and diffuse intensity
+  double light_scale = 1.0;  ///< scales the headlight's ambient and diffuse intensity
+  /// Draw the airframe (geom group 3) too, so that it casts its shadow (scene presets). The
+  /// camera sits inside the hull and the arms' axis, whose faces it sees from behind (culled),
+  /// and the arms lie at 90° from the optical axis: the airframe itself stays out of the image.
+  bool draw_airframe = false;
   bool crop_to_content = true;  ///< rasterise only the window that can show non-ground geoms
   /// llvmpipe rasteriser threads (LP_NUM_THREADS): 0 renders in the calling thread; −1 (auto):
   /// LP_NUM_THREADS from the environment if set, else 0 for images up to kAutoThreadsMaxPixels

@@ -124,6 +124,9 @@ PlantParams PlantParamsFromScenario(const Scenario& s) {
   p.motor_time_constant_s = s.motor_time_constant_s;
   p.camera_offset_B_m = s.camera_offset_body_m;
   p.target = s.target;
+  p.distractors = s.scene_distractors;
+  p.distractor_distance_m = s.scene_distractor_distance_m;
+  p.glossy_board = s.scene_glossy_board;
   return p;
 }
 
@@ -322,6 +325,10 @@ void ClosedLoop::Perceive(StepRecord& r) {
       const Vec3 q_C = r.frame->R_NC.transpose() * (target_points_N_[k] - r.frame->p_NC_N);
       if (q_C.z() > 0) r.frame_true_points_px[k] = ProjectToPixel(sc_.camera, q_C);
     }
+  }
+  if (r.frame && sc_.perception_mode == PerceptionMode::kRendered) {
+    r.frame_ideal_features =
+        MomentsFromPose(r.frame->p_NC_N, r.frame->R_NC, target_points_N_, features_);
   }
   r.features.t_s = r.t_s;  // ideal features, or no frame
   if (sc_.perception_mode == PerceptionMode::kIdeal) {

@@ -134,6 +134,15 @@ void MetricsAccumulator::AccumulateCommands(const StepRecord& r) {
 
 void MetricsAccumulator::AccumulateCamera(const StepRecord& r) {
   if (r.frame && !r.features.valid) ++frames_lost_;
+  if (r.frame && r.features.valid && r.frame_ideal_features.finite()) {
+    const ImageMoments& s = r.features.s;
+    const ImageMoments& i = r.frame_ideal_features;
+    const double e = std::max({std::fabs(s.s1 - i.s1), std::fabs(s.s2 - i.s2),
+                               std::fabs(s.s3 - i.s3), std::fabs(WrapAngle(s.s4 - i.s4))});
+    feature_error_sq_ += e * e;
+    feature_error_max_ = std::max(feature_error_max_, e);
+    ++feature_error_n_;
+  }
   if (r.frame && r.points.valid()) {
     // The Hausdorff distance of the detected and the true point sets (the latter's finite
     // points): a detected point far from every disc, or a disc with no detected point near it.
@@ -220,6 +229,11 @@ nlohmann::ordered_json MetricsAccumulator::Json(const RunSummary& sum) const {
   j["frames_target_lost"] = frames_lost_;
   j["frames_dropped"] = frames_dropped_;
   j["frames_wrong_points"] = frames_wrong_points_;
+  j["feature_error_vs_ideal_rms"] =
+      feature_error_n_ ? ordered_json(std::sqrt(feature_error_sq_ / feature_error_n_))
+                       : ordered_json(nullptr);
+  j["feature_error_vs_ideal_max"] =
+      feature_error_n_ ? ordered_json(feature_error_max_) : ordered_json(nullptr);
   j["solver_failures"] = solver_failures_;
   j["empc_outside_steps"] = empc_outside_;
   std::vector<double> t = solve_ms_;

@@ -22,6 +22,9 @@
 //                        projection with no reported point that near (the two sets' Hausdorff
 //                        distance): a wrong point set taken for the target (a distractor, a
 //                        shadow, glare);
+//   feature_error_vs_ideal_rms, _max  over the frames with a measurement: |s − s_ideal|∞ (s4
+//                        wrapped), s_ideal the features of the frame's true camera pose
+//                        (rendered perception; null otherwise or without a measurement);
 //   frames_dropped       camera instants without a frame (camera.drop_*, latency warm-up);
 //   solver_failures      controller instants whose optimiser did not converge;
 //   empc_outside_steps   EMPC steps whose state was outside the explored partition;
@@ -142,7 +145,8 @@ class MetricsAccumulator final : public StepObserver {
   long age_n_ = 0;
   double landing_t_ = 0.0;
   std::array<double, 4> last_error_{};
-  long frames_wrong_points_ = 0;
+  long frames_wrong_points_ = 0, feature_error_n_ = 0;
+  double feature_error_sq_ = 0.0, feature_error_max_ = 0.0;
   long frames_lost_ = 0, frames_dropped_ = 0, solver_failures_ = 0, empc_outside_ = 0;
   std::vector<double> solve_ms_;
   double min_altitude_ = 1e300, max_speed_ = 0.0, lost_time_ = 0.0, last_valid_t_ = -1.0;

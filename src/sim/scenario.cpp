@@ -139,6 +139,10 @@ void VisitCamera(Scenario& s, V& v) {
   v.Int("camera.render_threads", s.render.threads, AutoOrNonNegativeInt);
   v.Bool("camera.reflections", s.render.reflections);
   v.Num("camera.light_scale", s.render.light_scale, NonNegative);
+  v.Enum("scene.preset", s.scene_preset);
+  v.Int("scene.distractors", s.scene_distractors, NonNegativeInt);
+  v.Num("scene.distractor_distance_m", s.scene_distractor_distance_m, NonNegative);
+  v.Bool("scene.glossy_board", s.scene_glossy_board);
   CameraEffectsParams& fx = s.camera_effects;
   v.Num("camera.noise.read_std", fx.read_noise_std, NonNegative);
   v.Num("camera.noise.shot_gain", fx.shot_noise_gain, NonNegative);
@@ -984,6 +988,10 @@ void ValidateSensorsAndFiles(const Scenario& s, const std::string& source) {
   if (s.camera_effects.drop_probability > 1) {
     fail("camera.drop_probability", "expected a probability in [0, 1]");
   }
+  if (s.scene_distractors > 4) fail("scene.distractors", "expected at most 4");
+  if (s.scene_distractors > 0 && s.scene_preset == ScenePreset::kPlain) {
+    fail("scene.distractors", "expected scene.preset lab or outdoor (the plain model has none)");
+  }
   if (s.camera_effects.exposure_time_s > s.outer_period_s) {
     fail("camera.blur.exposure_time_s", "expected at most the camera period rates.outer_period_s");
   }
@@ -1172,6 +1180,13 @@ std::string ObserverName(const Scenario& s) {
                                                   : NameOf(s.observer_type);
 }
 
+const EnumNames<ScenePreset>& Names(ScenePreset) {
+  static const EnumNames<ScenePreset> n{{"plain", ScenePreset::kPlain},
+                                        {"lab", ScenePreset::kLab},
+                                        {"outdoor", ScenePreset::kOutdoor}};
+  return n;
+}
+
 const EnumNames<ControllerType>& Names(ControllerType) {
   static const EnumNames<ControllerType> n{
       {"nmpc", ControllerType::kNmpc},
@@ -1280,7 +1295,18 @@ Scenario ParseScenario(const std::string& yaml_text, const std::string& source,
   loader.RejectUnknown(keys.keys, keys.blocks);
   VisitScenario(s, loader);
 
-  // Relative model paths are relative to the scenario file's folder; empty = the default model.
+  // Relative model paths are relative to the scenario file's folder; empty = the default model,
+  // or the scene preset's, which includes it (models/scene_<preset>.xml).
+  if (s.scene_preset != ScenePreset::kPlain) {
+    if (!s.model.empty()) {
+      FailKey(loader.Where("scene.preset"), "scene.preset",
+              "a scene preset needs the default model (model: names '" + s.model + "')");
+    }
+    s.model = (std::filesystem::path(DefaultModelPath()).parent_path() /
+               (std::string("scene_") + NameOf(s.scene_preset) + ".xml"))
+                  .string();
+    s.render.draw_airframe = true;  // the vehicle casts its shadow
+  }
   if (s.model.empty()) {
     s.model = DefaultModelPath();
   } else if (std::filesystem::path(s.model).is_relative()) {
@@ -1348,7 +1374,8 @@ std::string ScenarioToYaml(const Scenario& s, const std::string& yaml_dir) {
   // The default model is written as "" (whatever machine reads the file back finds its own);
   // other files relative to yaml_dir, so a resolved scenario is not tied to one machine.
   copy.model = std::filesystem::path(s.model).lexically_normal() ==
-                       std::filesystem::path(DefaultModelPath()).lexically_normal()
+                           std::filesystem::path(DefaultModelPath()).lexically_normal() ||
+                       s.scene_preset != ScenePreset::kPlain  // the preset names its model
                    ? std::string()
                    : PortablePath(s.model, yaml_dir);
   copy.empc_file = PortablePath(s.empc_file, yaml_dir);

@@ -58,6 +58,9 @@ enum class VelocitySource { kHighGain, kTrue };
 /// high-gain observer, the same run at the measurement time with a predictor over the delay,
 /// or the IMU-aided Kalman filter.
 /// kPlugin: an estimator registered by name (src/plugin/plugin.hpp); observer.type is its name.
+/// scene.preset: the world around the board (issue 19): plain (models/quadrotor_scene.xml: a
+/// uniform ground under a headlight), lab (models/scene_lab.xml), outdoor (scene_outdoor.xml).
+enum class ScenePreset { kPlain, kLab, kOutdoor };
 enum class ObserverType { kHighGain, kHighGainDelayCompensated, kEkf, kPlugin };
 
 /// The scenario spelling of every enum value (the YAML names; one table per enum).
@@ -73,6 +76,7 @@ const EnumNames<PerceptionMode>& Names(PerceptionMode);
 const EnumNames<TargetMotionType>& Names(TargetMotionType);
 const EnumNames<VelocitySource>& Names(VelocitySource);
 const EnumNames<ObserverType>& Names(ObserverType);
+const EnumNames<ScenePreset>& Names(ScenePreset);
 const EnumNames<OffsetCompensation>& Names(OffsetCompensation);
 const EnumNames<HighGainObserverParams::Init>& Names(HighGainObserverParams::Init);
 const EnumNames<DelayMode>& Names(DelayMode);
@@ -147,6 +151,11 @@ struct Scenario {
   CameraIntrinsics camera;                   ///< width, height, focal_length_m, pixel_size_m, ...
   Vec3 camera_offset_body_m = Vec3::Zero();  ///< d of §4.3.3, in B
   RenderOptions render;  ///< multisamples, shadows, reflections, light scale, llvmpipe threads
+  /// scene.*: the preset (it selects the model file) and its elements.
+  ScenePreset scene_preset = ScenePreset::kPlain;
+  int scene_distractors = 0;                 ///< dark disc-sized distractors, 0–4
+  double scene_distractor_distance_m = 0.3;  ///< from the board's edge to theirs, m
+  bool scene_glossy_board = false;
   /// Sensor realism, each off by default: read/shot noise, exposure gain and offset over time,
   /// motion blur (exposure time, sub-frames), latency in frames, random and burst drops.
   CameraEffectsParams camera_effects;

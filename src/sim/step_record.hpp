@@ -28,6 +28,9 @@ struct StepRecord {
   /// perception got (with latency, an older pose); NaN without a frame or behind the camera.
   std::array<Vec2, kNumTargetPoints> frame_true_points_px{
       Vec2::Constant(kNaN), Vec2::Constant(kNaN), Vec2::Constant(kNaN), Vec2::Constant(kNaN)};
+  /// The ideal features of the delivered frame's camera pose (what a perfect extraction of that
+  /// image gives; NaN without a frame): the reference of the feature error metrics.
+  ImageMoments frame_ideal_features;
   FeatureIntermediates feature_detail;  ///< metric and virtual-plane points, raw moments
   FeatureMeasurement features;          ///< measured s (valid == false when not measured)
   /// What the controller receives: `features`, or the estimator's prediction to now.

@@ -193,6 +193,60 @@ TEST(Camera, CroppedRenderMatchesFullRender) {
   }
 }
 
+// The fast path (cropping to the window that can show non-ground content) is off wherever the
+// ground around the window is not the uniform plain ground: the scene presets (textured floors,
+// model lights, their shadows and the drawn airframe) and plain with shadows. There the whole
+// image is rasterised, exactly as a renderer asked not to crop. Plain without shadows crops.
+TEST(Camera, CroppingIsOffWhereTheGroundIsNotUniform) {
+  const CameraIntrinsics K = ThesisFovCamera(400);
+  struct Case {
+    const char* model;  // models/…
+    bool shadows, airframe, crops;
+  };
+  for (const Case& c :
+       {Case{"quadrotor_scene.xml", false, false, true},
+        Case{"quadrotor_scene.xml", true, false, false},
+        Case{"quadrotor_scene.xml", false, true, false}, Case{"scene_lab.xml", false, true, false},
+        Case{"scene_lab.xml", true, true, false}, Case{"scene_outdoor.xml", true, true, false}}) {
+    PlantParams pp = Params();
+    pp.model_path = std::string(IBVS_SOURCE_DIR "/models/") + c.model;
+    pp.distractors = pp.model_path.find("scene_") != std::string::npos ? 4 : 0;
+    QuadrotorPlant plant(pp);
+    InitialState x0;
+    x0.p_NB_N = Vec3(0.2, -0.1, -1.2);
+    x0.euler = {0.1, -0.05, 0.4};
+    plant.Reset(x0);
+    RenderOptions asked, full;
+    asked.shadows = full.shadows = c.shadows;
+    asked.draw_airframe = full.draw_airframe = c.airframe;
+    full.crop_to_content = false;
+    OffscreenRenderer a(plant.model(), plant.camera_id(), K, asked);
+    OffscreenRenderer b(plant.model(), plant.camera_id(), K, full);
+    const cv::Mat ia = a.Render(plant.data()).gray.clone();
+    const cv::Mat ib = b.Render(plant.data()).gray.clone();
+    const std::string what =
+        std::string(c.model) + (c.shadows ? " shadows" : "") + (c.airframe ? " airframe" : "");
+    if (c.crops) {
+      EXPECT_LT(a.last_render_window().area(), 400 * 400) << what;
+    } else {
+      EXPECT_EQ(a.last_render_window(), cv::Rect(0, 0, 400, 400)) << what;
+      EXPECT_EQ(cv::norm(ia, ib, cv::NORM_INF), 0.0) << what;
+    }
+    // The board's four discs are found in every scene (the distractors are dark discs too)
+    EXPECT_GE(DarkBlobs(ia).size(), 4u) << what;
+  }
+  // The drawn airframe (for its shadow) is not in the image itself: the camera sits inside the
+  // hull and the arms lie at 90° from the optical axis.
+  QuadrotorPlant plant(Params());
+  plant.Reset(InitialState{});
+  RenderOptions with, without;
+  with.draw_airframe = true;
+  with.crop_to_content = without.crop_to_content = false;
+  OffscreenRenderer a(plant.model(), plant.camera_id(), K, with);
+  OffscreenRenderer b(plant.model(), plant.camera_id(), K, without);
+  EXPECT_EQ(cv::norm(a.Render(plant.data()).gray, b.Render(plant.data()).gray, cv::NORM_INF), 0.0);
+}
+
 // The OSMesa buffer is bound with the whole image, with exactly the window once the window has
 // kept its size (a smaller window is then drawn in a corner of it), and with the whole image
 // again when a larger window grows out of it: the frames are those of a renderer whose buffer

@@ -109,6 +109,18 @@ TEST(Metrics, AWrongPointSetReportedAsFoundIsCounted) {
   EXPECT_EQ(j["frames_wrong_points"].get<long>(), 3);  // steps 1, 2 and 4
 }
 
+TEST(Metrics, FeatureErrorAgainstTheIdealFeaturesOfTheFrame) {
+  const CameraFrame f;
+  MetricsAccumulator m(Params());
+  StepRecord a = Step(0, 0.0, 0.01, &f), b = Step(1, 0.1, 0.01, &f), c = Step(2, 0.2, 0.01, &f);
+  a.frame_ideal_features = ImageMoments{0.013, 0.0, 1.0, 0.0};              // |Δs|∞ = 0.003 (s1)
+  b.frame_ideal_features = ImageMoments{0.01, 0.0, 1.0, 2 * M_PI - 0.004};  // 0.004 (s4, wrapped)
+  // c: no ideal features (ideal perception, no frame): not counted
+  const auto j = Accumulate(m, {a, b, c});
+  EXPECT_NEAR(j["feature_error_vs_ideal_max"].get<double>(), 0.004, 1e-12);
+  EXPECT_NEAR(j["feature_error_vs_ideal_rms"].get<double>(), std::sqrt((9e-6 + 16e-6) / 2), 1e-12);
+}
+
 TEST(Metrics, CommandsSolverObserverAndSequence) {
   const CameraFrame f;
   MetricsAccumulator m(Params());

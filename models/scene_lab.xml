@@ -1,0 +1,41 @@
+<!--
+  Scene preset `lab` (scene.preset: lab; issue 19): the plain scene of quadrotor_scene.xml
+  (included: the same vehicle, board, discs and ground) in a lab: a tiled floor, two ceiling
+  spotlights that cast shadows (the vehicle's airframe casts its own: the renderer draws group 3
+  for these presets), a dimmer headlight, and four dark disc-sized distractors that the plant
+  places at scene.distractor_distance_m from the board's edges (scene.distractors of them; the
+  others stay hidden below the floor). Every texture is MuJoCo's procedural (builtin) kind:
+  nothing is downloaded or stored as an image.
+-->
+<mujoco model="ibvs_quadrotor_lab">
+  <include file="quadrotor_scene.xml"/>
+  <visual>
+    <quality shadowsize="1024"/>
+    <map shadowclip="0.3" znear="0.005" zfar="50"/>
+    <headlight ambient="0.3 0.3 0.3" diffuse="0.25 0.25 0.25" specular="0 0 0"/>
+  </visual>
+  <asset>
+    <!-- 0.5-m floor tiles (a checker of two greys, darker grout at the edges) -->
+    <texture name="lab_tiles" type="2d" builtin="checker" rgb1="0.55 0.55 0.53"
+             rgb2="0.47 0.47 0.45" mark="edge" markrgb="0.33 0.33 0.32" width="256" height="256"/>
+    <material name="lab_floor" texture="lab_tiles" texrepeat="100 100" specular="0" shininess="0"
+              reflectance="0"/>
+    <material name="distractor" rgba="0.05 0.05 0.05 1" specular="0" shininess="0"/>
+  </asset>
+  <worldbody>
+    <!-- Visual floor 0.5 mm above the collision ground (which stays the contact surface) -->
+    <geom name="floor_visual" type="plane" size="50 50 5" pos="0 0 -0.0015" material="lab_floor"
+          contype="0" conaffinity="0"/>
+    <light name="ceiling1" pos="1.5 1.0 3.5" dir="-0.3 -0.2 -1" directional="false"
+           castshadow="true" cutoff="60" exponent="2" diffuse="0.45 0.45 0.45"
+           specular="0.1 0.1 0.1" attenuation="1 0 0"/>
+    <light name="ceiling2" pos="-1.5 -1.0 3.5" dir="0.3 0.2 -1" directional="false"
+           castshadow="false" cutoff="60" exponent="2" diffuse="0.3 0.3 0.3"
+           specular="0.05 0.05 0.05" attenuation="1 0 0"/>
+    <!-- Distractors: the plant sets their positions (hidden below the floor until then) -->
+    <geom name="distractor1" type="cylinder" size="0.05 0.0005" pos="0 0 -1" material="distractor" contype="0" conaffinity="0"/>
+    <geom name="distractor2" type="cylinder" size="0.05 0.0005" pos="0 0 -1" material="distractor" contype="0" conaffinity="0"/>
+    <geom name="distractor3" type="cylinder" size="0.05 0.0005" pos="0 0 -1" material="distractor" contype="0" conaffinity="0"/>
+    <geom name="distractor4" type="cylinder" size="0.05 0.0005" pos="0 0 -1" material="distractor" contype="0" conaffinity="0"/>
+  </worldbody>
+</mujoco>
