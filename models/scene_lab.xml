@@ -1,8 +1,9 @@
 <!--
   Scene preset `lab` (scene.preset: lab; issue 19): the plain scene of quadrotor_scene.xml
   (included: the same vehicle, board, discs and ground) in a lab: a tiled floor, two ceiling
-  spotlights that cast shadows (the vehicle's airframe casts its own: the renderer draws group 3
-  for these presets), a dimmer headlight, and four dark disc-sized distractors that the plant
+  spotlights, the one almost above the board casting shadows (the vehicle's airframe casts its
+  own across the board as it nears it: the renderer draws group 3 for the presets), a dimmer
+  headlight, and four dark disc-sized distractors that the plant
   places at scene.distractor_distance_m from the board's edges (scene.distractors of them; the
   others stay hidden below the floor). Every texture is MuJoCo's procedural (builtin) kind:
   nothing is downloaded or stored as an image.
@@ -26,7 +27,7 @@
     <!-- Visual floor 0.5 mm above the collision ground (which stays the contact surface) -->
     <geom name="floor_visual" type="plane" size="50 50 5" pos="0 0 -0.0015" material="lab_floor"
           contype="0" conaffinity="0"/>
-    <light name="ceiling1" pos="1.5 1.0 3.5" dir="-0.3 -0.2 -1" directional="false"
+    <light name="ceiling1" pos="0.6 0.4 3.5" dir="-0.17 -0.11 -1" directional="false"
            castshadow="true" cutoff="60" exponent="2" diffuse="0.45 0.45 0.45"
            specular="0.1 0.1 0.1" attenuation="1 0 0"/>
     <light name="ceiling2" pos="-1.5 -1.0 3.5" dir="0.3 0.2 -1" directional="false"
