@@ -29,7 +29,7 @@
           contype="0" conaffinity="0"/>
     <light name="ceiling1" pos="0.6 0.4 3.5" dir="-0.17 -0.11 -1" directional="false"
            castshadow="true" cutoff="60" exponent="2" diffuse="0.45 0.45 0.45"
-           specular="0.1 0.1 0.1" attenuation="1 0 0"/>
+           specular="0.4 0.4 0.4" attenuation="1 0 0"/>
     <light name="ceiling2" pos="-1.5 -1.0 3.5" dir="0.3 0.2 -1" directional="false"
            castshadow="false" cutoff="60" exponent="2" diffuse="0.3 0.3 0.3"
            specular="0.05 0.05 0.05" attenuation="1 0 0"/>

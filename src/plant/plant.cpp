@@ -123,11 +123,13 @@ void QuadrotorPlant::ApplyParams() {
     m->geom_size[3 * g + 0] = r;
     m->geom_rbound[g] = std::hypot(r, m->geom_size[3 * g + 1]);
   }
-  if (p.glossy_board) {
-    const int mat = m->geom_matid[board];
-    if (mat < 0) throw MujocoError("model '" + p.model_path + "': the board has no material");
-    m->mat_specular[mat] = 1.0f;
-    m->mat_shininess[mat] = 0.8f;
+  if (p.glossy_board) {  // a laminated print: the board and its discs
+    for (const char* name : {"board", "disc1"}) {  // the discs share one material
+      const int mat = m->geom_matid[RequireId(m, mjOBJ_GEOM, name)];
+      if (mat < 0) throw MujocoError("model '" + p.model_path + "': " + name + " has no material");
+      m->mat_specular[mat] = 1.0f;
+      m->mat_shininess[mat] = 0.8f;
+    }
   }
 
   // Motor lag as an exact first-order discretisation over one physics step.

@@ -37,7 +37,7 @@ struct PlantParams {
   /// −n2 in that order), this far from the edge (edge to disc edge), m; the rest stay hidden.
   int distractors = 0;
   double distractor_distance_m = 0.3;
-  /// A specular, shiny board material (glare under the preset's lights).
+  /// Specular, shiny board and disc materials (a laminated print: glare under the lights).
   bool glossy_board = false;
 };
 
