@@ -123,7 +123,7 @@ void QuadrotorPlant::ApplyParams() {
     m->geom_size[3 * g + 0] = r;
     m->geom_rbound[g] = std::hypot(r, m->geom_size[3 * g + 1]);
   }
-  if (p.glossy_board) {  // a laminated print: the board and its discs
+  if (p.glossy_board) {                            // a laminated print: the board and its discs
     for (const char* name : {"board", "disc1"}) {  // the discs share one material
       const int mat = m->geom_matid[RequireId(m, mjOBJ_GEOM, name)];
       if (mat < 0) throw MujocoError("model '" + p.model_path + "': " + name + " has no material");

@@ -5,6 +5,7 @@
 // the present; log.csv records the measurement time and age.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -144,25 +145,38 @@ TEST(Timing, LogRecordsMeasurementTimeAndAge) {
   std::vector<std::string> header;
   std::stringstream hs(line);
   for (std::string c; std::getline(hs, c, ',');) header.push_back(c);
-  ASSERT_GE(header.size(), 2u);
-  ASSERT_EQ(header[header.size() - 2], "t_meas");
-  ASSERT_EQ(header.back(), "meas_age");
+  auto column = [&](const std::string& name) {
+    const auto it = std::find(header.begin(), header.end(), name);
+    EXPECT_NE(it, header.end()) << name;
+    return static_cast<size_t>(it - header.begin());
+  };
+  const size_t t_meas = column("t_meas"), meas_age = column("meas_age");
+  const size_t pt1 = column("pt1_col"), tp1 = column("tp1_col");
   long rows = 0, aged = 0;
+  double worst_px = 0.0;
   while (std::getline(in, line)) {
     std::vector<std::string> f;
     std::stringstream ls(line);
     for (std::string c; std::getline(ls, c, ',');) f.push_back(c);
     ASSERT_EQ(f.size(), header.size());
-    const double t = std::stod(f[0]), age = std::stod(f.back());
+    const double t = std::stod(f[0]), age = std::stod(f[meas_age]);
     if (rows < 3) {
       EXPECT_TRUE(std::isnan(age)) << "row " << rows;  // no frame delivered yet
     } else {
       EXPECT_NEAR(age, 0.09, 1e-9) << "t " << t;
-      EXPECT_NEAR(std::stod(f[f.size() - 2]), t - 0.09, 1e-9);
+      EXPECT_NEAR(std::stod(f[t_meas]), t - 0.09, 1e-9);
       ++aged;
+      // tp1..tp4 are the projections in the delivered (3-frame-old) image: the detected points
+      // lie on them, not on the projections of the present pose
+      for (size_t k = 0; k < 8; ++k) {
+        const double d = std::fabs(std::stod(f[pt1 + k]) - std::stod(f[tp1 + k]));
+        ASSERT_TRUE(std::isfinite(d)) << "t " << t;  // the target is in view throughout
+        worst_px = std::max(worst_px, d);
+      }
     }
     ++rows;
   }
+  EXPECT_LT(worst_px, 1.0);
   EXPECT_EQ(rows, 50);
   EXPECT_EQ(aged, 47);
 }
