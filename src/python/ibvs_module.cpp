@@ -308,8 +308,9 @@ std::string RunSweep(const std::string& sweep_path, const std::string& out_dir) 
   return summary.string();
 }
 
-/// A Python params block for a factory: typed reads like plugin::ParamBlock (the same checks;
-/// keys the factory does not read are rejected after it returns).
+/// A Python controller under `name`: factory(params, context) builds it for each run; params is
+/// the run's controller.params as a plugin::ParamBlock (the same typed reads and checks; keys
+/// the factory does not read are rejected after it returns), context the scenario's facts.
 void RegisterController(const std::string& name, py::object factory) {
   plugin::Registry::Global().AddController(
       name, [factory, name](const plugin::ControllerContext& c) {
