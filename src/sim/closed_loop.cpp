@@ -48,6 +48,8 @@ CameraSensorParams CameraSensorParamsOf(const Scenario& s) {
   c.effects = s.camera_effects;
   c.fault = s.camera_fault;
   c.physics_dt_s = s.physics_dt_s;
+  c.rolling_shutter_readout_s = s.rolling_shutter_readout_s;
+  c.rolling_shutter_max_row_error_px = s.rolling_shutter_max_row_error_px;
   return c;
 }
 
@@ -321,7 +323,10 @@ void ClosedLoop::Perceive(StepRecord& r) {
     const Vec3 p_C = R_NC.transpose() * (target_points_N_[k] - p_NC_N);
     r.true_points_px[k] = p_C.z() > 0 ? ProjectToPixel(sc_.camera, p_C) : Vec2(kNaN, kNaN);
     r.frame_true_points_px[k] = Vec2(kNaN, kNaN);
-    if (r.frame) {
+    if (r.frame && sc_.rolling_shutter_readout_s > 0 && sc_.camera_effects.latency_frames == 0) {
+      // each disc as its own row band saw it
+      r.frame_true_points_px[k] = camera_->ProjectInLastRollingFrame(target_points_N_[k]);
+    } else if (r.frame) {
       const Vec3 q_C = r.frame->R_NC.transpose() * (target_points_N_[k] - r.frame->p_NC_N);
       if (q_C.z() > 0) r.frame_true_points_px[k] = ProjectToPixel(sc_.camera, q_C);
     }

@@ -139,6 +139,8 @@ void VisitCamera(Scenario& s, V& v) {
   v.Int("camera.render_threads", s.render.threads, AutoOrNonNegativeInt);
   v.Bool("camera.reflections", s.render.reflections);
   v.Num("camera.light_scale", s.render.light_scale, NonNegative);
+  v.Num("camera.rolling_shutter.readout_s", s.rolling_shutter_readout_s, NonNegative);
+  v.Num("camera.rolling_shutter.max_row_error_px", s.rolling_shutter_max_row_error_px, Positive);
   v.Enum("scene.preset", s.scene_preset);
   v.Int("scene.distractors", s.scene_distractors, NonNegativeInt);
   v.Num("scene.distractor_distance_m", s.scene_distractor_distance_m, NonNegative);
@@ -989,6 +991,14 @@ void ValidateSensorsAndFiles(const Scenario& s, const std::string& source) {
     fail("camera.drop_probability", "expected a probability in [0, 1]");
   }
   if (s.scene_distractors > 4) fail("scene.distractors", "expected at most 4");
+  if (s.rolling_shutter_readout_s > 0 && s.camera_effects.exposure_time_s > 0) {
+    fail("camera.rolling_shutter.readout_s",
+         "expected 0 with camera.blur.exposure_time_s > 0 "
+         "(a rolling shutter with motion blur is not built)");
+  }
+  if (s.rolling_shutter_readout_s >= s.outer_period_s) {
+    fail("camera.rolling_shutter.readout_s", "expected less than rates.outer_period_s");
+  }
   if (s.scene_distractors > 0 && s.scene_preset == ScenePreset::kPlain) {
     fail("scene.distractors", "expected scene.preset lab or outdoor (the plain model has none)");
   }

@@ -156,6 +156,10 @@ struct Scenario {
   int scene_distractors = 0;                 ///< dark disc-sized distractors, 0–4
   double scene_distractor_distance_m = 0.3;  ///< from the board's edge to theirs, m
   bool scene_glossy_board = false;
+  /// camera.rolling_shutter.* (CameraSensorParams): read-out time (0: global shutter), s, and
+  /// the bound on a row's pose error that sets the band count, px.
+  double rolling_shutter_readout_s = 0.0;
+  double rolling_shutter_max_row_error_px = 0.5;
   /// Sensor realism, each off by default: read/shot noise, exposure gain and offset over time,
   /// motion blur (exposure time, sub-frames), latency in frames, random and burst drops.
   CameraEffectsParams camera_effects;

@@ -10,6 +10,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "plant/plant.hpp"
+#include "sensing/camera_sensor.hpp"
 #include "sensing/renderer.hpp"
 
 namespace ibvs {
@@ -191,6 +192,58 @@ TEST(Camera, CroppedRenderMatchesFullRender) {
       EXPECT_LT((ba[i].centroid_px - bb[i].centroid_px).norm(), 0.01);
     }
   }
+}
+
+// Rolling shutter (issue 19): a camera 1.2 m above the board rolling at 2 rad/s and pitching at
+// 1 rad/s (the initial tilt of the thesis start), rows read out over 30 ms. Each disc appears
+// where the analytic projection (2.15)–(2.16) puts its centre at the read-out time of the row
+// it lands on (the fixed point r = row(projection at t(r))), within 1 px — and the global
+// shutter's projection at the capture instant is far from there.
+TEST(Camera, RollingShutterRowsSeeThePoseAtTheirReadOutTime) {
+  QuadrotorPlant plant(Params());
+  const CameraIntrinsics K = ThesisFovCamera(700);
+  CameraSensorParams cp;
+  cp.intrinsics = K;
+  cp.rolling_shutter_readout_s = 0.03;
+  CameraSensor camera(plant.model(), plant.camera_id(), cp, 1);
+  const double t_s = 0.05;
+  auto state_at = [&](double t) {
+    InitialState x;
+    x.p_NB_N = Vec3(0.05, -0.03, -1.2);
+    x.euler = {2.0 * (t - t_s) + 0.02, -1.0 * (t - t_s), 0.3};
+    return x;
+  };
+  for (int i = 0; i <= 50; ++i) {  // the physics history, one pose per millisecond
+    plant.Reset(state_at(0.001 * i));
+    camera.RecordPose(plant.data());
+  }
+  const CameraFrame* frame = camera.Capture(plant.data(), 0, t_s);
+  ASSERT_NE(frame, nullptr);
+  EXPECT_DOUBLE_EQ(frame->measurement_time_s(), t_s - 0.015);
+  // 0.06 rad of roll over the read-out at f = 500 px: ≈ 45 px of motion, bands of ≤ 1 px
+  EXPECT_GE(camera.last_band_count(), 45);
+  const std::vector<Blob> blobs = DarkBlobs(frame->gray);
+  ASSERT_EQ(blobs.size(), 4u);
+  double worst = 0.0, shift = 0.0;
+  for (const Vec2& c : Params().target.disc_centres_N) {
+    const Vec3 c_N(c.x(), c.y(), 0.0);
+    auto project = [&](double t) {
+      const InitialState x = state_at(t);
+      return ProjectToPixel(K, RotationFromEuler(x.euler).transpose() * (c_N - x.p_NB_N));
+    };
+    Vec2 px = project(t_s);
+    for (int it = 0; it < 30; ++it) px = project(camera.RowTime(px.y(), t_s));
+    double nearest = HUGE_VAL;
+    for (const Blob& b : blobs) nearest = std::min(nearest, (b.centroid_px - px).norm());
+    worst = std::max(worst, nearest);
+    shift = std::max(shift, (project(t_s) - px).norm());
+    // The sensor's own account of where the disc is (log.csv tp columns): the same, per band
+    EXPECT_LE((camera.ProjectInLastRollingFrame(c_N) - px).norm(), 1.0);
+  }
+  EXPECT_LE(worst, 1.0);
+  EXPECT_GT(shift, 10.0);  // what a global shutter at the capture instant would show instead
+  std::printf("rolling shutter: %d bands, worst %.3f px, global-shutter offset %.1f px\n",
+              camera.last_band_count(), worst, shift);
 }
 
 // The fast path (cropping to the window that can show non-ground content) is off wherever the
