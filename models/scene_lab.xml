@@ -38,5 +38,11 @@
     <geom name="distractor2" type="cylinder" size="0.05 0.0005" pos="0 0 -1" material="distractor" contype="0" conaffinity="0"/>
     <geom name="distractor3" type="cylinder" size="0.05 0.0005" pos="0 0 -1" material="distractor" contype="0" conaffinity="0"/>
     <geom name="distractor4" type="cylinder" size="0.05 0.0005" pos="0 0 -1" material="distractor" contype="0" conaffinity="0"/>
+    <!-- Occluder: a dark 0.8-m bar 6 cm wide that the loop moves across the view
+         (scene.occluder.*; parked out of sight until then) -->
+    <body name="occluder" pos="0 0 -5">
+      <geom name="occluder" type="box" size="0.4 0.03 0.01" material="distractor" contype="0"
+            conaffinity="0"/>
+    </body>
   </worldbody>
 </mujoco>

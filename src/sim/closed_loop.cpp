@@ -168,6 +168,18 @@ ClosedLoop::ClosedLoop(const Scenario& scenario, std::unique_ptr<OuterLoopContro
     target_body_ = RequireId(plant_->model(), mjOBJ_BODY, "target");
     MoveTarget(0.0);
   }
+  if (sc_.scene_occluder && camera_) {
+    occluder_body_ = RequireId(plant_->model(), mjOBJ_BODY, "occluder");
+  }
+}
+
+void ClosedLoop::MoveOccluder(double t_s) {
+  if (occluder_body_ < 0) return;
+  const Vec3 p_W = PositionWFromN(Vec3(0.0, sc_.scene_occluder_speed_mps * (t_s - sc_.scene_occluder_pass_s),
+                                       -sc_.scene_occluder_height_m));
+  BodyPose pose;
+  for (int i = 0; i < 3; ++i) pose.pos[i] = p_W[i];
+  camera_->SetBodyPose(occluder_body_, pose);
 }
 
 bool ClosedLoop::OverMovingBoard(const Vec3& p_NB_N, double* height_m) const {
@@ -303,6 +315,7 @@ StepRecord ClosedLoop::Sense(long k, double t_s) {
   r.wind_N = air_.wind_N();
   if (camera_) {
     ScopedWallTime timer(stage_times_.render_s);
+    MoveOccluder(t_s);
     r.frame = camera_->Capture(plant_->data(), k, t_s);
   }
   {

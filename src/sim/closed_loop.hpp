@@ -114,6 +114,8 @@ class ClosedLoop {
   /// A moving target to its pose at t_s: in the plant, the rendered scene, the true points and
   /// the safety monitor (no-op for a static one).
   void MoveTarget(double t_s);
+  /// The occluder (scene.occluder) to its pose at t_s in the rendered scene (it has no physics).
+  void MoveOccluder(double t_s);
   /// Simulated time after a number of physics steps.
   double StepTime(long physics_steps) const;
   long physics_per_outer() const { return physics_per_inner_ * inner_per_outer_; }
@@ -140,6 +142,7 @@ class ClosedLoop {
   TargetState target_;             ///< the board frame T now
   TargetPointsN target_points_N_;  ///< the disc centres in N now (features_.target_N at rest)
   int target_body_ = -1;           ///< MuJoCo body of the board (moving targets only)
+  int occluder_body_ = -1;         ///< the scene preset's occluder (scene.occluder only)
   ImuHistory imu_history_;         ///< attitude at a frame's measurement time
   std::unique_ptr<VelocityEstimator> estimator_;
   AccelerationDisturbanceEstimator disturbance_;  ///< controller.disturbance_feedforward

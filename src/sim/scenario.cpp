@@ -145,6 +145,10 @@ void VisitCamera(Scenario& s, V& v) {
   v.Int("scene.distractors", s.scene_distractors, NonNegativeInt);
   v.Num("scene.distractor_distance_m", s.scene_distractor_distance_m, NonNegative);
   v.Bool("scene.glossy_board", s.scene_glossy_board);
+  v.Bool("scene.occluder.enabled", s.scene_occluder);
+  v.Num("scene.occluder.height_m", s.scene_occluder_height_m, Positive);
+  v.Num("scene.occluder.speed_mps", s.scene_occluder_speed_mps, Positive);
+  v.Num("scene.occluder.pass_s", s.scene_occluder_pass_s, AnyFinite);
   CameraEffectsParams& fx = s.camera_effects;
   v.Num("camera.noise.read_std", fx.read_noise_std, NonNegative);
   v.Num("camera.noise.shot_gain", fx.shot_noise_gain, NonNegative);
@@ -998,6 +1002,9 @@ void ValidateSensorsAndFiles(const Scenario& s, const std::string& source) {
   }
   if (s.rolling_shutter_readout_s >= s.outer_period_s) {
     fail("camera.rolling_shutter.readout_s", "expected less than rates.outer_period_s");
+  }
+  if (s.scene_occluder && s.scene_preset == ScenePreset::kPlain) {
+    fail("scene.occluder.enabled", "expected scene.preset lab or outdoor (the plain model has none)");
   }
   if (s.scene_distractors > 0 && s.scene_preset == ScenePreset::kPlain) {
     fail("scene.distractors", "expected scene.preset lab or outdoor (the plain model has none)");

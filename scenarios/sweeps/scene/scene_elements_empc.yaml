@@ -21,3 +21,4 @@ cases:
     - {name: lab_all_0.3m, set: {scene.preset: lab, camera.shadows: true, scene.distractors: 4, scene.distractor_distance_m: 0.3, scene.glossy_board: true}}
     - {name: outdoor_shadows, set: {scene.preset: outdoor, camera.shadows: true}}
     - {name: outdoor_all_0.3m, set: {scene.preset: outdoor, camera.shadows: true, scene.distractors: 4, scene.distractor_distance_m: 0.3}}
+    - {name: lab_occluder, set: {scene.preset: lab, scene.occluder.enabled: true, scene.occluder.pass_s: 8}}
