@@ -175,8 +175,9 @@ ClosedLoop::ClosedLoop(const Scenario& scenario, std::unique_ptr<OuterLoopContro
 
 void ClosedLoop::MoveOccluder(double t_s) {
   if (occluder_body_ < 0) return;
-  const Vec3 p_W = PositionWFromN(Vec3(0.0, sc_.scene_occluder_speed_mps * (t_s - sc_.scene_occluder_pass_s),
-                                       -sc_.scene_occluder_height_m));
+  const Vec3 p_W =
+      PositionWFromN(Vec3(0.0, sc_.scene_occluder_speed_mps * (t_s - sc_.scene_occluder_pass_s),
+                          -sc_.scene_occluder_height_m));
   BodyPose pose;
   for (int i = 0; i < 3; ++i) pose.pos[i] = p_W[i];
   camera_->SetBodyPose(occluder_body_, pose);

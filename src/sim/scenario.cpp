@@ -1004,7 +1004,8 @@ void ValidateSensorsAndFiles(const Scenario& s, const std::string& source) {
     fail("camera.rolling_shutter.readout_s", "expected less than rates.outer_period_s");
   }
   if (s.scene_occluder && s.scene_preset == ScenePreset::kPlain) {
-    fail("scene.occluder.enabled", "expected scene.preset lab or outdoor (the plain model has none)");
+    fail("scene.occluder.enabled",
+         "expected scene.preset lab or outdoor (the plain model has none)");
   }
   if (s.scene_distractors > 0 && s.scene_preset == ScenePreset::kPlain) {
     fail("scene.distractors", "expected scene.preset lab or outdoor (the plain model has none)");
