@@ -146,21 +146,22 @@ void MetricsAccumulator::AccumulateCamera(const StepRecord& r) {
   if (r.frame && r.points.valid()) {
     // The Hausdorff distance of the detected and the true point sets (the latter's finite
     // points): a detected point far from every disc, or a disc with no detected point near it.
-    double worst = 0.0;
-    for (const Vec2& p : r.points.point_px) {
-      double nearest = HUGE_VAL;
-      for (const Vec2& q : r.frame_true_points_px) {
-        if (q.allFinite()) nearest = std::min(nearest, (p - q).norm());
+    // The farthest point of `from` from its nearest (finite) point of `to`
+    auto directed = [](const auto& from, const auto& to) {
+      double worst = 0.0;
+      for (const Vec2& p : from) {
+        if (!p.allFinite()) continue;
+        double nearest = HUGE_VAL;
+        for (const Vec2& q : to) {
+          if (q.allFinite()) nearest = std::min(nearest, (p - q).norm());
+        }
+        worst = std::max(worst, nearest);
       }
-      worst = std::max(worst, nearest);
-    }
-    for (const Vec2& q : r.frame_true_points_px) {
-      if (!q.allFinite()) continue;
-      double nearest = HUGE_VAL;
-      for (const Vec2& p : r.points.point_px) nearest = std::min(nearest, (p - q).norm());
-      worst = std::max(worst, nearest);
-    }
-    frames_wrong_points_ += worst > p_.wrong_point_px;
+      return worst;
+    };
+    const double hausdorff = std::max(directed(r.points.point_px, r.frame_true_points_px),
+                                      directed(r.frame_true_points_px, r.points.point_px));
+    frames_wrong_points_ += hausdorff > p_.wrong_point_px;
   }
   if (!r.frame && p_.count_dropped_frames) ++frames_dropped_;
   // FOV margin: detected points; where the target was lost, the true projections (so a

@@ -1064,6 +1064,14 @@ void ValidateTarget(const Scenario& s, const std::string& source) {
   }
 }
 
+/// "a, b, c" of an enum's scenario names.
+template <class E>
+std::string NameList(const EnumNames<E>& names) {
+  std::string list;
+  for (const EnumName<E>& n : names) list += (list.empty() ? "" : ", ") + std::string(n.name);
+  return list;
+}
+
 /// Plug-ins: their libraries load, their names are registered, and their params blocks hold
 /// only keys they read, with values they accept (the plug-in is built once to know).
 void ValidatePlugins(const Scenario& s,
@@ -1094,14 +1102,9 @@ void ValidatePlugins(const Scenario& s,
     const std::vector<std::string> names =
         is_controller ? registry.ControllerNames() : registry.EstimatorNames();
     if (std::find(names.begin(), names.end(), sel.name) == names.end()) {
-      std::string builtin, registered;
-      if (is_controller) {
-        for (const auto& n : Names(ControllerType{}))
-          builtin += (builtin.empty() ? "" : ", ") + std::string(n.name);
-      } else {
-        for (const auto& n : Names(ObserverType{}))
-          builtin += (builtin.empty() ? "" : ", ") + std::string(n.name);
-      }
+      const std::string builtin =
+          is_controller ? NameList(Names(ControllerType{})) : NameList(Names(ObserverType{}));
+      std::string registered;
       for (const auto& n : names) registered += (registered.empty() ? "" : ", ") + n;
       fail(prefix + ".type",
            "expected one of: " + builtin + ", or a registered plug-in (" +
