@@ -11,14 +11,21 @@
 <mujoco model="ibvs_quadrotor_lab">
   <include file="quadrotor_scene.xml"/>
   <visual>
-    <quality shadowsize="1024"/>
-    <map shadowclip="0.3" znear="0.005" zfar="50"/>
+    <!-- Shadow map of the main light: 512² over the central 36° of its cone (shadowscale 0.3, a
+         2.3-m square of floor around the board; no shadows fall outside it): 4.4-mm texels, no
+         acne on the 1.5-mm board (512² over the default 72°: acne; 1024²: +0.3 ms a frame) -->
+    <quality shadowsize="512"/>
+    <map shadowclip="0.3" shadowscale="0.3" znear="0.005" zfar="50"/>
     <headlight ambient="0.3 0.3 0.3" diffuse="0.25 0.25 0.25" specular="0 0 0"/>
   </visual>
   <asset>
-    <!-- 0.5-m floor tiles (a checker of two greys, darker grout at the edges) -->
+    <!-- Floor tiles: the texture spans 1 m of floor (2 size / texrepeat), a checker of four 0.5-m
+         tiles in two greys with 8-mm darker grout along its edges. 128 texels: a texel (7.8 mm)
+         is no smaller than a pixel's footprint at the 700-px thesis field of view up to 3.5 m
+         (2 mm per metre of depth), so the point-sampled texture does not alias
+         (RenderOptions::smooth_textures; tests/integration/camera checks the rule) -->
     <texture name="lab_tiles" type="2d" builtin="checker" rgb1="0.55 0.55 0.53"
-             rgb2="0.47 0.47 0.45" mark="edge" markrgb="0.33 0.33 0.32" width="256" height="256"/>
+             rgb2="0.47 0.47 0.45" mark="edge" markrgb="0.33 0.33 0.32" width="128" height="128"/>
     <material name="lab_floor" texture="lab_tiles" texrepeat="100 100" specular="0" shininess="0"
               reflectance="0"/>
     <material name="distractor" rgba="0.05 0.05 0.05 1" specular="0" shininess="0"/>

@@ -13,8 +13,10 @@
     <headlight ambient="0.35 0.35 0.35" diffuse="0.1 0.1 0.1" specular="0 0 0"/>
   </visual>
   <asset>
+    <!-- 64 texels over 0.5 m of floor (2 size / texrepeat): 7.8-mm texels, no smaller than a
+         pixel's footprint (see scene_lab.xml) -->
     <texture name="grass" type="2d" builtin="flat" rgb1="0.36 0.42 0.28" mark="random"
-             markrgb="0.22 0.28 0.16" random="0.25" width="512" height="512"/>
+             markrgb="0.22 0.28 0.16" random="0.25" width="64" height="64"/>
     <material name="outdoor_floor" texture="grass" texrepeat="200 200" specular="0" shininess="0"
               reflectance="0"/>
     <material name="distractor" rgba="0.08 0.07 0.06 1" specular="0" shininess="0"/>

@@ -123,6 +123,11 @@ void QuadrotorPlant::ApplyParams() {
     m->geom_size[3 * g + 0] = r;
     m->geom_rbound[g] = std::hypot(r, m->geom_size[3 * g + 1]);
   }
+  // A preset's own floor plane (floor_visual) covers the collision ground in the image: the
+  // ground goes to a geom group the renderer does not draw, so the floor is shaded once.
+  if (mj_name2id(m, mjOBJ_GEOM, "floor_visual") >= 0) {
+    m->geom_group[RequireId(m, mjOBJ_GEOM, "ground")] = kHiddenGeomGroup;
+  }
   if (p.glossy_board) {                            // a laminated print: the board and its discs
     for (const char* name : {"board", "disc1"}) {  // the discs share one material
       const int mat = m->geom_matid[RequireId(m, mjOBJ_GEOM, name)];

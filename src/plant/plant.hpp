@@ -18,6 +18,11 @@
 
 namespace ibvs {
 
+/// Geom group the renderer never draws (MuJoCo's default visualisation hides groups 3–5; the
+/// renderer shows group 3, the airframe, for the presets): the collision ground under a
+/// preset's floor.
+constexpr int kHiddenGeomGroup = 5;
+
 struct PlantParams {
   /// MJCF with the names used in models/quadrotor_scene.xml (default: that file).
   std::string model_path = IBVS_SOURCE_DIR "/models/quadrotor_scene.xml";

@@ -247,6 +247,18 @@ OffscreenRenderer::OffscreenRenderer(const mjModel* m, int camera_id, const Came
     gc.model.reset(mj_copyModel(nullptr, rm));
   }
 
+  // Texture filtering, set on every construction (a reused mjrContext keeps the last
+  // renderer's): point sampling unless smooth_textures asks for MuJoCo's trilinear mipmaps.
+  const GLint min_filter = options.smooth_textures ? GL_LINEAR_MIPMAP_LINEAR : GL_NEAREST;
+  const GLint mag_filter = options.smooth_textures ? GL_LINEAR : GL_NEAREST;
+  for (int i = 0; i < gc.con.ntexture; ++i) {
+    if (gc.con.textureType[i] != mjTEXTURE_2D) continue;
+    glBindTexture(GL_TEXTURE_2D, gc.con.texture[i]);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, min_filter);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, mag_filter);
+  }
+  glBindTexture(GL_TEXTURE_2D, 0);
+
   // MuJoCo visualisation state: fixed camera, airframe (group 3) hidden, costly effects off.
   mjv_defaultCamera(&gl_->cam);
   mjv_defaultOption(&gl_->opt);

@@ -82,6 +82,11 @@ struct RenderOptions {
   /// camera sits inside the hull and the arms' axis, whose faces it sees from behind (culled),
   /// and the arms lie at 90° from the optical axis: the airframe itself stays out of the image.
   bool draw_airframe = false;
+  /// 2D textures (the presets' floors): false = point-sampled (GL_NEAREST), like every edge of
+  /// the image without multisampling, for textures whose texels are no smaller than a pixel's
+  /// footprint (the presets': models/scene_*.xml); true = MuJoCo's trilinear mipmapping (for
+  /// finer textures; about 2× the render time of a preset at 700×700).
+  bool smooth_textures = false;
   bool crop_to_content = true;  ///< rasterise only the window that can show non-ground geoms
   /// llvmpipe rasteriser threads (LP_NUM_THREADS): 0 renders in the calling thread; −1 (auto):
   /// LP_NUM_THREADS from the environment if set, else 0 for images up to kAutoThreadsMaxPixels

@@ -136,6 +136,7 @@ void VisitCamera(Scenario& s, V& v) {
   v.Vec("camera.offset_body_m", s.camera_offset_body_m, AnyFinite);
   v.Int("camera.multisamples", s.render.multisamples, NonNegativeInt);
   v.Bool("camera.shadows", s.render.shadows);
+  v.Bool("camera.smooth_textures", s.render.smooth_textures);
   v.Int("camera.render_threads", s.render.threads, AutoOrNonNegativeInt);
   v.Bool("camera.reflections", s.render.reflections);
   v.Num("camera.light_scale", s.render.light_scale, NonNegative);

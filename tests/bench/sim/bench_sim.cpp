@@ -65,6 +65,36 @@ BENCHMARK(BM_Render)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
+// Render of the scene presets (issue 19; full frame: cropping is off for them) at 700 × 700
+// from the thesis start (3 m) and the desired pose (1 m, where the airframe's shadow falls on
+// the board). Args: preset (0 plain with cropping off, 1 lab, 2 outdoor), shadows, height.
+void BM_RenderPreset(benchmark::State& state) {
+  constexpr int W = 700, H = 700;
+  static const char* const kModel[] = {"quadrotor_scene.xml", "scene_lab.xml", "scene_outdoor.xml"};
+  PlantParams p = Params();
+  p.model_path = std::string(IBVS_SOURCE_DIR "/models/") + kModel[state.range(0)];
+  QuadrotorPlant plant(p);
+  InitialState x0;
+  if (state.range(2) == 1) {
+    x0.p_NB_N = Vec3(0.0, 0.0, -1.0);
+    x0.euler = {0.0, 0.0, 0.0};
+  }
+  plant.Reset(x0);
+  RenderOptions opt;
+  opt.crop_to_content = false;
+  opt.shadows = state.range(1) != 0;
+  opt.draw_airframe = state.range(0) != 0;
+  OffscreenRenderer renderer(plant.model(), plant.camera_id(), ThesisFieldOfView(W, H), opt);
+  for (auto _ : state) benchmark::DoNotOptimize(renderer.Render(plant.data()).gray.data);
+  const std::string threads = OffscreenRenderer::threads_in_effect();
+  state.SetLabel("LP_NUM_THREADS=" + (threads.empty() ? std::string("default") : threads));
+}
+BENCHMARK(BM_RenderPreset)
+    ->ArgNames({"preset", "shadows", "height_m"})
+    ->ArgsProduct({{0, 1, 2}, {0, 1}, {3, 1}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
 // A descent from the thesis start (3 m) to the desired pose (1 m) in kDescentFrames frames, with
 // a small attitude wobble, then kHoverFrames of hover with a jitter of a few milliradians: the
 // window grows almost every frame, then flickers by a pixel. Each iteration is one run: a new

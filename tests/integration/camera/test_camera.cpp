@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <set>
 #include <opencv2/imgproc.hpp>
 
 #include "plant/plant.hpp"
@@ -298,6 +299,57 @@ TEST(Camera, CroppingIsOffWhereTheGroundIsNotUniform) {
   OffscreenRenderer a(plant.model(), plant.camera_id(), K, with);
   OffscreenRenderer b(plant.model(), plant.camera_id(), K, without);
   EXPECT_EQ(cv::norm(a.Render(plant.data()).gray, b.Render(plant.data()).gray, cv::NORM_INF), 0.0);
+}
+
+// The presets' floors are point-sampled textures (RenderOptions::smooth_textures = false) whose
+// texels are no smaller than a pixel's footprint wherever the thesis-field-of-view camera at
+// 700 px flies (up to 3.5 m: 2 mm per metre of depth), so point sampling does not alias; the
+// collision ground under the floor is not drawn (it would be shaded and overdrawn in every
+// pass). Across a grout line the point-sampled floor steps between texel levels; MuJoCo's
+// trilinear filtering blends them.
+TEST(Camera, PresetFloorsArePointSampledTexelsNoSmallerThanAPixel) {
+  const double footprint_m = 3.5 * 5.6e-6 / 2.8e-3;  // 700 px across the thesis sensor
+  for (const char* model : {"scene_lab.xml", "scene_outdoor.xml"}) {
+    PlantParams pp = Params();
+    pp.model_path = std::string(IBVS_SOURCE_DIR "/models/") + model;
+    QuadrotorPlant plant(pp);
+    const mjModel* m = plant.model();
+    const int floor = mj_name2id(m, mjOBJ_GEOM, "floor_visual");
+    ASSERT_GE(floor, 0) << model;
+    EXPECT_EQ(m->geom_group[mj_name2id(m, mjOBJ_GEOM, "ground")], kHiddenGeomGroup) << model;
+    // A plane's texture spans 2 size / texrepeat (MuJoCo 2.2's plane texture coordinates)
+    const int mat = m->geom_matid[floor], tex = m->mat_texid[mat];
+    ASSERT_GE(tex, 0) << model;
+    const double texel_m =
+        2.0 * m->geom_size[3 * floor] / m->mat_texrepeat[2 * mat] / m->tex_width[tex];
+    EXPECT_GE(texel_m, footprint_m) << model;
+  }
+  PlantParams pp = Params();
+  pp.model_path = IBVS_SOURCE_DIR "/models/scene_lab.xml";
+  QuadrotorPlant plant(pp);
+  const QuadrotorPlant plain(Params());
+  EXPECT_EQ(plain.model()->geom_group[mj_name2id(plain.model(), mjOBJ_GEOM, "ground")], 0);
+  // Level, 1 m above the floor at (0.5, 0.5): a grout line (the texture's edge, every metre)
+  // crosses the image's middle, and the row at 6/7 of its height crosses it and two tile edges
+  InitialState x0;
+  x0.p_NB_N = Vec3(0.5, 0.5, -1.0);
+  x0.euler = {0.0, 0.0, 0.0};
+  plant.Reset(x0);
+  auto distinct_levels = [&](bool smooth) {
+    RenderOptions o;
+    o.smooth_textures = smooth;
+    OffscreenRenderer r(plant.model(), plant.camera_id(), ThesisFovCamera(700), o);
+    const cv::Mat g = r.Render(plant.data()).gray;
+    // The grey levels along that row, quantised to steps of 4 (the lighting varies slowly)
+    std::set<int> levels;
+    for (int c = 0; c < g.cols; ++c) levels.insert(g.at<uchar>(g.rows * 6 / 7, c) / 4);
+    return levels.size();
+  };
+  const size_t sharp = distinct_levels(false), smooth = distinct_levels(true);
+  EXPECT_LE(sharp, 4u);  // two tile greys and the grout (and a step of the lighting)
+  EXPECT_GE(smooth, 2 * sharp);
+  std::printf("grey levels along a row across the lab floor: point-sampled %zu, trilinear %zu\n",
+              sharp, smooth);
 }
 
 // The OSMesa buffer is bound with the whole image, with exactly the window once the window has
