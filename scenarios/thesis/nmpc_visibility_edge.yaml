@@ -33,6 +33,6 @@ controller:
     yaw_rate_max_radps: 0.4
     thrust_min_mg: 0.5
     thrust_max_mg: 1.5
-    visibility: {enabled: true, margin_px: 240, softness_px: 40, penalty_px: 1, penalty_sq_px2: 0.01,   # = 60 and 10 px at 700 x 700
+    visibility: {enabled: true, margin_px: 240, softness_px: 40, penalty_px: 25, penalty_sq_px2: 0.0625,   # = 60, 10 px, 100 / px and 1 / px² at 700 x 700
                  terminal_level_view: true, terminal_margin_px: 600}   # the plan ends where a level camera sees the board 150 px (at 700) inside
 inner_loop: {kp: [3600, 3600, 3600], kd: [100, 100, 100]}

@@ -288,6 +288,8 @@ void VisitNmpc(Scenario& s, V& v) {
         AnyFinite);
   v.Num("controller.nmpc.visibility.penalty_px", n.visibility.penalty_px, Positive);
   v.Num("controller.nmpc.visibility.penalty_sq_px2", n.visibility.penalty_sq_px2, NonNegative);
+  v.Num("controller.nmpc.visibility.terminal_penalty_scale", n.visibility.terminal_penalty_scale,
+        Positive);
 }
 template <class V>
 void VisitEmpc(Scenario& s, V& v) {

@@ -85,6 +85,9 @@ struct NmpcParams {
     double terminal_margin_px = -1.0;
     double penalty_px = 1.0;       ///< ρ1, cost per px of a stage's slack (> 0)
     double penalty_sq_px2 = 0.01;  ///< ρ2, cost per px² of it (≥ 0)
+    /// Factor on ρ1 and ρ2 for the terminal row's slack (> 0): the stage rows and the terminal
+    /// row can weigh differently.
+    double terminal_penalty_scale = 1.0;
     int width_px = 0;              ///< real image columns (set from the camera)
     int height_px = 0;             ///< real image rows
     /// Camera and target (set from the scenario); its z_star_m and g are replaced by the

@@ -53,11 +53,12 @@ CondensedProblem::CondensedProblem(const NmpcParams& params) : params_(params) {
   if (vis.enabled) {
     const VisibilityGeometry& geo = vis.geometry;
     if (!(vis.margin_px >= 0.0) || !(vis.penalty_px > 0.0) || !(vis.penalty_sq_px2 >= 0.0) ||
+        !(vis.terminal_penalty_scale > 0.0) ||
         !(vis.softness_px > 0.0) || vis.width_px < 1 || vis.height_px < 1 || !(geo.fx_px > 0.0) ||
         !(geo.fy_px > 0.0) || !std::isfinite(geo.cx_px) || !std::isfinite(geo.cy_px)) {
       throw std::invalid_argument(
           "NMPC: visibility needs margin_px >= 0, softness_px > 0, penalty_px > 0, "
-          "penalty_sq_px2 >= 0, an image size and focal lengths > 0");
+          "penalty_sq_px2 >= 0, terminal_penalty_scale > 0, an image size and focal lengths > 0");
     }
     vis_stages_ = p.Np + 1;
     vis_rows_ = vis_stages_ + (vis.terminal_level_view ? 1 : 0);
@@ -301,8 +302,8 @@ double CondensedProblem::Objective(const double* w) {
     J += u.dot(p.r_diag.cwiseProduct(u));
   }
   for (int r = 0; r < vis_rows_; ++r) {
-    const double sr = w[first_slack() + r];
-    J += sr * (p.visibility.penalty_px + p.visibility.penalty_sq_px2 * sr);
+    const double sr = w[first_slack() + r], k = PenaltyScale(r);
+    J += k * sr * (p.visibility.penalty_px + p.visibility.penalty_sq_px2 * sr);
   }
   return J;
 }
@@ -328,7 +329,7 @@ void CondensedProblem::Gradient(const double* w, double* grad) {
   }
   for (int r = 0; r < vis_rows_; ++r) {
     const int v = first_slack() + r;
-    grad[v] = p.visibility.penalty_px + 2.0 * p.visibility.penalty_sq_px2 * w[v];
+    grad[v] = PenaltyScale(r) * (p.visibility.penalty_px + 2.0 * p.visibility.penalty_sq_px2 * w[v]);
   }
 }
 
@@ -495,7 +496,8 @@ void CondensedProblem::HessianValues(const double* w, double obj_factor, const d
     H_(c0 + kF3, c0 + kF3) += d13;
   }
   for (int r = 0; r < vis_rows_; ++r) {
-    H_(first_slack() + r, first_slack() + r) += 2.0 * obj_factor * p.visibility.penalty_sq_px2;
+    H_(first_slack() + r, first_slack() + r) +=
+        2.0 * obj_factor * PenaltyScale(r) * p.visibility.penalty_sq_px2;
   }
   // Lower triangle, row-major
   int k = 0;

@@ -122,6 +122,10 @@ class CondensedProblem {
   // Visibility row r: its stage, and whether it is the terminal level-view row.
   int VisStage(int r) const { return r < vis_stages_ ? r : params_.Np; }
   bool IsLevelViewRow(int r) const { return r >= vis_stages_; }
+  /// Factor on the penalties of row r's slack: terminal_penalty_scale for the level view.
+  double PenaltyScale(int r) const {
+    return IsLevelViewRow(r) ? params_.visibility.terminal_penalty_scale : 1.0;
+  }
   double RowMargin(int r) const {
     const NmpcParams::Visibility& v = params_.visibility;
     return IsLevelViewRow(r) && v.terminal_margin_px >= 0.0 ? v.terminal_margin_px : v.margin_px;

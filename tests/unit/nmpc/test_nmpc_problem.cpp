@@ -70,6 +70,7 @@ std::vector<NmpcParams> Configurations() {
   b.move_block_stages = 2;
   b.warm_start_shift = 0;
   b.visibility.terminal_level_view = true;
+  b.visibility.terminal_penalty_scale = 3.5;  // the terminal slack weighs differently
   out.push_back(b);
   return out;
 }
@@ -159,7 +160,9 @@ TEST(NmpcProblem, ObjectiveMatchesPlainRollout) {
       }
       for (int j = 0; j < pb.num_visibility_rows(); ++j) {
         const double sj = w[pb.first_slack() + j];
-        J += p.visibility.penalty_px * sj + p.visibility.penalty_sq_px2 * sj * sj;
+        const bool terminal = p.visibility.terminal_level_view && j == pb.num_visibility_rows() - 1;
+        J += (terminal ? p.visibility.terminal_penalty_scale : 1.0) *
+             (p.visibility.penalty_px * sj + p.visibility.penalty_sq_px2 * sj * sj);
       }
       EXPECT_NEAR(pb.Objective(w.data()), J, 1e-10 * (1.0 + J));
     }
