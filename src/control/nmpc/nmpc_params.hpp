@@ -88,8 +88,8 @@ struct NmpcParams {
     /// Factor on ρ1 and ρ2 for the terminal row's slack (> 0): the stage rows and the terminal
     /// row can weigh differently.
     double terminal_penalty_scale = 1.0;
-    int width_px = 0;              ///< real image columns (set from the camera)
-    int height_px = 0;             ///< real image rows
+    int width_px = 0;   ///< real image columns (set from the camera)
+    int height_px = 0;  ///< real image rows
     /// Camera and target (set from the scenario); its z_star_m and g are replaced by the
     /// model's above.
     nmpc::VisibilityGeometry geometry;

@@ -53,9 +53,9 @@ CondensedProblem::CondensedProblem(const NmpcParams& params) : params_(params) {
   if (vis.enabled) {
     const VisibilityGeometry& geo = vis.geometry;
     if (!(vis.margin_px >= 0.0) || !(vis.penalty_px > 0.0) || !(vis.penalty_sq_px2 >= 0.0) ||
-        !(vis.terminal_penalty_scale > 0.0) ||
-        !(vis.softness_px > 0.0) || vis.width_px < 1 || vis.height_px < 1 || !(geo.fx_px > 0.0) ||
-        !(geo.fy_px > 0.0) || !std::isfinite(geo.cx_px) || !std::isfinite(geo.cy_px)) {
+        !(vis.terminal_penalty_scale > 0.0) || !(vis.softness_px > 0.0) || vis.width_px < 1 ||
+        vis.height_px < 1 || !(geo.fx_px > 0.0) || !(geo.fy_px > 0.0) ||
+        !std::isfinite(geo.cx_px) || !std::isfinite(geo.cy_px)) {
       throw std::invalid_argument(
           "NMPC: visibility needs margin_px >= 0, softness_px > 0, penalty_px > 0, "
           "penalty_sq_px2 >= 0, terminal_penalty_scale > 0, an image size and focal lengths > 0");
@@ -329,7 +329,8 @@ void CondensedProblem::Gradient(const double* w, double* grad) {
   }
   for (int r = 0; r < vis_rows_; ++r) {
     const int v = first_slack() + r;
-    grad[v] = PenaltyScale(r) * (p.visibility.penalty_px + 2.0 * p.visibility.penalty_sq_px2 * w[v]);
+    grad[v] =
+        PenaltyScale(r) * (p.visibility.penalty_px + 2.0 * p.visibility.penalty_sq_px2 * w[v]);
   }
 }
 

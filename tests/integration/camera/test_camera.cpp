@@ -7,8 +7,8 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
-#include <set>
 #include <opencv2/imgproc.hpp>
+#include <set>
 
 #include "plant/plant.hpp"
 #include "sensing/camera_sensor.hpp"
