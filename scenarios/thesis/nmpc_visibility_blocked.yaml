@@ -1,8 +1,9 @@
 # Thesis §3.8.2 with the perception-aware NMPC and move blocking (issue 16):
 # thesis/nmpc_visibility.yaml with two inputs of 0.5 s each (Nc 2, move_block_stages 5) instead
 # of one held over the 1-s horizon. The plan can descend and then brake, which halves the
-# convergence time from the thesis start (2.49 s vs 4.68 s at 700 x 700), but over the envelope
-# it flies away more often (77/100 successes vs 90/100): README "Perception-aware NMPC".
+# convergence time from the thesis start (2.49 s vs 4.68 s at 700 x 700); over the envelope it
+# succeeds more often (97/100 vs 93/100) and loses the target in 4 runs (vs 3): README
+# "Perception-aware NMPC".
 # Keys not listed keep their defaults (`build/ibvs resolve FILE` prints every key).
 name: thesis_nmpc_visibility_blocked
 duration_s: 20

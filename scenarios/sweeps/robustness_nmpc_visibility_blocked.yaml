@@ -1,0 +1,37 @@
+# Monte Carlo robustness study: the perception-aware NMPC with move blocking (Nc 2 x 5 stages of
+# thesis/nmpc_visibility_blocked.yaml) and the terminal row's slack weighted 4x the stage rows'
+# (controller.nmpc.visibility.terminal_penalty_scale: no climbing flyaway), the starts,
+# turbulence and settings of robustness_nmpc.yaml (paired; see there). README "Perception-aware
+# NMPC": 100/100 on --shard 0/10, 99/100 on --shard 1/10.
+name: robustness_nmpc_visibility_blocked
+base: ../thesis/nmpc_visibility_blocked.yaml
+set:
+  duration_s: 20
+  camera: {width: 700, height: 700, pixel_size_m: 5.6e-6}
+  drag: {enabled: true}
+  controller:
+    nmpc:
+      visibility: {margin_px: 60, softness_px: 10, terminal_margin_px: 150, penalty_px: 100, penalty_sq_px2: 1,   # the 2800-px scenario's values at 700 px
+                   terminal_penalty_scale: 4}
+  wind:
+    dryden: {enabled: true, altitude_m: 3, wind_speed_20ft_mps: 7.7}
+random:
+  initial.position_ned:
+    - {uniform: [-4.0, 4.0]}
+    - {uniform: [-4.0, 4.0]}
+    - {uniform: [-3.5, -1.5]}
+  initial.euler_rpy:
+    - {uniform: [-0.15, 0.15]}
+    - {uniform: [-0.15, 0.15]}
+    - {uniform: [-1.2, 1.2]}
+  initial.velocity_ned:
+    - {uniform: [-1.0, 1.0]}
+    - {uniform: [-1.0, 1.0]}
+    - {uniform: [-1.0, 1.0]}
+  seed: {uniform: [100000, 999000]}   # 6 significant digits: an integer in the text
+require:
+  target_in_image: {margin_px: 10}
+  max_norm: {initial.velocity_ned: 1.0}
+count: 1000
+seed: 2024
+digits: 6
