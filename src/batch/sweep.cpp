@@ -228,6 +228,8 @@ std::vector<CaseFactor> ParseCases(const YAML::Node& c, const std::string& sourc
 struct Requirements {
   bool target_in_image = false;
   double margin_px = 0;
+  /// target_in_image in the start image AND in that of a level camera at the start position
+  bool level = false;
   int target_line = 0;
   struct Norm {
     std::string key;
@@ -252,7 +254,8 @@ double NumberOf(const YAML::Node& n, bool& ok) {
   }
 }
 
-const char* const kRequireKeys = "target_in_image: {margin_px: M}, max_norm: {KEY: MAX, ...}";
+const char* const kRequireKeys =
+    "target_in_image: {margin_px: M[, level: true]}, max_norm: {KEY: MAX, ...}";
 
 Requirements ParseRequirements(const YAML::Node& r, const std::string& source,
                                const std::vector<std::string>& random_keys) {
@@ -271,8 +274,19 @@ Requirements ParseRequirements(const YAML::Node& r, const std::string& source,
     const std::string what = Where(source, kv.first) + ": require '" + name + "': ";
     if (name == "target_in_image") {
       const YAML::Node v = kv.second;
-      if (!v.IsMap() || v.size() != 1 || !v["margin_px"]) {
-        throw SweepError(what + "expected {margin_px: M} with a number M >= 0, got " + FlowText(v));
+      if (!v.IsMap() || !v["margin_px"] || v.size() != (v["level"] ? 2u : 1u)) {
+        throw SweepError(what +
+                         "expected {margin_px: M} or {margin_px: M, level: true|false} with a "
+                         "number M >= 0, got " +
+                         FlowText(v));
+      }
+      if (v["level"]) {
+        const YAML::Node l = v["level"];
+        const std::string t = l.IsScalar() ? l.Scalar() : "";
+        if (t != "true" && t != "false") {
+          throw SweepError(what + "level: expected true or false, got " + FlowText(l));
+        }
+        req.level = t == "true";
       }
       bool ok = false;
       req.margin_px = NumberOf(v["margin_px"], ok);
@@ -369,8 +383,10 @@ std::string RunId(int index, int total) {
   return buf;
 }
 
-double TargetImageMarginPx(const Scenario& s) {
-  const Mat3 R_NB = RotationFromEuler(EulerRPY::from(s.initial_euler_rpy));
+double TargetImageMarginPx(const Scenario& s, bool level) {
+  EulerRPY euler = EulerRPY::from(s.initial_euler_rpy);
+  if (level) euler.roll_rad = euler.pitch_rad = 0.0;
+  const Mat3 R_NB = RotationFromEuler(euler);
   const Vec3 p_NC_N = s.initial_position_ned + R_NB * s.camera_offset_body_m;  // C has B's axes
   const double hl = 0.5 * s.target.board_length_m, hw = 0.5 * s.target.board_width_m;
   const CameraIntrinsics& K = s.camera;
@@ -691,7 +707,10 @@ Sweep ParseSweep(const std::string& yaml_text, const std::string& source,
           throw LocatedScenarioError(source, sweep.keys,
                                      "random sample " + std::to_string(k) + ", require", e.what());
         }
-        if (!(TargetImageMarginPx(sc) >= req.margin_px)) {
+        const double margin =
+            req.level ? std::min(TargetImageMarginPx(sc, false), TargetImageMarginPx(sc, true))
+                      : TargetImageMarginPx(sc, false);
+        if (!(margin >= req.margin_px)) {
           accepted = false;
           ++rejected[0];
         }

@@ -18,6 +18,7 @@
 //   digits: 6                          # significant digits of sampled numbers (default 6)
 //   require:                           # optional acceptance constraints on each random sample
 //     target_in_image: {margin_px: 10} #   the board's 4 corners inside the image at the start
+//                                      #   (`level: true`: and in a level camera's image)
 //     max_norm: {initial.velocity_ned: 1.0}   # Euclidean norm of a random key's value <= max
 //
 // Runs: index = g * count + k, with g the grid combination (nested loops over the grid keys in
@@ -90,8 +91,10 @@ struct Sweep {
 /// in N from the image border (min(col, W−1−col, row, H−1−row), as min_fov_margin_px) at the
 /// scenario's initial pose: camera origin COG + R_NB · camera_offset_body_m, C with B's axes,
 /// ProjectToPixel with the scenario's intrinsics. −inf when a corner is not in front of the
-/// camera. The `require: target_in_image` test is TargetImageMarginPx >= margin_px.
-double TargetImageMarginPx(const Scenario& scenario);
+/// camera. level: with the initial roll and pitch set to 0 (the yaw kept): the view of a level
+/// camera at the start position. The `require: target_in_image` test is TargetImageMarginPx
+/// >= margin_px; with `level: true`, for the start image and the level one.
+double TargetImageMarginPx(const Scenario& scenario, bool level = false);
 
 /// Parses a sweep. `source` names it in messages; `base_dir` resolves a relative `base:`.
 /// Checks the sweep's own structure only (SweepError naming source:line and the key); with

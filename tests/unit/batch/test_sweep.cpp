@@ -490,6 +490,32 @@ TEST(SweepRequire, AcceptedSamplesSatisfyTheConstraintsByAnIndependentProjection
   EXPECT_LT(rejected_some, 40);
 }
 
+// `level: true`: the corners are inside the start image and inside that of a level camera at
+// the start position (roll and pitch 0, the sampled yaw); the starts that only see the board
+// thanks to their tilt are drawn again.
+TEST(SweepRequire, LevelTargetInImageIgnoresTheStartTilt) {
+  const Sweep tilted = Parse(std::string(kRequireRandom) + kRequire);
+  const Sweep s = Parse(std::string(kRequireRandom) +
+                        "require:\n  target_in_image: {margin_px: 10, level: true}\n"
+                        "  max_norm: {initial.velocity_ned: 1.0}\n");
+  int differ = 0;
+  for (size_t k = 0; k < 40; ++k) {
+    std::vector<double> p, e, v;
+    ASSERT_NO_FATAL_FAILURE(StartOf(s.runs[k], &p, &e, &v));
+    EXPECT_GE(IndependentMarginPx(p, {0.0, 0.0, e[2]}), 10.0 - 1e-6) << s.runs[k].id;
+    EXPECT_GE(IndependentMarginPx(p, e), 10.0 - 1e-6) << s.runs[k].id;
+    const Scenario sc = LoadScenarioFile(kBase, s.runs[k].overrides);
+    EXPECT_NEAR(TargetImageMarginPx(sc, true), IndependentMarginPx(p, {0.0, 0.0, e[2]}), 1e-6);
+    differ += s.runs[k].overrides != tilted.runs[k].overrides;
+  }
+  EXPECT_GT(differ, 0);  // the two requirements accept different draws for some samples
+  const std::string r = std::string(kRequireRandom);
+  ExpectMentions(ErrorOf(r + "require: {target_in_image: {margin_px: 1, level: yes please}}\n"),
+                 {"test.yaml:", "require 'target_in_image'", "level: expected true or false"});
+  ExpectMentions(ErrorOf(r + "require: {target_in_image: {margin_px: 1, tilt: 0}}\n"),
+                 {"test.yaml:", "require 'target_in_image'", "level: true|false"});
+}
+
 TEST(SweepRequire, AttemptZeroIsTheDrawWithoutRequireAndResultsAreDeterministic) {
   const Sweep plain = Parse(kRequireRandom);
   const Sweep a = Parse(std::string(kRequireRandom) + kRequire);

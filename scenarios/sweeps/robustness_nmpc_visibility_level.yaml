@@ -1,0 +1,36 @@
+# The perception-aware NMPC (thesis/nmpc_visibility.yaml, as robustness_nmpc_visibility.yaml)
+# over the starts whose whole board is in the start image and also in that of a LEVEL camera
+# at the start position (require target_in_image level: true). Of robustness_nmpc_visibility.yaml's starts, 23 %
+# see the board only thanks to their start tilt (up to 0.15 rad), and every failure of that
+# sweep is one of them (README "Perception-aware NMPC"); those samples are drawn again here.
+name: robustness_nmpc_visibility_level
+base: ../thesis/nmpc_visibility.yaml
+set:
+  duration_s: 20
+  camera: {width: 700, height: 700, pixel_size_m: 5.6e-6}
+  drag: {enabled: true}
+  controller:
+    nmpc:
+      visibility: {margin_px: 60, softness_px: 10, terminal_margin_px: 150, penalty_px: 100, penalty_sq_px2: 1}   # the 2800-px scenario's values at 700 px
+  wind:
+    dryden: {enabled: true, altitude_m: 3, wind_speed_20ft_mps: 7.7}
+random:
+  initial.position_ned:
+    - {uniform: [-4.0, 4.0]}
+    - {uniform: [-4.0, 4.0]}
+    - {uniform: [-3.5, -1.5]}
+  initial.euler_rpy:
+    - {uniform: [-0.15, 0.15]}
+    - {uniform: [-0.15, 0.15]}
+    - {uniform: [-1.2, 1.2]}
+  initial.velocity_ned:
+    - {uniform: [-1.0, 1.0]}
+    - {uniform: [-1.0, 1.0]}
+    - {uniform: [-1.0, 1.0]}
+  seed: {uniform: [100000, 999000]}   # 6 significant digits: an integer in the text
+require:
+  target_in_image: {margin_px: 10, level: true}
+  max_norm: {initial.velocity_ned: 1.0}
+count: 1000
+seed: 2024
+digits: 6
