@@ -707,9 +707,8 @@ Sweep ParseSweep(const std::string& yaml_text, const std::string& source,
           throw LocatedScenarioError(source, sweep.keys,
                                      "random sample " + std::to_string(k) + ", require", e.what());
         }
-        const double margin =
-            req.level ? std::min(TargetImageMarginPx(sc, false), TargetImageMarginPx(sc, true))
-                      : TargetImageMarginPx(sc, false);
+        double margin = TargetImageMarginPx(sc, false);
+        if (req.level) margin = std::min(margin, TargetImageMarginPx(sc, true));
         if (!(margin >= req.margin_px)) {
           accepted = false;
           ++rejected[0];

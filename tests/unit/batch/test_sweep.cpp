@@ -493,7 +493,7 @@ TEST(SweepRequire, AcceptedSamplesSatisfyTheConstraintsByAnIndependentProjection
 // `level: true`: the corners are inside the start image and inside that of a level camera at
 // the start position (roll and pitch 0, the sampled yaw); the starts that only see the board
 // thanks to their tilt are drawn again.
-TEST(SweepRequire, LevelTargetInImageIgnoresTheStartTilt) {
+TEST(SweepRequire, LevelTargetInImageAlsoNeedsTheLevelCamerasView) {
   const Sweep tilted = Parse(std::string(kRequireRandom) + kRequire);
   const Sweep s = Parse(std::string(kRequireRandom) +
                         "require:\n  target_in_image: {margin_px: 10, level: true}\n"
