@@ -14,6 +14,8 @@
 #include <thread>
 #include <vector>
 
+#include "sensing/planar_shadow.hpp"
+
 namespace ibvs {
 namespace {
 
@@ -181,7 +183,9 @@ struct OffscreenRenderer::Gl {
   mjvCamera cam;
   mjvOption opt;
   mjrRect viewport{0, 0, 0, 0};
-  int ground_geom = -1;  // the plane treated as uniform background when cropping
+  int ground_geom = -1;         // the plane treated as uniform background when cropping
+  bool planar_shadows = false;  // RenderOptions::shadows with ShadowMethod::kPlanar
+  mjvGLCamera camera[2];        // the scene's cameras as mjv_updateScene made them
 };
 
 OffscreenRenderer::OffscreenRenderer(const mjModel* m, int camera_id, const CameraIntrinsics& K,
@@ -266,7 +270,12 @@ OffscreenRenderer::OffscreenRenderer(const mjModel* m, int camera_id, const Came
   gl_->cam.type = mjCAMERA_FIXED;
   gl_->cam.fixedcamid = camera_id;
   if (options.draw_airframe) gl_->opt.geomgroup[3] = 1;
-  gl_->scn.flags[mjRND_SHADOW] = options.shadows;
+  gl_->planar_shadows = options.shadows && options.shadow_method == ShadowMethod::kPlanar;
+  if (gl_->planar_shadows && !want_window) {
+    throw std::invalid_argument(
+        "planar shadows need the window framebuffer: multisamples 0 (or the shadow_map method)");
+  }
+  gl_->scn.flags[mjRND_SHADOW] = options.shadows && !gl_->planar_shadows;
   gl_->scn.flags[mjRND_REFLECTION] = options.reflections;
   gl_->scn.flags[mjRND_SKYBOX] = 0;
   gl_->scn.flags[mjRND_HAZE] = 0;
@@ -360,31 +369,10 @@ const CameraFrame& OffscreenRenderer::Render(const mjData* d) {
   // its fragments under the target instead of shading them first (the same image).
   std::stable_partition(gl_->scn.geoms, gl_->scn.geoms + gl_->scn.ngeom,
                         [](const mjvGeom& g) { return g.type != mjGEOM_PLANE; });
-  if (cropped) {
-    // Off-centre sub-frustum: the near-plane rectangle of the window's pixels.
-    for (int i = 0; i < 2; ++i) {
-      mjvGLCamera& c = gl_->scn.camera[i];
-      const double top = c.frustum_top, pix = (top - c.frustum_bottom) / H;
-      const double left = c.frustum_center - 0.5 * W * pix;
-      c.frustum_top = static_cast<float>(top - window_.y * pix);
-      c.frustum_bottom = static_cast<float>(top - (window_.y + window_.height) * pix);
-      c.frustum_center = static_cast<float>(left + (window_.x + 0.5 * window_.width) * pix);
-    }
-  }
+  std::copy(gl_->scn.camera, gl_->scn.camera + 2, gl_->camera);
   const bool to_window = con.currentBuffer == mjFB_WINDOW;
-  const int buffer_height = to_window ? gc.bound.height : H;  // MuJoCo's buffer is W×H
-  const mjrRect viewport{0, buffer_height - window_.height, window_.width, window_.height};
-  mjr_render(viewport, &gl_->scn, &con);
   if (to_window) {
-    // Read back only the window, top row first (GL rows are bottom-up): glFinish would make
-    // OSMesa copy its whole colour buffer into ours instead.
-    glPixelStorei(GL_PACK_INVERT_MESA, GL_TRUE);
-    glReadPixels(viewport.left, viewport.bottom, viewport.width, viewport.height, GL_RGBA,
-                 GL_UNSIGNED_BYTE, gc.rgba.get());
-    glPixelStorei(GL_PACK_INVERT_MESA, GL_FALSE);
-    const cv::Mat rgba(window_.height, window_.width, CV_8UC4, gc.rgba.get());
-    cv::Mat dst = gray_ideal_(window_);
-    cv::cvtColor(rgba, dst, cv::COLOR_RGBA2GRAY);
+    DrawWindow(window_, gray_ideal_(window_));
     if (cropped) {
       // Outside the window the image is the uniform ground: refill only what the previous
       // frames wrote there (everything when the level changes).
@@ -394,8 +382,10 @@ const CameraFrame& OffscreenRenderer::Render(const mjData* d) {
       ground_level_ = level;
     }
     dirty_ = window_;
+    if (gl_->planar_shadows) ApplyPlanarShadows();
   } else {
     std::vector<unsigned char> rgb(static_cast<size_t>(K_.width_px) * K_.height_px * 3);
+    mjr_render(gl_->viewport, &gl_->scn, &con);
     mjr_readPixels(rgb.data(), nullptr, gl_->viewport, &con);
     cv::Mat rgb_up(K_.height_px, K_.width_px, CV_8UC3, rgb.data());
     cv::Mat flipped;
@@ -421,6 +411,214 @@ const CameraFrame& OffscreenRenderer::Render(const mjData* d) {
       PositionNFromW(Vec3(rd->cam_xpos[3 * camera_id_], rd->cam_xpos[3 * camera_id_ + 1],
                           rd->cam_xpos[3 * camera_id_ + 2]));
   return frame_;
+}
+
+void OffscreenRenderer::DrawWindow(const cv::Rect& w, cv::Mat dst) {
+  GlContext& gc = *gl_->gc;
+  const int W = K_.width_px, H = K_.height_px;
+  const bool whole = w.area() == static_cast<long>(W) * H;
+  for (int i = 0; i < 2; ++i) {
+    mjvGLCamera& c = gl_->scn.camera[i];
+    c = gl_->camera[i];
+    if (whole) continue;
+    // Off-centre sub-frustum: the near-plane rectangle of the window's pixels.
+    const double top = c.frustum_top, pix = (top - c.frustum_bottom) / H;
+    const double left = c.frustum_center - 0.5 * W * pix;
+    c.frustum_top = static_cast<float>(top - w.y * pix);
+    c.frustum_bottom = static_cast<float>(top - (w.y + w.height) * pix);
+    c.frustum_center = static_cast<float>(left + (w.x + 0.5 * w.width) * pix);
+  }
+  const mjrRect viewport{0, gc.bound.height - w.height, w.width, w.height};
+  mjr_render(viewport, &gl_->scn, &gc.con);
+  // Read back only the window, top row first (GL rows are bottom-up): glFinish would make
+  // OSMesa copy its whole colour buffer into ours instead.
+  glPixelStorei(GL_PACK_INVERT_MESA, GL_TRUE);
+  glReadPixels(viewport.left, viewport.bottom, viewport.width, viewport.height, GL_RGBA,
+               GL_UNSIGNED_BYTE, gc.rgba.get());
+  glPixelStorei(GL_PACK_INVERT_MESA, GL_FALSE);
+  const cv::Mat rgba(w.height, w.width, CV_8UC4, gc.rgba.get());
+  cv::cvtColor(rgba, dst, cv::COLOR_RGBA2GRAY);
+}
+
+void OffscreenRenderer::ApplyPlanarShadows() {
+  const mjModel* rm = gl_->model.get();
+  const mjData* rd = gl_->data.get();
+  mjvScene& scn = gl_->scn;
+  const int W = K_.width_px, H = K_.height_px;
+  if (window_.area() != static_cast<long>(W) * H) {
+    throw std::logic_error("planar shadows need the whole frame rendered (no cropping)");
+  }
+
+  // Casters: the drawn geoms reaching above the receivers, as points whose hull contains them.
+  std::vector<std::vector<Vec3>> casters;
+  for (int i = 0; i < scn.ngeom; ++i) {
+    const mjvGeom& vg = scn.geoms[i];
+    if (vg.objtype != mjOBJ_GEOM || vg.type == mjGEOM_PLANE) continue;
+    const int g = vg.objid;
+    const mjtNum* sz = rm->geom_size + 3 * g;
+    const Vec3 size(sz[0], sz[1], sz[2]);
+    std::vector<Vec3> local;
+    switch (rm->geom_type[g]) {
+      case mjGEOM_BOX:
+        local = HullPoints(ConvexShape::kBox, size);
+        break;
+      case mjGEOM_SPHERE:
+        local = HullPoints(ConvexShape::kSphere, size);
+        break;
+      case mjGEOM_ELLIPSOID:
+        local = HullPoints(ConvexShape::kEllipsoid, size);
+        break;
+      case mjGEOM_CYLINDER:
+        local = HullPoints(ConvexShape::kCylinder, size);
+        break;
+      case mjGEOM_CAPSULE:
+        local = HullPoints(ConvexShape::kCapsule, size);
+        break;
+      case mjGEOM_MESH: {
+        const int mesh = rm->geom_dataid[g];
+        const float* v = rm->mesh_vert + 3 * rm->mesh_vertadr[mesh];
+        for (int k = 0; k < rm->mesh_vertnum[mesh]; ++k)
+          local.emplace_back(v[3 * k], v[3 * k + 1], v[3 * k + 2]);
+        break;
+      }
+      default:
+        continue;  // height fields and the like: receivers, not casters
+    }
+    const Eigen::Map<const Eigen::Matrix<mjtNum, 3, 3, Eigen::RowMajor>> R(rd->geom_xmat + 9 * g);
+    const Vec3 c(rd->geom_xpos[3 * g], rd->geom_xpos[3 * g + 1], rd->geom_xpos[3 * g + 2]);
+    double top = -1e300;
+    for (Vec3& p : local) {
+      p = c + R * p;
+      top = std::max(top, p.z());
+    }
+    if (top > kShadowReceiverTop) casters.push_back(std::move(local));
+  }
+
+  // Each shadow polygon on z_W = 0, clipped to the camera's near plane and to the image (plus
+  // a margin), in the ideal image (MuJoCo camera axes: x right, y up, looking along −z).
+  const Vec3 cam_p(rd->cam_xpos[3 * camera_id_], rd->cam_xpos[3 * camera_id_ + 1],
+                   rd->cam_xpos[3 * camera_id_ + 2]);
+  const Eigen::Map<const Eigen::Matrix<mjtNum, 3, 3, Eigen::RowMajor>> R_WCam(rd->cam_xmat +
+                                                                              9 * camera_id_);
+  const double f = K_.fy_px(), cx = 0.5 * (W - 1), cy = 0.5 * (H - 1);
+  const double near = gl_->camera[0].frustum_near, far = gl_->camera[0].frustum_far;
+  constexpr double kMargin = 2.0;  // px
+  const std::array<std::pair<Vec3, double>, 5> view{{
+      {Vec3(0, 0, -1), -near},                      // depth = −z ≥ near
+      {Vec3(f, 0, -(cx + kMargin)), 0.0},           // col ≥ −margin
+      {Vec3(-f, 0, -(W - 1 + kMargin - cx)), 0.0},  // col ≤ W − 1 + margin
+      {Vec3(0, -f, -(cy + kMargin)), 0.0},          // row ≥ −margin
+      {Vec3(0, f, -(H - 1 + kMargin - cy)), 0.0},   // row ≤ H − 1 + margin
+  }};
+  struct Polygon {
+    int light_bit;
+    std::vector<cv::Point2d> px;
+  };
+  std::vector<Polygon> polygons;
+  std::array<int, 8> lights{};  // scene light index of each bit
+  int nbits = 0;
+  for (int l = 0; l < scn.nlight && nbits < 8; ++l) {
+    const mjvLight& vl = scn.lights[l];
+    if (!vl.castshadow || vl.headlight) continue;
+    ShadowLight light;
+    light.directional = vl.directional;
+    light.position_W = Vec3(vl.pos[0], vl.pos[1], vl.pos[2]);
+    light.direction_W = Vec3(vl.dir[0], vl.dir[1], vl.dir[2]);
+    lights[nbits] = l;
+    for (const std::vector<Vec3>& pts : casters) {
+      std::vector<Vec3> poly;
+      for (const Vec2& q : ShadowOnPlane(pts, light, 0.0)) {
+        poly.push_back(R_WCam.transpose() * (Vec3(q.x(), q.y(), 0.0) - cam_p));
+      }
+      for (const auto& [n, d] : view) poly = ClipPolygon(poly, n, d);
+      if (poly.size() < 3) continue;
+      Polygon out{1 << nbits, {}};
+      for (const Vec3& p : poly)
+        out.px.emplace_back(cx + f * p.x() / -p.z(), cy - f * p.y() / -p.z());
+      polygons.push_back(std::move(out));
+    }
+    ++nbits;
+  }
+  if (polygons.empty()) return;
+
+  // The pixels each light's polygons cover (a bit per light) within their bounding box.
+  double c0 = 1e300, c1 = -1e300, r0 = 1e300, r1 = -1e300;
+  for (const Polygon& p : polygons) {
+    for (const cv::Point2d& q : p.px) {
+      c0 = std::min(c0, q.x), c1 = std::max(c1, q.x), r0 = std::min(r0, q.y),
+      r1 = std::max(r1, q.y);
+    }
+  }
+  const cv::Rect box =
+      cv::Rect(
+          cv::Point(static_cast<int>(std::floor(c0)), static_cast<int>(std::floor(r0))),
+          cv::Point(static_cast<int>(std::ceil(c1)) + 1, static_cast<int>(std::ceil(r1)) + 1)) &
+      cv::Rect(0, 0, W, H);
+  if (box.empty()) return;
+  cv::Mat mask(box.size(), CV_8UC1, cv::Scalar(0)), one(box.size(), CV_8UC1);
+  constexpr int kShift = 8;  // sub-pixel bits of cv::fillConvexPoly
+  for (int bit = 1; bit < (1 << nbits); bit <<= 1) {
+    one.setTo(0);
+    bool any = false;
+    for (const Polygon& p : polygons) {
+      if (p.light_bit != bit) continue;
+      std::vector<cv::Point> pts;
+      for (const cv::Point2d& q : p.px) {
+        pts.emplace_back(static_cast<int>(std::lround((q.x - box.x) * (1 << kShift))),
+                         static_cast<int>(std::lround((q.y - box.y) * (1 << kShift))));
+      }
+      cv::fillConvexPoly(one, pts, cv::Scalar(255), cv::LINE_8, kShift);
+      any = true;
+    }
+    if (any) cv::bitwise_or(mask, cv::Scalar(bit), mask, one);
+  }
+
+  // Only pixels whose visible surface lies on the receivers (not nearer than the plane
+  // z_W = kShadowReceiverTop along their ray) are in shadow; depth from the frame's own depth
+  // buffer (GL rows bottom-up; window depth → eye depth through glFrustum's near and far).
+  GlContext& gc = *gl_->gc;
+  std::vector<float> depth(static_cast<size_t>(box.area()));
+  glReadPixels(box.x, gc.bound.height - box.y - box.height, box.width, box.height,
+               GL_DEPTH_COMPONENT, GL_FLOAT, depth.data());
+  for (int r = 0; r < box.height; ++r) {
+    uchar* m = mask.ptr<uchar>(r);
+    const float* z = depth.data() + static_cast<size_t>(box.height - 1 - r) * box.width;
+    for (int c = 0; c < box.width; ++c) {
+      if (!m[c]) continue;
+      const Vec3 ray = R_WCam * Vec3((box.x + c - cx) / f, -(box.y + r - cy) / f, -1.0);
+      const double t = (kShadowReceiverTop - cam_p.z()) / ray.z();  // eye depth of the plane
+      const double ndc = 2.0 * z[c] - 1.0;
+      const double surface = 2.0 * far * near / ((far + near) - ndc * (far - near));
+      if (!(ray.z() < 0 && t > 0 && surface >= t)) m[c] = 0;
+    }
+  }
+
+  // Re-render each combination of shadowing lights with those lights' direct light off.
+  std::array<bool, 256> present{};
+  for (int r = 0; r < box.height; ++r) {
+    const uchar* m = mask.ptr<uchar>(r);
+    for (int c = 0; c < box.width; ++c) present[m[c]] = true;
+  }
+  cv::Mat shadowed, where;
+  for (int code = 1; code < 256; ++code) {
+    if (!present[code]) continue;
+    cv::compare(mask, code, where, cv::CMP_EQ);
+    const cv::Rect sub = cv::boundingRect(where);
+    std::array<mjvLight, 8> saved;
+    for (int b = 0; b < nbits; ++b) {
+      if (!(code & (1 << b))) continue;
+      mjvLight& vl = scn.lights[lights[b]];
+      saved[b] = vl;
+      std::fill(vl.diffuse, vl.diffuse + 3, 0.0f);
+      std::fill(vl.specular, vl.specular + 3, 0.0f);
+    }
+    shadowed.create(sub.size(), CV_8UC1);
+    DrawWindow(sub + box.tl(), shadowed);
+    shadowed.copyTo(gray_ideal_(sub + box.tl()), where(sub));
+    for (int b = 0; b < nbits; ++b) {
+      if (code & (1 << b)) scn.lights[lights[b]] = saved[b];
+    }
+  }
 }
 
 void OffscreenRenderer::ChooseBinding() {

@@ -73,9 +73,26 @@ namespace ibvs {
 /// The scenario loader rejects larger cameras before anything runs.
 constexpr int kMaxRenderSidePx = 16384;
 
+/// How shadows are drawn (RenderOptions::shadows).
+enum class ShadowMethod {
+  /// Planar projected shadows (planar_shadow.hpp): every light with castshadow darkens the
+  /// pixels that see, on the plane z_W = 0, the projection along its rays of a geom reaching
+  /// more than kShadowReceiverTop above it, by re-rendering them with that light off. Exact for
+  /// receivers within kShadowReceiverTop of the plane (the presets' floor, board, discs and
+  /// distractors); no shadow falls on anything higher (the occluder). +0.3 ms at 700×700.
+  kPlanar,
+  /// MuJoCo's shadow mapping: every surface receives, within the light's shadow-map extent
+  /// (visual/map shadowscale); a second full-frame pass per light (≈ 3× the render time).
+  kShadowMap,
+};
+
+/// Geoms wholly below this height above z_W = 0 receive planar shadows; higher ones cast them, m.
+constexpr double kShadowReceiverTop = 0.002;
+
 struct RenderOptions {
   int multisamples = 0;  ///< MSAA samples (0 = off; 4 = MuJoCo's default, ~2x slower)
-  bool shadows = false;  ///< shadow mapping (~3x slower with reflections)
+  bool shadows = false;  ///< shadows of the model's lights that have castshadow
+  ShadowMethod shadow_method = ShadowMethod::kPlanar;  ///< (planar needs multisamples 0)
   bool reflections = false;
   double light_scale = 1.0;  ///< scales the headlight's ambient and diffuse intensity
   /// Draw the airframe (geom group 3) too, so that it casts its shadow (scene presets). The
@@ -177,6 +194,11 @@ class OffscreenRenderer {
   int ground_level_ = -1;  ///< −1: not filled yet
   CameraFrame frame_;
 
+  /// Renders `window` of the ideal image (an off-centre sub-frustum of the scene's cameras as
+  /// mjv_updateScene made them) into the buffer's top-left corner and converts it into `dst`.
+  void DrawWindow(const cv::Rect& window, cv::Mat dst);
+  /// Planar shadows (ShadowMethod::kPlanar) into the whole frame just drawn in gray_ideal_.
+  void ApplyPlanarShadows();
   /// Binds the OSMesa buffer with the whole image or, once the window has settled, with it.
   void ChooseBinding();
   /// Bounding window of every visible non-ground geom in the ideal image (empty: none in

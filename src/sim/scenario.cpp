@@ -136,6 +136,7 @@ void VisitCamera(Scenario& s, V& v) {
   v.Vec("camera.offset_body_m", s.camera_offset_body_m, AnyFinite);
   v.Int("camera.multisamples", s.render.multisamples, NonNegativeInt);
   v.Bool("camera.shadows", s.render.shadows);
+  v.Enum("camera.shadow_method", s.render.shadow_method);
   v.Bool("camera.smooth_textures", s.render.smooth_textures);
   v.Int("camera.render_threads", s.render.threads, AutoOrNonNegativeInt);
   v.Bool("camera.reflections", s.render.reflections);
@@ -1006,6 +1007,12 @@ void ValidateSensorsAndFiles(const Scenario& s, const std::string& source) {
   if (s.rolling_shutter_readout_s >= s.outer_period_s) {
     fail("camera.rolling_shutter.readout_s", "expected less than rates.outer_period_s");
   }
+  if (s.render.shadows && s.render.shadow_method == ShadowMethod::kPlanar &&
+      s.render.multisamples > 0) {
+    fail("camera.shadow_method",
+         "expected shadow_map with camera.multisamples > 0 (planar shadows need the "
+         "single-sample frame)");
+  }
   if (s.scene_occluder && s.scene_preset == ScenePreset::kPlain) {
     fail("scene.occluder.enabled",
          "expected scene.preset lab or outdoor (the plain model has none)");
@@ -1208,6 +1215,12 @@ const EnumNames<ScenePreset>& Names(ScenePreset) {
   static const EnumNames<ScenePreset> n{{"plain", ScenePreset::kPlain},
                                         {"lab", ScenePreset::kLab},
                                         {"outdoor", ScenePreset::kOutdoor}};
+  return n;
+}
+
+const EnumNames<ShadowMethod>& Names(ShadowMethod) {
+  static const EnumNames<ShadowMethod> n{{"planar", ShadowMethod::kPlanar},
+                                         {"shadow_map", ShadowMethod::kShadowMap}};
   return n;
 }
 

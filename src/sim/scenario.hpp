@@ -77,6 +77,7 @@ const EnumNames<TargetMotionType>& Names(TargetMotionType);
 const EnumNames<VelocitySource>& Names(VelocitySource);
 const EnumNames<ObserverType>& Names(ObserverType);
 const EnumNames<ScenePreset>& Names(ScenePreset);
+const EnumNames<ShadowMethod>& Names(ShadowMethod);
 const EnumNames<OffsetCompensation>& Names(OffsetCompensation);
 const EnumNames<HighGainObserverParams::Init>& Names(HighGainObserverParams::Init);
 const EnumNames<DelayMode>& Names(DelayMode);

@@ -15,6 +15,7 @@ cases:
     - {name: plain_shadows, set: {camera.shadows: true}}
     - {name: lab, set: {scene.preset: lab}}
     - {name: lab_shadows, set: {scene.preset: lab, camera.shadows: true}}
+    - {name: lab_shadow_map, set: {scene.preset: lab, camera.shadows: true, camera.shadow_method: shadow_map}}
     - {name: lab_distractors_0.3m, set: {scene.preset: lab, scene.distractors: 4, scene.distractor_distance_m: 0.3}}
     - {name: lab_distractors_0.1m, set: {scene.preset: lab, scene.distractors: 4, scene.distractor_distance_m: 0.1}}
     - {name: lab_glossy, set: {scene.preset: lab, scene.glossy_board: true}}

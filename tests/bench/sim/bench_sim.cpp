@@ -82,7 +82,8 @@ void BM_RenderPreset(benchmark::State& state) {
   plant.Reset(x0);
   RenderOptions opt;
   opt.crop_to_content = false;
-  opt.shadows = state.range(1) != 0;
+  opt.shadows = state.range(1) != 0;  // 1: planar, 2: MuJoCo's shadow maps
+  opt.shadow_method = state.range(1) == 2 ? ShadowMethod::kShadowMap : ShadowMethod::kPlanar;
   opt.draw_airframe = state.range(0) != 0;
   OffscreenRenderer renderer(plant.model(), plant.camera_id(), ThesisFieldOfView(W, H), opt);
   for (auto _ : state) benchmark::DoNotOptimize(renderer.Render(plant.data()).gray.data);
@@ -91,7 +92,7 @@ void BM_RenderPreset(benchmark::State& state) {
 }
 BENCHMARK(BM_RenderPreset)
     ->ArgNames({"preset", "shadows", "height_m"})
-    ->ArgsProduct({{0, 1, 2}, {0, 1}, {3, 1}})
+    ->ArgsProduct({{0, 1, 2}, {0, 1, 2}, {3, 1}})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 

@@ -352,6 +352,66 @@ TEST(Camera, PresetFloorsArePointSampledTexelsNoSmallerThanAPixel) {
               sharp, smooth);
 }
 
+// Planar shadows (ShadowMethod::kPlanar, the presets' default) against MuJoCo's shadow maps,
+// the reference: over the lab floor and board at 1.2 m, with the vehicle's shadow (hull and
+// arms) and the occluder's in view and inside the shadow map's extent. A pixel is in shadow
+// where it is more than 6 grey levels darker than without shadows. The two shadows must overlap
+// with an intersection over union ≥ 0.9 (the edges differ by a pixel: MuJoCo's 4.4-mm shadow
+// texels and the hull polygons), and agree in their mean grey within 2 levels. The occluder
+// itself, 0.5 m above the floor, is not darkened by the planar method (a higher surface
+// receives no planar shadow), so its pixels are those of the frame without shadows.
+TEST(Camera, PlanarShadowsMatchMujocosShadowMaps) {
+  PlantParams pp = Params();
+  pp.model_path = IBVS_SOURCE_DIR "/models/scene_lab.xml";
+  QuadrotorPlant plant(pp);
+  InitialState x0;
+  x0.p_NB_N = Vec3(0.3, -0.2, -1.2);
+  x0.euler = {0.05, -0.08, 0.3};
+  plant.Reset(x0);
+  const int occluder = mj_name2id(plant.model(), mjOBJ_BODY, "occluder");
+  ASSERT_GE(occluder, 0);
+  BodyPose bar;  // across the view between the vehicle and the floor (W: z up)
+  bar.pos = {0.15, 0.05, 0.5};
+  auto render = [&](bool shadows, ShadowMethod method, bool with_bar) {
+    RenderOptions o;
+    o.draw_airframe = true;
+    o.shadows = shadows;
+    o.shadow_method = method;
+    OffscreenRenderer r(plant.model(), plant.camera_id(), ThesisFovCamera(500), o);
+    BodyPose away;
+    away.pos = {0, 0, -5};
+    r.SetBodyPose(occluder, with_bar ? bar : away);
+    return r.Render(plant.data()).gray.clone();
+  };
+  const cv::Mat none = render(false, ShadowMethod::kPlanar, true);
+  const cv::Mat planar = render(true, ShadowMethod::kPlanar, true);
+  const cv::Mat mapped = render(true, ShadowMethod::kShadowMap, true);
+  const cv::Mat no_bar = render(false, ShadowMethod::kPlanar, false);
+  cv::Mat bar_px, in_planar, in_mapped, both, either;
+  cv::compare(none, no_bar, bar_px, cv::CMP_NE);
+  cv::Mat dp, dm;
+  cv::subtract(none, planar, dp);  // saturating: 0 where planar is not darker
+  cv::subtract(none, mapped, dm);
+  cv::compare(dp, 6, in_planar, cv::CMP_GT);
+  cv::compare(dm, 6, in_mapped, cv::CMP_GT);
+  cv::Mat not_bar;
+  cv::bitwise_not(bar_px, not_bar);
+  cv::bitwise_and(in_mapped, not_bar, in_mapped);  // the shadow map also darkens the bar
+  cv::bitwise_and(in_planar, in_mapped, both);
+  cv::bitwise_or(in_planar, in_mapped, either);
+  const double iou = static_cast<double>(cv::countNonZero(both)) / cv::countNonZero(either);
+  std::printf("shadow pixels: planar %d, shadow map %d, IoU %.3f; bar pixels %d\n",
+              cv::countNonZero(in_planar), cv::countNonZero(in_mapped), iou,
+              cv::countNonZero(bar_px));
+  EXPECT_GE(cv::countNonZero(in_planar), 2000);  // the hull's, the arms' and the bar's shadows
+  EXPECT_GE(cv::countNonZero(bar_px), 2000);
+  EXPECT_GE(iou, 0.9);
+  const double mean_p = cv::mean(planar, both)[0], mean_m = cv::mean(mapped, both)[0];
+  std::printf("mean grey in shadow: planar %.2f, shadow map %.2f\n", mean_p, mean_m);
+  EXPECT_NEAR(mean_p, mean_m, 2.0);
+  EXPECT_EQ(cv::norm(planar, none, cv::NORM_INF, bar_px), 0.0);
+}
+
 // The OSMesa buffer is bound with the whole image, with exactly the window once the window has
 // kept its size (a smaller window is then drawn in a corner of it), and with the whole image
 // again when a larger window grows out of it: the frames are those of a renderer whose buffer

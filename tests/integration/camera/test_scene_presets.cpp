@@ -72,6 +72,14 @@ TEST(ScenePresets, MistakesAreNamed) {
       std::string::npos);
   EXPECT_NE(ErrorOf({"scene.preset=studio"}).find("one of: plain, lab, outdoor"),
             std::string::npos);
+  EXPECT_NE(ErrorOf({"camera.shadow_method=soft"}).find("one of: planar, shadow_map"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf({"camera.shadows=true", "camera.multisamples=4"})
+                .find("key 'camera.shadow_method': expected shadow_map with camera.multisamples"),
+            std::string::npos);
+  EXPECT_EQ(ErrorOf({"camera.shadows=true", "camera.multisamples=4",
+                     "camera.shadow_method=shadow_map"}),
+            "");
 }
 
 }  // namespace
