@@ -270,7 +270,11 @@ OffscreenRenderer::OffscreenRenderer(const mjModel* m, int camera_id, const Came
   gl_->cam.type = mjCAMERA_FIXED;
   gl_->cam.fixedcamid = camera_id;
   if (options.draw_airframe) gl_->opt.geomgroup[3] = 1;
-  gl_->planar_shadows = options.shadows && options.shadow_method == ShadowMethod::kPlanar;
+  // Shadows come only from the model's lights that cast them (not the headlight).
+  bool casting_light = false;
+  for (int i = 0; i < rm->nlight; ++i) casting_light |= rm->light_castshadow[i] != 0;
+  gl_->planar_shadows = options.shadows && casting_light &&
+                        options.shadow_method == ShadowMethod::kPlanar;
   if (gl_->planar_shadows && !want_window) {
     throw std::invalid_argument(
         "planar shadows need the window framebuffer: multisamples 0 (or the shadow_map method)");
@@ -287,10 +291,10 @@ OffscreenRenderer::OffscreenRenderer(const mjModel* m, int camera_id, const Came
 
   // Cropping needs the plain lighting model (uniform ground: the headlight alone, no model
   // light, no texture on the ground) and the window framebuffer, and a single ground plane;
-  // any other plane would be background we cannot predict. Shadows could fall outside the
-  // window too, the airframe's among them.
-  crop_ = options.crop_to_content && !options.shadows && !options.reflections &&
-          !options.draw_airframe && rm->nlight == 0 && gc.con.currentBuffer == mjFB_WINDOW;
+  // any other plane would be background we cannot predict. Without model lights there are no
+  // shadows (the headlight casts none); the drawn airframe's would fall outside the window.
+  crop_ = options.crop_to_content && !options.reflections && !options.draw_airframe &&
+          rm->nlight == 0 && gc.con.currentBuffer == mjFB_WINDOW;
   for (int g = 0; g < rm->ngeom; ++g) {
     if (rm->geom_type[g] != mjGEOM_PLANE) continue;
     if (gl_->ground_geom >= 0) crop_ = false;

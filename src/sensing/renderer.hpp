@@ -37,9 +37,16 @@
 // lighting (a directional headlight, per-vertex lighting, no specular, shadows, reflections or
 // fog; a model light or a textured ground turns it off). Rounding in the sub-frustum can flip a
 // pixel lying exactly on an edge (measured: ≤ 2 pixels of 2.1 M at 2800×2800);
-// tests/integration/camera compares both modes. Cropping is off automatically with shadows,
-// reflections, multisampling, a drawn airframe, model lights, a textured ground or a second plane
-// (every scene preset but plain: tests/integration/camera).
+// tests/integration/camera compares both modes. Cropping is off automatically with model lights
+// (and so their shadows), reflections, multisampling, a drawn airframe, a textured ground or a
+// second plane (every scene preset but plain: tests/integration/camera).
+//
+// Shadows (RenderOptions::shadows, ShadowMethod): planar projected shadows by default — the
+// frame is rendered without them, then the pixels that see a caster's shadow polygon on the
+// board plane (planar_shadow.hpp; the frame's depth buffer tells receivers from higher
+// surfaces) are rendered again, through the sub-frustum of their bounding box, with the
+// shadowing light's direct light off (Camera.PlanarShadowsMatchMujocosShadowMaps checks them
+// against MuJoCo's shadow maps).
 //
 // Context reuse (a process running scenarios one after another): a destroyed renderer leaves
 // its OSMesa context — with the llvmpipe shaders it compiled, its bound buffers and its

@@ -249,8 +249,9 @@ TEST(Camera, RollingShutterRowsSeeThePoseAtTheirReadOutTime) {
 
 // The fast path (cropping to the window that can show non-ground content) is off wherever the
 // ground around the window is not the uniform plain ground: the scene presets (textured floors,
-// model lights, their shadows and the drawn airframe) and plain with shadows. There the whole
-// image is rasterised, exactly as a renderer asked not to crop. Plain without shadows crops.
+// model lights, their shadows and the drawn airframe). There the whole image is rasterised,
+// exactly as a renderer asked not to crop. The plain scene crops, with shadows asked for too
+// (its only light, the headlight, casts none).
 TEST(Camera, CroppingIsOffWhereTheGroundIsNotUniform) {
   const CameraIntrinsics K = ThesisFovCamera(400);
   struct Case {
@@ -259,7 +260,7 @@ TEST(Camera, CroppingIsOffWhereTheGroundIsNotUniform) {
   };
   for (const Case& c :
        {Case{"quadrotor_scene.xml", false, false, true},
-        Case{"quadrotor_scene.xml", true, false, false},
+        Case{"quadrotor_scene.xml", true, false, true},  // no model light: no shadow
         Case{"quadrotor_scene.xml", false, true, false}, Case{"scene_lab.xml", false, true, false},
         Case{"scene_lab.xml", true, true, false}, Case{"scene_outdoor.xml", true, true, false}}) {
     PlantParams pp = Params();
