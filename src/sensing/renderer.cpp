@@ -190,7 +190,12 @@ struct OffscreenRenderer::Gl {
 
 OffscreenRenderer::OffscreenRenderer(const mjModel* m, int camera_id, const CameraIntrinsics& K,
                                      const RenderOptions& options)
-    : gl_(std::make_unique<Gl>()), K_(K), camera_id_(camera_id) {
+    : gl_(std::make_unique<Gl>()),
+      K_(K),
+      camera_id_(camera_id),
+      model_light_scale_(options.model_light_scale),
+      light_change_amplitude_(options.light_change_amplitude),
+      light_change_period_s_(options.light_change_period_s) {
   if (K.width_px <= 0 || K.height_px <= 0) throw std::invalid_argument("camera size must be > 0");
   const int W = K.width_px, H = K.height_px;
 
@@ -207,6 +212,28 @@ OffscreenRenderer::OffscreenRenderer(const mjModel* m, int camera_id, const Came
         static_cast<float>(rm->vis.headlight.ambient[i] * options.light_scale);
     rm->vis.headlight.diffuse[i] =
         static_cast<float>(rm->vis.headlight.diffuse[i] * options.light_scale);
+  }
+  if (!std::isnan(options.sun_elevation_deg) || !std::isnan(options.sun_azimuth_deg)) {
+    // W is x north, y west, z up: the sun at azimuth a (from north towards east) and elevation
+    // e lies along (cos e cos a, −cos e sin a, sin e); its light travels the opposite way. An
+    // angle not given keeps the model's.
+    int suns = 0;
+    for (int i = 0; i < rm->nlight; ++i) {
+      if (!rm->light_directional[i]) continue;
+      mjtNum* dir = rm->light_dir + 3 * i;
+      const Vec3 sun = -Vec3(dir[0], dir[1], dir[2]).normalized();
+      const double e = std::isnan(options.sun_elevation_deg)
+                           ? std::asin(sun.z())
+                           : options.sun_elevation_deg * M_PI / 180.0;
+      const double a = std::isnan(options.sun_azimuth_deg)
+                           ? std::atan2(-sun.y(), sun.x())
+                           : options.sun_azimuth_deg * M_PI / 180.0;
+      const Vec3 travel =
+          -Vec3(std::cos(e) * std::cos(a), -std::cos(e) * std::sin(a), std::sin(e));
+      for (int k = 0; k < 3; ++k) dir[k] = travel[k];
+      ++suns;
+    }
+    if (suns == 0) throw std::invalid_argument("a sun direction needs a directional model light");
   }
   gl_->data.reset(mj_makeData(rm));
   // Drawing into the OSMesa buffer itself (the window framebuffer, no multisampling) never
@@ -373,6 +400,20 @@ const CameraFrame& OffscreenRenderer::Render(const mjData* d) {
   // its fragments under the target instead of shading them first (the same image).
   std::stable_partition(gl_->scn.geoms, gl_->scn.geoms + gl_->scn.ngeom,
                         [](const mjvGeom& g) { return g.type != mjGEOM_PLANE; });
+  // The model lights' intensity at this instant (RenderOptions::model_light_scale).
+  const double light =
+      model_light_scale_ * (1.0 + light_change_amplitude_ *
+                                      std::sin(2.0 * M_PI * d->time / light_change_period_s_));
+  if (light != 1.0) {
+    for (int l = 0; l < gl_->scn.nlight; ++l) {
+      mjvLight& vl = gl_->scn.lights[l];
+      if (vl.headlight) continue;
+      for (int k = 0; k < 3; ++k) {
+        vl.diffuse[k] = static_cast<float>(vl.diffuse[k] * light);
+        vl.specular[k] = static_cast<float>(vl.specular[k] * light);
+      }
+    }
+  }
   std::copy(gl_->scn.camera, gl_->scn.camera + 2, gl_->camera);
   const bool to_window = con.currentBuffer == mjFB_WINDOW;
   if (to_window) {

@@ -65,6 +65,7 @@
 #pragma once
 
 #include <array>
+#include <limits>
 #include <memory>
 #include <opencv2/core.hpp>
 #include <stdexcept>
@@ -102,6 +103,17 @@ struct RenderOptions {
   ShadowMethod shadow_method = ShadowMethod::kPlanar;  ///< (planar needs multisamples 0)
   bool reflections = false;
   double light_scale = 1.0;  ///< scales the headlight's ambient and diffuse intensity
+  /// The model's lights (the presets' spotlights or sun; not the headlight): a factor on their
+  /// diffuse and specular light, changing over time as
+  /// scale (1 + change_amplitude sin(2π t / change_period_s)) at each render's time t (clouds
+  /// passing the sun, a dimmed lamp).
+  double model_light_scale = 1.0;
+  double light_change_amplitude = 0.0;  ///< in [0, 1)
+  double light_change_period_s = 1.0;
+  /// Direction of the model's directional lights (the sun): elevation above the horizon and
+  /// azimuth from north towards east, deg; NaN keeps the model's direction.
+  double sun_elevation_deg = std::numeric_limits<double>::quiet_NaN();
+  double sun_azimuth_deg = std::numeric_limits<double>::quiet_NaN();
   /// Draw the airframe (geom group 3) too, so that it casts its shadow (scene presets). The
   /// camera sits inside the hull and the arms' axis, whose faces it sees from behind (culled),
   /// and the arms lie at 90° from the optical axis: the airframe itself stays out of the image.
@@ -181,6 +193,7 @@ class OffscreenRenderer {
   std::unique_ptr<Gl> gl_;
   CameraIntrinsics K_;
   int camera_id_;
+  double model_light_scale_, light_change_amplitude_, light_change_period_s_;
   cv::Mat gray_ideal_, map1_, map2_;
   bool remap_ = false;
   bool crop_ = false;

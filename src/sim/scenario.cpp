@@ -147,6 +147,11 @@ void VisitCamera(Scenario& s, V& v) {
   v.Int("scene.distractors", s.scene_distractors, NonNegativeInt);
   v.Num("scene.distractor_distance_m", s.scene_distractor_distance_m, NonNegative);
   v.Bool("scene.glossy_board", s.scene_glossy_board);
+  v.Num("scene.light.scale", s.render.model_light_scale, NonNegative);
+  v.Num("scene.light.change_amplitude", s.render.light_change_amplitude, NonNegative);
+  v.Num("scene.light.change_period_s", s.render.light_change_period_s, Positive);
+  v.Num("scene.sun.elevation_deg", s.render.sun_elevation_deg, AnyFinite);
+  v.Num("scene.sun.azimuth_deg", s.render.sun_azimuth_deg, AnyFinite);
   v.Bool("scene.occluder.enabled", s.scene_occluder);
   v.Num("scene.occluder.height_m", s.scene_occluder_height_m, Positive);
   v.Num("scene.occluder.speed_mps", s.scene_occluder_speed_mps, Positive);
@@ -1012,6 +1017,26 @@ void ValidateSensorsAndFiles(const Scenario& s, const std::string& source) {
     fail("camera.shadow_method",
          "expected shadow_map with camera.multisamples > 0 (planar shadows need the "
          "single-sample frame)");
+  }
+  const bool light_keys = s.render.model_light_scale != 1.0 || s.render.light_change_amplitude > 0;
+  if (light_keys && s.scene_preset == ScenePreset::kPlain) {
+    fail(s.render.model_light_scale != 1.0 ? "scene.light.scale" : "scene.light.change_amplitude",
+         "expected scene.preset lab or outdoor (the plain model has no light of its own; "
+         "camera.light_scale scales its headlight)");
+  }
+  if (s.render.light_change_amplitude >= 1.0) {
+    fail("scene.light.change_amplitude", "expected a value in [0, 1)");
+  }
+  for (const auto& [key, deg] :
+       {std::pair<const char*, double>{"scene.sun.elevation_deg", s.render.sun_elevation_deg},
+        {"scene.sun.azimuth_deg", s.render.sun_azimuth_deg}}) {
+    if (!std::isnan(deg) && s.scene_preset != ScenePreset::kOutdoor) {
+      fail(key, "expected scene.preset outdoor (the only preset with a sun)");
+    }
+  }
+  if (!std::isnan(s.render.sun_elevation_deg) &&
+      !(s.render.sun_elevation_deg > 0 && s.render.sun_elevation_deg <= 90)) {
+    fail("scene.sun.elevation_deg", "expected an elevation in (0, 90] degrees");
   }
   if (s.scene_occluder && s.scene_preset == ScenePreset::kPlain) {
     fail("scene.occluder.enabled",

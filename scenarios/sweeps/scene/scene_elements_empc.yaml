@@ -19,7 +19,9 @@ cases:
     - {name: lab_distractors_0.3m, set: {scene.preset: lab, scene.distractors: 4, scene.distractor_distance_m: 0.3}}
     - {name: lab_distractors_0.1m, set: {scene.preset: lab, scene.distractors: 4, scene.distractor_distance_m: 0.1}}
     - {name: lab_glossy, set: {scene.preset: lab, scene.glossy_board: true}}
+    - {name: lab_light_change, set: {scene.preset: lab, camera.shadows: true, scene.light.change_amplitude: 0.6, scene.light.change_period_s: 3}}
     - {name: lab_all_0.3m, set: {scene.preset: lab, camera.shadows: true, scene.distractors: 4, scene.distractor_distance_m: 0.3, scene.glossy_board: true}}
     - {name: outdoor_shadows, set: {scene.preset: outdoor, camera.shadows: true}}
+    - {name: outdoor_low_sun, set: {scene.preset: outdoor, camera.shadows: true, scene.sun.elevation_deg: 25, scene.sun.azimuth_deg: 120}}
     - {name: outdoor_all_0.3m, set: {scene.preset: outdoor, camera.shadows: true, scene.distractors: 4, scene.distractor_distance_m: 0.3}}
     - {name: lab_occluder, set: {scene.preset: lab, scene.occluder.enabled: true, scene.occluder.pass_s: 8}}

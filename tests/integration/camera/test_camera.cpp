@@ -413,6 +413,85 @@ TEST(Camera, PlanarShadowsMatchMujocosShadowMaps) {
   EXPECT_EQ(cv::norm(planar, none, cv::NORM_INF, bar_px), 0.0);
 }
 
+// The sun's direction (RenderOptions::sun_elevation_deg / sun_azimuth_deg) against geometry:
+// a level camera at height h over the outdoor floor (away from the board), the airframe symmetric about the camera's
+// centre, so its shadow from a sun at elevation e and azimuth a (from north towards east) is
+// centred h / tan e from the nadir, away from the sun. A level camera images the plane by a
+// similarity, so the shadowed pixels' centroid is that point's projection: col along north,
+// row along east (c1, c2 at yaw 0). Tolerance 1 px (measured: ≤ 0.32 px).
+TEST(Camera, SunDirectionPlacesTheAirframesShadow) {
+  PlantParams pp = Params();
+  pp.model_path = IBVS_SOURCE_DIR "/models/scene_outdoor.xml";
+  QuadrotorPlant plant(pp);
+  InitialState x0;
+  x0.p_NB_N = Vec3(2.0, 1.5, -1.0);  // over the grass only (a black disc stays black in shade)
+  x0.euler = {0.0, 0.0, 0.0};
+  plant.Reset(x0);
+  const CameraIntrinsics K = ThesisFovCamera(700);
+  struct Sun {
+    double elevation_deg, azimuth_deg, north_m, east_m;  // shadow centre from the nadir per m
+  };
+  const double cot70 = 1.0 / std::tan(70.0 * M_PI / 180.0);
+  for (const Sun& sun : {Sun{70, 0, -cot70, 0}, Sun{70, 90, 0, -cot70}, Sun{90, 0, 0, 0},
+                         Sun{70, 225, cot70 * M_SQRT1_2, cot70 * M_SQRT1_2}}) {
+    auto render = [&](bool shadows) {
+      RenderOptions o;
+      o.draw_airframe = true;
+      o.shadows = shadows;
+      o.sun_elevation_deg = sun.elevation_deg;
+      o.sun_azimuth_deg = sun.azimuth_deg;
+      OffscreenRenderer r(plant.model(), plant.camera_id(), K, o);
+      return r.Render(plant.data());
+    };
+    const cv::Mat lit = render(false).gray.clone();
+    const CameraFrame& f = render(true);
+    cv::Mat dark, mask;
+    cv::subtract(lit, f.gray, dark);
+    cv::compare(dark, 6, mask, cv::CMP_GT);
+    const cv::Moments m = cv::moments(mask, true);
+    ASSERT_GT(m.m00, 1000) << sun.azimuth_deg;
+    const double h = -f.p_NC_N.z();
+    const Vec2 expected(K.cx_px() + K.fx_px() * sun.north_m, K.cy_px() + K.fy_px() * sun.east_m);
+    EXPECT_NEAR(m.m10 / m.m00, expected.x(), 1.0) << sun.elevation_deg << " " << sun.azimuth_deg;
+    EXPECT_NEAR(m.m01 / m.m00, expected.y(), 1.0) << sun.elevation_deg << " " << sun.azimuth_deg;
+    EXPECT_NEAR(h, 1.0, 1e-9);
+    std::printf("sun %.0f / %.0f deg: shadow centroid off by (%.2f, %.2f) px\n",
+                sun.elevation_deg, sun.azimuth_deg, m.m10 / m.m00 - expected.x(),
+                m.m01 / m.m00 - expected.y());
+  }
+}
+
+// The presets' own lights (RenderOptions::model_light_scale and the light change over time):
+// at t = 0 the change leaves the frame as it is; at a quarter and three quarters of its period
+// the frame is the one with the lights scaled by 1 ± the amplitude; a scale of the presets'
+// lights darkens the floor but not where only the headlight shines.
+TEST(Camera, PresetLightsScaleAndChangeOverTime) {
+  PlantParams pp = Params();
+  pp.model_path = IBVS_SOURCE_DIR "/models/scene_lab.xml";
+  QuadrotorPlant plant(pp);
+  plant.Reset(InitialState{});
+  const CameraIntrinsics K = ThesisFovCamera(300);
+  mjData* d = mj_copyData(nullptr, plant.model(), plant.data());
+  auto render = [&](double scale, double amplitude, double t) {
+    RenderOptions o;
+    o.model_light_scale = scale;
+    o.light_change_amplitude = amplitude;
+    o.light_change_period_s = 2.0;
+    d->time = t;
+    OffscreenRenderer r(plant.model(), plant.camera_id(), K, o);
+    return r.Render(d).gray.clone();
+  };
+  const cv::Mat base = render(1.0, 0.0, 0.0);
+  EXPECT_EQ(cv::norm(render(1.0, 0.4, 0.0), base, cv::NORM_INF), 0.0);
+  EXPECT_EQ(cv::norm(render(1.0, 0.4, 0.5), render(1.4, 0.0, 0.0), cv::NORM_INF), 0.0);
+  EXPECT_EQ(cv::norm(render(1.0, 0.4, 1.5), render(0.6, 0.0, 0.0), cv::NORM_INF), 0.0);
+  const cv::Mat dim = render(0.5, 0.0, 0.0);
+  const double floor_base = cv::mean(base)[0], floor_dim = cv::mean(dim)[0];
+  EXPECT_LT(floor_dim, floor_base - 10.0);
+  std::printf("mean grey: lights x1 %.1f, x0.5 %.1f\n", floor_base, floor_dim);
+  mj_deleteData(d);
+}
+
 // The OSMesa buffer is bound with the whole image, with exactly the window once the window has
 // kept its size (a smaller window is then drawn in a corner of it), and with the whole image
 // again when a larger window grows out of it: the frames are those of a renderer whose buffer
