@@ -296,6 +296,9 @@ void VisitNmpc(Scenario& s, V& v) {
   v.Num("controller.nmpc.visibility.penalty_sq_px2", n.visibility.penalty_sq_px2, NonNegative);
   v.Num("controller.nmpc.visibility.terminal_penalty_scale", n.visibility.terminal_penalty_scale,
         Positive);
+  v.Num("controller.nmpc.visibility.tilt_overshoot", n.visibility.tilt_overshoot, NonNegative);
+  v.Num("controller.nmpc.visibility.tilt_overshoot_s", n.visibility.tilt_overshoot_s,
+        NonNegative);
 }
 template <class V>
 void VisitEmpc(Scenario& s, V& v) {
@@ -788,7 +791,9 @@ struct YamlWriter {
     }
     out << std::string(2 * parts.size(), ' ') << leaf << ": " << value << "\n";
   }
-  void Num(const std::string& p, double& v, const CheckD&) { Key(p, FormatDouble(v)); }
+  void Num(const std::string& p, double& v, const CheckD&) {
+    if (!std::isnan(v)) Key(p, FormatDouble(v));  // NaN = unset (scene.sun.*): left out
+  }
   void Int(const std::string& p, int& v, const CheckD&) { Key(p, std::to_string(v)); }
   void U64(const std::string& p, std::uint64_t& v) { Key(p, std::to_string(v)); }
   void Bool(const std::string& p, bool& v) { Key(p, v ? "true" : "false"); }

@@ -44,6 +44,11 @@ OuterCommand NmpcOuterLoop::Compute(const OuterLoopInput& in) {
     solver_->SetVisibilityMargin(d);
   }
 
+  // The attitude the tilt extrapolation of the visibility rows starts from
+  if (params_.nmpc.visibility.enabled && params_.nmpc.visibility.tilt_overshoot > 0.0) {
+    solver_->SetMeasuredTilt(in.imu.euler.roll_rad, in.imu.euler.pitch_rad);
+  }
+
   // x_k = (s, v̂) (3.21) → ū_0.
   nmpc::State x0;
   x0 << in.features.s.s1, in.features.s.s2, in.features.s.s3, in.features.s.s4, in.velocity.v_V.x(),

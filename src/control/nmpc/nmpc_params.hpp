@@ -88,6 +88,14 @@ struct NmpcParams {
     /// Factor on ρ1 and ρ2 for the terminal row's slack (> 0): the stage rows and the terminal
     /// row can weigh differently.
     double terminal_penalty_scale = 1.0;
+    /// The inner loop's overshoot (TiltExtrapolation, visibility.hpp): the stage rows at times
+    /// j T_pred ≤ tilt_overshoot_s see the points through the commanded tilt extrapolated
+    /// beyond the measured attitude by this fraction of the step between them (≥ 0; 0: the
+    /// commanded tilt, as (3.23)). The measured roll and pitch come with each solve
+    /// (NmpcSolver::SetMeasuredTilt); the attitude loop's step response peaks above its
+    /// command, and a view kept only at the command is lost at the peak.
+    double tilt_overshoot = 0.0;
+    double tilt_overshoot_s = 0.0;  ///< s (≥ 0)
     int width_px = 0;   ///< real image columns (set from the camera)
     int height_px = 0;  ///< real image rows
     /// Camera and target (set from the scenario); its z_star_m and g are replaced by the

@@ -29,6 +29,7 @@ void ApplyStateJacobian(double r, double T, double inv_z, const In& in, Out& out
 }  // namespace
 
 CondensedProblem::CondensedProblem(const NmpcParams& params) : params_(params) {
+  tilt_.overshoot = params.visibility.tilt_overshoot;
   const NmpcParams& p = params_;
   // Validate what the formulation relies on
   if (p.Np < 1 || p.Nc < 1 || p.Nc > p.Np) throw std::invalid_argument("NMPC: need 1 <= Nc <= Np");
@@ -53,12 +54,14 @@ CondensedProblem::CondensedProblem(const NmpcParams& params) : params_(params) {
   if (vis.enabled) {
     const VisibilityGeometry& geo = vis.geometry;
     if (!(vis.margin_px >= 0.0) || !(vis.penalty_px > 0.0) || !(vis.penalty_sq_px2 >= 0.0) ||
+        !(vis.tilt_overshoot >= 0.0) || !(vis.tilt_overshoot_s >= 0.0) ||
         !(vis.terminal_penalty_scale > 0.0) || !(vis.softness_px > 0.0) || vis.width_px < 1 ||
         vis.height_px < 1 || !(geo.fx_px > 0.0) || !(geo.fy_px > 0.0) ||
         !std::isfinite(geo.cx_px) || !std::isfinite(geo.cy_px)) {
       throw std::invalid_argument(
           "NMPC: visibility needs margin_px >= 0, softness_px > 0, penalty_px > 0, "
-          "penalty_sq_px2 >= 0, terminal_penalty_scale > 0, an image size and focal lengths > 0");
+          "penalty_sq_px2 >= 0, terminal_penalty_scale > 0, tilt_overshoot(_s) >= 0, an image "
+          "size and focal lengths > 0");
     }
     vis_stages_ = p.Np + 1;
     vis_rows_ = vis_stages_ + (vis.terminal_level_view ? 1 : 0);
@@ -246,7 +249,10 @@ void CondensedProblem::StageDistance(int r, int order) {
   const int j = VisStage(r);
   Input u = Eigen::Map<const Input>(w_.data() + kNu * InputIndexOfStage(j));
   if (IsLevelViewRow(r)) u.tail<3>().setZero();  // f = 0: level, at hover thrust
-  PredictImagePoints(xs_.col(j), u, vis.geometry, order, &jets_);
+  const bool overshoot = !IsLevelViewRow(r) && vis.tilt_overshoot > 0.0 &&
+                         j * params_.T_pred_s <= vis.tilt_overshoot_s + 1e-12;
+  PredictImagePoints(xs_.col(j), u, vis.geometry, order, &jets_, nullptr,
+                     overshoot ? &tilt_ : nullptr);
   dist_ = SoftMinBorderDistance(jets_, vis.width_px, vis.height_px, vis.softness_px, order);
 }
 

@@ -93,6 +93,13 @@ class CondensedProblem {
     vis_margin_shift_px_ = params_.visibility.margin_px - margin_px;
   }
 
+  /// The measured roll and pitch (rad) that the visibility rows' tilt extrapolation starts
+  /// from (NmpcParams::Visibility::tilt_overshoot); changes row values from the next evaluation.
+  void SetMeasuredTilt(double roll_rad, double pitch_rad) {
+    tilt_.f_measured = TiltExtrapolation::ForceOfTilt(roll_rad, pitch_rad, params_.g);
+    valid_ = false;
+  }
+
   void VariableBounds(double* w_lo, double* w_hi) const;
   void ConstraintBounds(double* g_lo, double* g_hi) const;
 
@@ -141,6 +148,7 @@ class CondensedProblem {
   int n_ = 0, m_ = 0, rows_per_input_ = 0, first_state_row_ = 0;
   int vis_stages_ = 0, vis_rows_ = 0, first_vis_row_ = 0;  // Np + 1 [+ 1] with them, else 0
   double vis_margin_shift_px_ = 0.0;  // margin_px − m_eff (SetVisibilityMargin)
+  TiltExtrapolation tilt_;            // overshoot and measured tilt (SetMeasuredTilt)
   std::vector<int> bounded_states_;   // components a with a finite x_min or x_max
   std::vector<int> jac_rows_, jac_cols_;
   double sin_roll_ = 0.0, tan_pitch_ = 0.0;

@@ -643,6 +643,12 @@ void NmpcSolver::SetVisibilityMargin(double margin_px) {
   impl_->problem.SetVisibilityMargin(std::isfinite(margin_px) ? std::clamp(margin_px, 0.0, m) : m);
 }
 
+void NmpcSolver::SetMeasuredTilt(double roll_rad, double pitch_rad) {
+  if (std::isfinite(roll_rad) && std::isfinite(pitch_rad)) {
+    impl_->problem.SetMeasuredTilt(roll_rad, pitch_rad);
+  }
+}
+
 void NmpcSolver::Reset() {
   impl_->have_plan = false;
   impl_->it.multipliers = false;

@@ -87,6 +87,9 @@ class NmpcSolver {
   /// Visibility margin of the following solves, px, clamped into [0, visibility.margin_px]
   /// (CondensedProblem::SetVisibilityMargin); no effect without the visibility rows.
   void SetVisibilityMargin(double margin_px);
+  /// Measured roll and pitch (rad) for the visibility rows' tilt extrapolation
+  /// (CondensedProblem::SetMeasuredTilt); no effect without visibility.tilt_overshoot.
+  void SetMeasuredTilt(double roll_rad, double pitch_rad);
   /// Forget the warm start and the fallback plan.
   void Reset();
 

@@ -174,15 +174,20 @@ Jet<O> Sin(const Jet<O>& a) {
 /// Pixels (col, row of each point) and depths p_z^C of the four points for z (header comment).
 template <typename T>
 void ProjectTargetPoints(const std::array<T, kNz>& z, const VisibilityGeometry& geo,
-                         std::array<T, kNumVisibilityRows>* px,
+                         const TiltExtrapolation* tilt, std::array<T, kNumVisibilityRows>* px,
                          std::array<double, kNumTargetPoints>* depth_m) {
   const T& s1 = z[kZs1];
   const T& s2 = z[kZs2];
   const T& s3 = z[kZs3];
   const T& s4 = z[kZs4];
-  const T& f1 = z[kZf1];
-  const T& f2 = z[kZf2];
-  const T& f3 = z[kZf3];
+  // The commanded force, or its extrapolation beyond the measured tilt (TiltExtrapolation).
+  const double o = tilt != nullptr ? tilt->overshoot : 0.0;
+  auto force = [&](int zi, int axis) {
+    return o == 0.0 ? z[zi] : (1.0 + o) * z[zi] + (-o * tilt->f_measured[axis]);
+  };
+  const T f1 = force(kZf1, 0);
+  const T f2 = force(kZf2, 1);
+  const T f3 = force(kZf3, 2);
 
   // (3.23) tilt of C (= B) without trig: h = g − f3 = (T/m) cθ cφ, ρ = √(f1² + h²),
   // n = ‖(f1, f2, f3 − g)‖ = T/m; cφ = ρ/n, sφ = f2/n, cθ = h/ρ, sθ = −f1/ρ.
@@ -234,12 +239,12 @@ std::array<double, kNz> ZFrom(const State& x, const Input& u) {
 
 template <int O>
 void PredictWithJets(const std::array<double, kNz>& z0, const VisibilityGeometry& geo,
-                     std::array<PixelJet, kNumVisibilityRows>* out,
+                     const TiltExtrapolation* tilt, std::array<PixelJet, kNumVisibilityRows>* out,
                      std::array<double, kNumTargetPoints>* depth_m) {
   std::array<Jet<O>, kNz> z;
   for (int i = 0; i < kNz; ++i) z[i] = Jet<O>::Variable(z0[i], i);
   std::array<Jet<O>, kNumVisibilityRows> px;
-  ProjectTargetPoints(z, geo, &px, depth_m);
+  ProjectTargetPoints(z, geo, tilt, &px, depth_m);
   for (int r = 0; r < kNumVisibilityRows; ++r) {
     PixelJet& o = (*out)[r];
     o.value = px[r].v;
@@ -256,6 +261,12 @@ void PredictWithJets(const std::array<double, kNz>& z0, const VisibilityGeometry
 }
 
 }  // namespace
+
+Eigen::Vector3d TiltExtrapolation::ForceOfTilt(double roll_rad, double pitch_rad, double g) {
+  const double cf = std::cos(roll_rad), sf = std::sin(roll_rad);
+  const double ct = std::cos(pitch_rad), st = std::sin(pitch_rad);
+  return g * Eigen::Vector3d(-cf * st, sf, 1.0 - cf * ct);
+}
 
 VisibilityGeometry VisibilityGeometry::From(const CameraIntrinsics& intrinsics,
                                             const std::array<Vec3, kNumTargetPoints>& target_N,
@@ -278,13 +289,14 @@ VisibilityGeometry VisibilityGeometry::From(const CameraIntrinsics& intrinsics,
 
 void PredictImagePoints(const State& x, const Input& u, const VisibilityGeometry& geo, int order,
                         std::array<PixelJet, kNumVisibilityRows>* out,
-                        std::array<double, kNumTargetPoints>* depth_m) {
+                        std::array<double, kNumTargetPoints>* depth_m,
+                        const TiltExtrapolation* tilt) {
   if (out == nullptr) throw std::invalid_argument("PredictImagePoints: out is null");
   const std::array<double, kNz> z = ZFrom(x, u);
   switch (order) {
     case 0: {
       std::array<double, kNumVisibilityRows> px{};
-      ProjectTargetPoints(z, geo, &px, depth_m);
+      ProjectTargetPoints(z, geo, tilt, &px, depth_m);
       for (int r = 0; r < kNumVisibilityRows; ++r) {
         (*out)[r].value = px[r];
         (*out)[r].grad.setZero();
@@ -293,10 +305,10 @@ void PredictImagePoints(const State& x, const Input& u, const VisibilityGeometry
       return;
     }
     case 1:
-      PredictWithJets<1>(z, geo, out, depth_m);
+      PredictWithJets<1>(z, geo, tilt, out, depth_m);
       return;
     case 2:
-      PredictWithJets<2>(z, geo, out, depth_m);
+      PredictWithJets<2>(z, geo, tilt, out, depth_m);
       return;
     default:
       throw std::invalid_argument("PredictImagePoints: order must be 0, 1 or 2");

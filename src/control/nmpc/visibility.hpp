@@ -92,15 +92,31 @@ struct PixelJet {
   Eigen::Matrix<double, kNz, kNz> hess;  ///< ∂²value/∂z², symmetric
 };
 
+/// The inner loop's overshoot in the early stages (NmpcParams::Visibility::tilt_overshoot):
+/// the tilt is taken beyond the commanded one, away from the measured attitude, by the fraction
+/// `overshoot` of the step between them. In force terms (the tilt of step 2 depends only on the
+/// direction of (f1, f2, f3 − g)): f ← (1 + o) f − o f_measured, where f_measured is the
+/// hover-magnitude force of the measured roll φ and pitch θ,
+/// f_measured = g (−cφ sθ, sφ, 1 − cφ cθ) (step 2 inverted). Data, not a variable: the
+/// derivatives with respect to f are those of the extrapolated force.
+struct TiltExtrapolation {
+  double overshoot = 0.0;                  ///< o ≥ 0
+  Eigen::Vector3d f_measured = Eigen::Vector3d::Zero();  ///< m/s²
+  /// f_measured for the measured roll and pitch (rad) and gravity g.
+  static Eigen::Vector3d ForceOfTilt(double roll_rad, double pitch_rad, double g);
+};
+
 /// Predicted pixels of the four target points for state x and input u (see the header comment).
 /// order 0: values only; 1: + gradient; 2: + Hessian (entries not computed are set to zero).
 /// out[2k] = column of point k, out[2k + 1] = row, px.
 /// depth_m[k] (optional) = p_z^C of point k, m (> 0 in front of the camera; the pixels are
 /// meaningless otherwise). Requires f3 < g (or f1 ≠ 0) so that ρ > 0.
 /// Throws std::invalid_argument for order ∉ {0, 1, 2} or out == nullptr.
+/// `tilt` (optional) extrapolates the commanded tilt (TiltExtrapolation).
 void PredictImagePoints(const State& x, const Input& u, const VisibilityGeometry& geo, int order,
                         std::array<PixelJet, kNumVisibilityRows>* out,
-                        std::array<double, kNumTargetPoints>* depth_m = nullptr);
+                        std::array<double, kNumTargetPoints>* depth_m = nullptr,
+                        const TiltExtrapolation* tilt = nullptr);
 
 /// Smooth lower bound on the distance of the nearest predicted point to the image border, px:
 /// the Kreisselmeier–Steinhauser soft minimum of the 16 distances d_i (col, W − 1 − col, row,

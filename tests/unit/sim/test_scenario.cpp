@@ -47,13 +47,19 @@ TEST(Scenario, ValuesAndOverridesAreApplied) {
 }
 
 TEST(Scenario, ResolvedYamlRoundTrips) {
-  const Scenario s = ParseScenario("duration_s: 0.1\n", "t.yaml",
-                                   {"camera.distortion.k1=-0.1", "rates.outer_period_s=0.06"});
+  const Scenario s =
+      ParseScenario("duration_s: 0.1\n", "t.yaml",
+                    {"camera.distortion.k1=-0.1", "rates.outer_period_s=0.06",
+                     "scene.preset=outdoor", "scene.sun.azimuth_deg=30"});
   const std::string yaml = ScenarioToYaml(s);
   const Scenario back = ParseScenario(yaml, "resolved.yaml");
   EXPECT_EQ(ScenarioToYaml(back), yaml);
   EXPECT_DOUBLE_EQ(back.camera.k1, -0.1);
   EXPECT_DOUBLE_EQ(back.outer_period_s, 0.06);
+  // An unset NaN default (the model's sun elevation) is left out and stays unset
+  EXPECT_DOUBLE_EQ(back.render.sun_azimuth_deg, 30.0);
+  EXPECT_TRUE(std::isnan(back.render.sun_elevation_deg));
+  EXPECT_EQ(yaml.find("elevation_deg"), std::string::npos);
 }
 
 TEST(Scenario, UnknownKeysAreRejected) {
