@@ -225,11 +225,9 @@ OffscreenRenderer::OffscreenRenderer(const mjModel* m, int camera_id, const Came
       const double e = std::isnan(options.sun_elevation_deg)
                            ? std::asin(sun.z())
                            : options.sun_elevation_deg * M_PI / 180.0;
-      const double a = std::isnan(options.sun_azimuth_deg)
-                           ? std::atan2(-sun.y(), sun.x())
-                           : options.sun_azimuth_deg * M_PI / 180.0;
-      const Vec3 travel =
-          -Vec3(std::cos(e) * std::cos(a), -std::cos(e) * std::sin(a), std::sin(e));
+      const double a = std::isnan(options.sun_azimuth_deg) ? std::atan2(-sun.y(), sun.x())
+                                                           : options.sun_azimuth_deg * M_PI / 180.0;
+      const Vec3 travel = -Vec3(std::cos(e) * std::cos(a), -std::cos(e) * std::sin(a), std::sin(e));
       for (int k = 0; k < 3; ++k) dir[k] = travel[k];
       ++suns;
     }
@@ -300,8 +298,8 @@ OffscreenRenderer::OffscreenRenderer(const mjModel* m, int camera_id, const Came
   // Shadows come only from the model's lights that cast them (not the headlight).
   bool casting_light = false;
   for (int i = 0; i < rm->nlight; ++i) casting_light |= rm->light_castshadow[i] != 0;
-  gl_->planar_shadows = options.shadows && casting_light &&
-                        options.shadow_method == ShadowMethod::kPlanar;
+  gl_->planar_shadows =
+      options.shadows && casting_light && options.shadow_method == ShadowMethod::kPlanar;
   if (gl_->planar_shadows && !want_window) {
     throw std::invalid_argument(
         "planar shadows need the window framebuffer: multisamples 0 (or the shadow_map method)");
@@ -402,8 +400,8 @@ const CameraFrame& OffscreenRenderer::Render(const mjData* d) {
                         [](const mjvGeom& g) { return g.type != mjGEOM_PLANE; });
   // The model lights' intensity at this instant (RenderOptions::model_light_scale).
   const double light =
-      model_light_scale_ * (1.0 + light_change_amplitude_ *
-                                      std::sin(2.0 * M_PI * d->time / light_change_period_s_));
+      model_light_scale_ *
+      (1.0 + light_change_amplitude_ * std::sin(2.0 * M_PI * d->time / light_change_period_s_));
   if (light != 1.0) {
     for (int l = 0; l < gl_->scn.nlight; ++l) {
       mjvLight& vl = gl_->scn.lights[l];

@@ -297,8 +297,7 @@ void VisitNmpc(Scenario& s, V& v) {
   v.Num("controller.nmpc.visibility.terminal_penalty_scale", n.visibility.terminal_penalty_scale,
         Positive);
   v.Num("controller.nmpc.visibility.tilt_overshoot", n.visibility.tilt_overshoot, NonNegative);
-  v.Num("controller.nmpc.visibility.tilt_overshoot_s", n.visibility.tilt_overshoot_s,
-        NonNegative);
+  v.Num("controller.nmpc.visibility.tilt_overshoot_s", n.visibility.tilt_overshoot_s, NonNegative);
 }
 template <class V>
 void VisitEmpc(Scenario& s, V& v) {

@@ -96,8 +96,8 @@ struct NmpcParams {
     /// command, and a view kept only at the command is lost at the peak.
     double tilt_overshoot = 0.0;
     double tilt_overshoot_s = 0.0;  ///< s (≥ 0)
-    int width_px = 0;   ///< real image columns (set from the camera)
-    int height_px = 0;  ///< real image rows
+    int width_px = 0;               ///< real image columns (set from the camera)
+    int height_px = 0;              ///< real image rows
     /// Camera and target (set from the scenario); its z_star_m and g are replaced by the
     /// model's above.
     nmpc::VisibilityGeometry geometry;

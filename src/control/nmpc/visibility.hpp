@@ -100,7 +100,7 @@ struct PixelJet {
 /// f_measured = g (−cφ sθ, sφ, 1 − cφ cθ) (step 2 inverted). Data, not a variable: the
 /// derivatives with respect to f are those of the extrapolated force.
 struct TiltExtrapolation {
-  double overshoot = 0.0;                  ///< o ≥ 0
+  double overshoot = 0.0;                                ///< o ≥ 0
   Eigen::Vector3d f_measured = Eigen::Vector3d::Zero();  ///< m/s²
   /// f_measured for the measured roll and pitch (rad) and gravity g.
   static Eigen::Vector3d ForceOfTilt(double roll_rad, double pitch_rad, double g);

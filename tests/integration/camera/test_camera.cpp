@@ -414,11 +414,11 @@ TEST(Camera, PlanarShadowsMatchMujocosShadowMaps) {
 }
 
 // The sun's direction (RenderOptions::sun_elevation_deg / sun_azimuth_deg) against geometry:
-// a level camera at height h over the outdoor floor (away from the board), the airframe symmetric about the camera's
-// centre, so its shadow from a sun at elevation e and azimuth a (from north towards east) is
-// centred h / tan e from the nadir, away from the sun. A level camera images the plane by a
-// similarity, so the shadowed pixels' centroid is that point's projection: col along north,
-// row along east (c1, c2 at yaw 0). Tolerance 1 px (measured: ≤ 0.32 px).
+// a level camera at height h over the outdoor floor (away from the board), the airframe symmetric
+// about the camera's centre, so its shadow from a sun at elevation e and azimuth a (from north
+// towards east) is centred h / tan e from the nadir, away from the sun. A level camera images the
+// plane by a similarity, so the shadowed pixels' centroid is that point's projection: col along
+// north, row along east (c1, c2 at yaw 0). Tolerance 1 px (measured: ≤ 0.32 px).
 TEST(Camera, SunDirectionPlacesTheAirframesShadow) {
   PlantParams pp = Params();
   pp.model_path = IBVS_SOURCE_DIR "/models/scene_outdoor.xml";
@@ -455,9 +455,8 @@ TEST(Camera, SunDirectionPlacesTheAirframesShadow) {
     EXPECT_NEAR(m.m10 / m.m00, expected.x(), 1.0) << sun.elevation_deg << " " << sun.azimuth_deg;
     EXPECT_NEAR(m.m01 / m.m00, expected.y(), 1.0) << sun.elevation_deg << " " << sun.azimuth_deg;
     EXPECT_NEAR(h, 1.0, 1e-9);
-    std::printf("sun %.0f / %.0f deg: shadow centroid off by (%.2f, %.2f) px\n",
-                sun.elevation_deg, sun.azimuth_deg, m.m10 / m.m00 - expected.x(),
-                m.m01 / m.m00 - expected.y());
+    std::printf("sun %.0f / %.0f deg: shadow centroid off by (%.2f, %.2f) px\n", sun.elevation_deg,
+                sun.azimuth_deg, m.m10 / m.m00 - expected.x(), m.m01 / m.m00 - expected.y());
   }
 }
 

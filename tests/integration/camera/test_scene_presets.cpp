@@ -77,8 +77,9 @@ TEST(ScenePresets, MistakesAreNamed) {
   EXPECT_NE(ErrorOf({"camera.shadows=true", "camera.multisamples=4"})
                 .find("key 'camera.shadow_method': expected shadow_map with camera.multisamples"),
             std::string::npos);
-  EXPECT_NE(ErrorOf({"scene.light.scale=0.5"}).find("key 'scene.light.scale': expected scene.preset"),
-            std::string::npos);
+  EXPECT_NE(
+      ErrorOf({"scene.light.scale=0.5"}).find("key 'scene.light.scale': expected scene.preset"),
+      std::string::npos);
   EXPECT_NE(ErrorOf({"scene.preset=lab", "scene.light.change_amplitude=1"})
                 .find("key 'scene.light.change_amplitude': expected a value in [0, 1)"),
             std::string::npos);
@@ -91,9 +92,9 @@ TEST(ScenePresets, MistakesAreNamed) {
   EXPECT_EQ(ErrorOf({"scene.preset=outdoor", "scene.sun.elevation_deg=30",
                      "scene.light.change_amplitude=0.5"}),
             "");
-  EXPECT_EQ(ErrorOf({"camera.shadows=true", "camera.multisamples=4",
-                     "camera.shadow_method=shadow_map"}),
-            "");
+  EXPECT_EQ(
+      ErrorOf({"camera.shadows=true", "camera.multisamples=4", "camera.shadow_method=shadow_map"}),
+      "");
 }
 
 }  // namespace

@@ -187,6 +187,51 @@ TEST(VisibilityDerivatives, HessianSymmetricAndOrdersAgree) {
   }
 }
 
+// The inner loop's overshoot (TiltExtrapolation): the prediction at the extrapolated force
+// f' = (1 + o) f − o f_measured, with derivatives by the chain rule (∂f'/∂f = (1 + o) I);
+// f_measured = ForceOfTilt(φ, θ) has the tilt (φ, θ) under (3.23) and magnitude g; o = 0 is
+// the plain prediction, bit for bit.
+TEST(VisibilityDerivatives, TiltExtrapolationIsThePredictionAtTheExtrapolatedForce) {
+  const VisibilityGeometry geo = RichGeometry();
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> U(-0.3, 0.3);
+  for (int trial = 0; trial < 20; ++trial) {
+    State x;
+    Input u;
+    RandomCase(&rng, geo, &x, &u);
+    const double roll = U(rng), pitch = U(rng);
+    nmpc::TiltExtrapolation tilt;
+    tilt.f_measured = nmpc::TiltExtrapolation::ForceOfTilt(roll, pitch, geo.g);
+    const Vec3& fm = tilt.f_measured;
+    const Vec3 fm_minus_g(fm.x(), fm.y(), fm.z() - geo.g);
+    EXPECT_NEAR(fm_minus_g.norm(), geo.g, 1e-12);
+    EXPECT_NEAR(std::asin(fm.y() / geo.g), roll, 1e-12);
+    EXPECT_NEAR(std::atan(fm.x() / (fm.z() - geo.g)), pitch, 1e-12);
+    Jets plain_o0, with_o0;
+    PredictImagePoints(x, u, geo, 2, &plain_o0);
+    PredictImagePoints(x, u, geo, 2, &with_o0, nullptr, &tilt);  // overshoot 0
+    tilt.overshoot = 0.4;
+    const double k = 1.0 + tilt.overshoot;
+    Input ue = u;
+    for (int a = 0; a < 3; ++a) ue[nmpc::kF1 + a] = k * u[nmpc::kF1 + a] - tilt.overshoot * fm[a];
+    Jets with, at;
+    PredictImagePoints(x, u, geo, 2, &with, nullptr, &tilt);
+    PredictImagePoints(x, ue, geo, 2, &at);
+    Eigen::Matrix<double, kNz, 1> scale = Eigen::Matrix<double, kNz, 1>::Ones();
+    scale.tail<3>().setConstant(k);
+    for (int r = 0; r < nmpc::kNumVisibilityRows; ++r) {
+      EXPECT_EQ(with_o0[r].value, plain_o0[r].value) << r;
+      EXPECT_EQ(MaxAbs(with_o0[r].hess - plain_o0[r].hess), 0.0) << r;
+      const double tol = 1e-9 * std::max(1.0, MaxAbs(at[r].hess));
+      EXPECT_NEAR(with[r].value, at[r].value, 1e-9) << r;
+      EXPECT_LE(MaxAbs(with[r].grad - at[r].grad.cwiseProduct(scale)), tol) << r;
+      const Eigen::Matrix<double, kNz, kNz> chain =
+          scale.asDiagonal() * at[r].hess * scale.asDiagonal();
+      EXPECT_LE(MaxAbs(with[r].hess - chain), tol) << r;
+    }
+  }
+}
+
 TEST(VisibilityDerivatives, RejectsBadArguments) {
   const VisibilityGeometry geo;
   State x = State::Zero();

@@ -72,6 +72,11 @@ std::vector<NmpcParams> Configurations() {
   b.visibility.terminal_level_view = true;
   b.visibility.terminal_penalty_scale = 3.5;  // the terminal slack weighs differently
   out.push_back(b);
+  // The inner loop's overshoot on the first 0.2 s of stage rows (from the measured tilt that
+  // the derivative test sets)
+  d.visibility.tilt_overshoot = 0.4;
+  d.visibility.tilt_overshoot_s = 0.2;
+  out.push_back(d);
   return out;
 }
 
@@ -183,6 +188,7 @@ TEST(NmpcProblem, DerivativesMatchFiniteDifferences) {
       const std::string tag =
           "config " + std::to_string(config) + " trial " + std::to_string(trial) + " ";
       pb.SetInitialState(RandomState(rng));
+      pb.SetMeasuredTilt(0.2 * N01(rng), 0.2 * N01(rng));
       const Eigen::VectorXd w = RandomW(n, rng);
       Eigen::VectorXd lambda(m);
       for (int i = 0; i < m; ++i) lambda[i] = N01(rng);

@@ -47,10 +47,9 @@ TEST(Scenario, ValuesAndOverridesAreApplied) {
 }
 
 TEST(Scenario, ResolvedYamlRoundTrips) {
-  const Scenario s =
-      ParseScenario("duration_s: 0.1\n", "t.yaml",
-                    {"camera.distortion.k1=-0.1", "rates.outer_period_s=0.06",
-                     "scene.preset=outdoor", "scene.sun.azimuth_deg=30"});
+  const Scenario s = ParseScenario("duration_s: 0.1\n", "t.yaml",
+                                   {"camera.distortion.k1=-0.1", "rates.outer_period_s=0.06",
+                                    "scene.preset=outdoor", "scene.sun.azimuth_deg=30"});
   const std::string yaml = ScenarioToYaml(s);
   const Scenario back = ParseScenario(yaml, "resolved.yaml");
   EXPECT_EQ(ScenarioToYaml(back), yaml);
