@@ -32,5 +32,6 @@ controller:
     thrust_min_mg: 0.5
     thrust_max_mg: 1.5
     visibility: {enabled: true, margin_px: 240, softness_px: 40, penalty_px: 25, penalty_sq_px2: 0.0625,   # = 60, 10 px, 100 / px and 1 / px² at 700 x 700
-                 terminal_level_view: true, terminal_margin_px: 600}   # the plan ends where a level camera sees the board 150 px (at 700) inside
+                 terminal_level_view: true, terminal_margin_px: 600,   # the plan ends where a level camera sees the board 150 px (at 700) inside
+                 tilt_overshoot: 0.4, tilt_overshoot_s: 0.2}   # the attitude loop overshoots 0.3-rad steps by up to 34 %, peaking at 0.12-0.15 s
 inner_loop: {kp: [3600, 3600, 3600], kd: [100, 100, 100]}
