@@ -208,6 +208,7 @@ OffscreenRenderer::OffscreenRenderer(const mjModel* m, int camera_id, const Came
   rm->vis.global.offheight = H;
   rm->vis.quality.offsamples = options.multisamples;
   for (int i = 0; i < 3; ++i) {
+    if (!std::isnan(options.ambient)) rm->vis.headlight.ambient[i] = options.ambient;
     rm->vis.headlight.ambient[i] =
         static_cast<float>(rm->vis.headlight.ambient[i] * options.light_scale);
     rm->vis.headlight.diffuse[i] =

@@ -103,6 +103,9 @@ struct RenderOptions {
   ShadowMethod shadow_method = ShadowMethod::kPlanar;  ///< (planar needs multisamples 0)
   bool reflections = false;
   double light_scale = 1.0;  ///< scales the headlight's ambient and diffuse intensity
+  /// The headlight's ambient intensity (grey, the scene's ambient light) before light_scale;
+  /// NaN keeps the model's (visual/headlight ambient).
+  double ambient = std::numeric_limits<double>::quiet_NaN();
   /// The model's lights (the presets' spotlights or sun; not the headlight): a factor on their
   /// diffuse and specular light, changing over time as
   /// scale (1 + change_amplitude sin(2π t / change_period_s)) at each render's time t (clouds

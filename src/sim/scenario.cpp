@@ -148,6 +148,7 @@ void VisitCamera(Scenario& s, V& v) {
   v.Num("scene.distractor_distance_m", s.scene_distractor_distance_m, NonNegative);
   v.Bool("scene.glossy_board", s.scene_glossy_board);
   v.Num("scene.light.scale", s.render.model_light_scale, NonNegative);
+  v.Num("scene.light.ambient", s.render.ambient, NonNegative);
   v.Num("scene.light.change_amplitude", s.render.light_change_amplitude, NonNegative);
   v.Num("scene.light.change_period_s", s.render.light_change_period_s, Positive);
   v.Num("scene.sun.elevation_deg", s.render.sun_elevation_deg, AnyFinite);

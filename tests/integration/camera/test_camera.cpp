@@ -463,7 +463,7 @@ TEST(Camera, SunDirectionPlacesTheAirframesShadow) {
 // The presets' own lights (RenderOptions::model_light_scale and the light change over time):
 // at t = 0 the change leaves the frame as it is; at a quarter and three quarters of its period
 // the frame is the one with the lights scaled by 1 ± the amplitude; a scale of the presets'
-// lights darkens the floor but not where only the headlight shines.
+// lights darkens the floor; the ambient light is the headlight's ambient.
 TEST(Camera, PresetLightsScaleAndChangeOverTime) {
   PlantParams pp = Params();
   pp.model_path = IBVS_SOURCE_DIR "/models/scene_lab.xml";
@@ -471,8 +471,9 @@ TEST(Camera, PresetLightsScaleAndChangeOverTime) {
   plant.Reset(InitialState{});
   const CameraIntrinsics K = ThesisFovCamera(300);
   mjData* d = mj_copyData(nullptr, plant.model(), plant.data());
-  auto render = [&](double scale, double amplitude, double t) {
+  auto render = [&](double scale, double amplitude, double t, double ambient = NAN) {
     RenderOptions o;
+    o.ambient = ambient;
     o.model_light_scale = scale;
     o.light_change_amplitude = amplitude;
     o.light_change_period_s = 2.0;
@@ -488,6 +489,9 @@ TEST(Camera, PresetLightsScaleAndChangeOverTime) {
   const double floor_base = cv::mean(base)[0], floor_dim = cv::mean(dim)[0];
   EXPECT_LT(floor_dim, floor_base - 10.0);
   std::printf("mean grey: lights x1 %.1f, x0.5 %.1f\n", floor_base, floor_dim);
+  // The ambient light: the lab's own value (0.3) is its default; none darkens every pixel
+  EXPECT_EQ(cv::norm(render(1.0, 0.0, 0.0, 0.3), base, cv::NORM_INF), 0.0);
+  EXPECT_LT(cv::mean(render(1.0, 0.0, 0.0, 0.0))[0], floor_base - 10.0);
   mj_deleteData(d);
 }
 
