@@ -168,6 +168,48 @@ ContextCache& Cache() {
   return *cache;
 }
 
+/// The drawn geoms that reach above the shadow receivers (kShadowReceiverTop), each as world
+/// points whose convex hull contains it (planar_shadow.hpp); planes and height fields receive.
+std::vector<std::vector<Vec3>> ShadowCasters(const mjModel* m, const mjData* d,
+                                             const mjvScene& scn) {
+  std::vector<std::vector<Vec3>> casters;
+  for (int i = 0; i < scn.ngeom; ++i) {
+    const mjvGeom& vg = scn.geoms[i];
+    if (vg.objtype != mjOBJ_GEOM) continue;
+    const int g = vg.objid;
+    const Vec3 size(m->geom_size[3 * g], m->geom_size[3 * g + 1], m->geom_size[3 * g + 2]);
+    std::vector<Vec3> pts;
+    const int type = m->geom_type[g];
+    if (type == mjGEOM_MESH) {
+      const int mesh = m->geom_dataid[g];
+      const float* v = m->mesh_vert + 3 * m->mesh_vertadr[mesh];
+      for (int k = 0; k < m->mesh_vertnum[mesh]; ++k)
+        pts.emplace_back(v[3 * k], v[3 * k + 1], v[3 * k + 2]);
+    } else {
+      static const std::array<std::pair<int, ConvexShape>, 5> kShapes{{
+          {mjGEOM_BOX, ConvexShape::kBox},
+          {mjGEOM_SPHERE, ConvexShape::kSphere},
+          {mjGEOM_ELLIPSOID, ConvexShape::kEllipsoid},
+          {mjGEOM_CYLINDER, ConvexShape::kCylinder},
+          {mjGEOM_CAPSULE, ConvexShape::kCapsule},
+      }};
+      const auto it = std::find_if(kShapes.begin(), kShapes.end(),
+                                   [type](const auto& e) { return e.first == type; });
+      if (it == kShapes.end()) continue;  // planes, height fields: receivers
+      pts = HullPoints(it->second, size);
+    }
+    const Eigen::Map<const Eigen::Matrix<mjtNum, 3, 3, Eigen::RowMajor>> R(d->geom_xmat + 9 * g);
+    const Vec3 c(d->geom_xpos[3 * g], d->geom_xpos[3 * g + 1], d->geom_xpos[3 * g + 2]);
+    double top = -1e300;
+    for (Vec3& p : pts) {
+      p = c + R * p;
+      top = std::max(top, p.z());
+    }
+    if (top > kShadowReceiverTop) casters.push_back(std::move(pts));
+  }
+  return casters;
+}
+
 }  // namespace
 
 struct OffscreenRenderer::Gl {
@@ -493,50 +535,7 @@ void OffscreenRenderer::ApplyPlanarShadows() {
     throw std::logic_error("planar shadows need the whole frame rendered (no cropping)");
   }
 
-  // Casters: the drawn geoms reaching above the receivers, as points whose hull contains them.
-  std::vector<std::vector<Vec3>> casters;
-  for (int i = 0; i < scn.ngeom; ++i) {
-    const mjvGeom& vg = scn.geoms[i];
-    if (vg.objtype != mjOBJ_GEOM || vg.type == mjGEOM_PLANE) continue;
-    const int g = vg.objid;
-    const mjtNum* sz = rm->geom_size + 3 * g;
-    const Vec3 size(sz[0], sz[1], sz[2]);
-    std::vector<Vec3> local;
-    switch (rm->geom_type[g]) {
-      case mjGEOM_BOX:
-        local = HullPoints(ConvexShape::kBox, size);
-        break;
-      case mjGEOM_SPHERE:
-        local = HullPoints(ConvexShape::kSphere, size);
-        break;
-      case mjGEOM_ELLIPSOID:
-        local = HullPoints(ConvexShape::kEllipsoid, size);
-        break;
-      case mjGEOM_CYLINDER:
-        local = HullPoints(ConvexShape::kCylinder, size);
-        break;
-      case mjGEOM_CAPSULE:
-        local = HullPoints(ConvexShape::kCapsule, size);
-        break;
-      case mjGEOM_MESH: {
-        const int mesh = rm->geom_dataid[g];
-        const float* v = rm->mesh_vert + 3 * rm->mesh_vertadr[mesh];
-        for (int k = 0; k < rm->mesh_vertnum[mesh]; ++k)
-          local.emplace_back(v[3 * k], v[3 * k + 1], v[3 * k + 2]);
-        break;
-      }
-      default:
-        continue;  // height fields and the like: receivers, not casters
-    }
-    const Eigen::Map<const Eigen::Matrix<mjtNum, 3, 3, Eigen::RowMajor>> R(rd->geom_xmat + 9 * g);
-    const Vec3 c(rd->geom_xpos[3 * g], rd->geom_xpos[3 * g + 1], rd->geom_xpos[3 * g + 2]);
-    double top = -1e300;
-    for (Vec3& p : local) {
-      p = c + R * p;
-      top = std::max(top, p.z());
-    }
-    if (top > kShadowReceiverTop) casters.push_back(std::move(local));
-  }
+  const std::vector<std::vector<Vec3>> casters = ShadowCasters(rm, rd, scn);
 
   // Each shadow polygon on z_W = 0, clipped to the camera's near plane and to the image (plus
   // a margin), in the ideal image (MuJoCo camera axes: x right, y up, looking along −z).
