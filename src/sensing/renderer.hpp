@@ -87,7 +87,8 @@ enum class ShadowMethod {
   /// pixels that see, on the plane z_W = 0, the projection along its rays of a geom reaching
   /// more than kShadowReceiverTop above it, by re-rendering them with that light off. Exact for
   /// receivers within kShadowReceiverTop of the plane (the presets' floor, board, discs and
-  /// distractors); no shadow falls on anything higher (the occluder). +0.3 ms at 700×700.
+  /// distractors); no shadow falls on anything higher (the occluder). +0.05–0.9 ms at 700×700
+  /// (BM_RenderPreset: the lab at 3 m / 1 m).
   kPlanar,
   /// MuJoCo's shadow mapping: every surface receives, within the light's shadow-map extent
   /// (visual/map shadowscale); a second full-frame pass per light (≈ 3× the render time).
