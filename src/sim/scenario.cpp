@@ -145,7 +145,7 @@ void VisitCamera(Scenario& s, V& v) {
   v.Num("camera.rolling_shutter.max_row_error_px", s.rolling_shutter_max_row_error_px, Positive);
   v.Enum("scene.preset", s.scene_preset);
   v.Int("scene.distractors", s.scene_distractors, NonNegativeInt);
-  v.Num("scene.distractor_distance_m", s.scene_distractor_distance_m, NonNegative);
+  v.Num("scene.distractor_distance_m", s.scene_distractor_distance_m, AnyFinite);
   v.Bool("scene.glossy_board", s.scene_glossy_board);
   v.Num("scene.light.scale", s.render.model_light_scale, NonNegative);
   v.Num("scene.light.ambient", s.render.ambient, NonNegative);
@@ -1009,6 +1009,11 @@ void ValidateSensorsAndFiles(const Scenario& s, const std::string& source) {
     fail("camera.drop_probability", "expected a probability in [0, 1]");
   }
   if (s.scene_distractors > 4) fail("scene.distractors", "expected at most 4");
+  if (s.scene_distractor_distance_m < -0.5 * s.target.board_width_m) {
+    fail("scene.distractor_distance_m",
+         "expected at least minus half the board's width (target.board_size_m): a negative "
+         "distance puts the distractors on the board, their centres no further in than that");
+  }
   if (s.rolling_shutter_readout_s > 0 && s.camera_effects.exposure_time_s > 0) {
     fail("camera.rolling_shutter.readout_s",
          "expected 0 with camera.blur.exposure_time_s > 0 "

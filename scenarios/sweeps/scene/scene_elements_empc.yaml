@@ -18,6 +18,8 @@ cases:
     - {name: lab_shadow_map, set: {scene.preset: lab, camera.shadows: true, camera.shadow_method: shadow_map}}
     - {name: lab_distractors_0.3m, set: {scene.preset: lab, scene.distractors: 4, scene.distractor_distance_m: 0.3}}
     - {name: lab_distractors_0.1m, set: {scene.preset: lab, scene.distractors: 4, scene.distractor_distance_m: 0.1}}
+    - {name: lab_distractor_on_board, set: {scene.preset: lab, scene.distractors: 1, scene.distractor_distance_m: -0.15}}
+    - {name: lab_distractors_on_board, set: {scene.preset: lab, scene.distractors: 4, scene.distractor_distance_m: -0.15}}
     - {name: lab_glossy, set: {scene.preset: lab, scene.glossy_board: true}}
     - {name: lab_light_change, set: {scene.preset: lab, camera.shadows: true, scene.light.change_amplitude: 0.6, scene.light.change_period_s: 3}}
     - {name: lab_all_0.3m, set: {scene.preset: lab, camera.shadows: true, scene.distractors: 4, scene.distractor_distance_m: 0.3, scene.glossy_board: true}}

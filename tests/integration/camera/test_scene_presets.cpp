@@ -78,6 +78,13 @@ TEST(ScenePresets, MistakesAreNamed) {
                 .find("key 'camera.shadow_method': expected shadow_map with camera.multisamples"),
             std::string::npos);
   EXPECT_NE(
+      ErrorOf({"scene.preset=lab", "scene.distractors=1", "scene.distractor_distance_m=-0.31"})
+          .find("key 'scene.distractor_distance_m': expected at least minus half"),
+      std::string::npos);
+  EXPECT_EQ(
+      ErrorOf({"scene.preset=lab", "scene.distractors=1", "scene.distractor_distance_m=-0.15"}),
+      "");
+  EXPECT_NE(
       ErrorOf({"scene.light.scale=0.5"}).find("key 'scene.light.scale': expected scene.preset"),
       std::string::npos);
   EXPECT_NE(ErrorOf({"scene.preset=lab", "scene.light.change_amplitude=1"})
