@@ -6,6 +6,8 @@
 #include <numeric>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
+#include <stdexcept>
+#include <string>
 
 #include "vision/find_rectangle.hpp"
 
@@ -144,7 +146,12 @@ TargetPointsPx NotFound() {
 
 }  // namespace
 
-BlobExtractor::BlobExtractor(const BlobExtractorParams& params) : params_(params) {}
+BlobExtractor::BlobExtractor(const BlobExtractorParams& params) : params_(params) {
+  if (params.max_children < 4 || params.max_children > BlobExtractorParams::kMaxChildren) {
+    throw std::invalid_argument("BlobExtractorParams::max_children must be in [4, " +
+                                std::to_string(BlobExtractorParams::kMaxChildren) + "]");
+  }
+}
 
 Vec2 BlobExtractor::ToFull(const cv::Point2d& c) const {
   // Coarse pixel i covers full pixels [s i, s i + s − 1]; its centre is s i + (s − 1) / 2.
@@ -276,7 +283,7 @@ TargetPointsPx BlobExtractor::ExtractInRegion(const cv::Mat& image, const cv::Re
     cv::threshold(coarse, binary_, T, 255, cv::THRESH_BINARY);
     cv::findContours(binary_, contours_, hierarchy_, cv::RETR_CCOMP, cv::CHAIN_APPROX_SIMPLE);
 
-    // Search the hierarchy for the parent with the most (2..4) valid children.
+    // Search the hierarchy for the parent with the most (2..max_children) valid children.
     int best = -1, best_count = 0;
     double best_area = 0.0;
     for (int i = 0; i < static_cast<int>(contours_.size()); ++i) {
@@ -298,7 +305,7 @@ TargetPointsPx BlobExtractor::ExtractInRegion(const cv::Mat& image, const cv::Re
         cv::convexHull(contours_[c], hull_idx_pts_);
         const double hull_area = cv::contourArea(hull_idx_pts_);
         if (hull_area <= 0.0 || ca / hull_area < P.child_convexity_min) continue;
-        if (children_.size() == 4) {
+        if (static_cast<int>(children_.size()) == P.max_children) {
           too_many = true;
           break;
         }
@@ -355,7 +362,7 @@ bool BlobExtractor::TryParent(const cv::Mat& gray, int parent, const std::vector
   }
 
   // Refine every blob at full resolution (a second pass when the first one moved the centre).
-  std::array<Vec2, 4> blob{};
+  std::array<Vec2, BlobExtractorParams::kMaxChildren> blob{};
   int m = 0;
   for (const Child& k : kids) {
     const cv::Moments mo = cv::moments(contours_[k.contour]);
@@ -389,7 +396,7 @@ bool BlobExtractor::TryParent(const cv::Mat& gray, int parent, const std::vector
   // Algorithm 3 on the parent's hull; corners near the image border are not board corners.
   std::array<Vec2, 4> corner{};
   bool corners_ok = false;
-  if (m < 4 || P.verify_with_board_corners) {
+  if (m != 4 || P.verify_with_board_corners) {
     cv::convexHull(pc, hull_idx_pts_);
     hull_.clear();
     for (const cv::Point& p : hull_idx_pts_)
@@ -412,19 +419,21 @@ bool BlobExtractor::TryParent(const cv::Mat& gray, int parent, const std::vector
 
   // Without usable corners only a complete, convex set of four blobs is reported.
   if (!corners_ok) {
-    if (m < 4) {
-      diag_.reject_reason = "blobs missing and board corners unusable";
+    if (m != 4) {
+      diag_.reject_reason = m < 4 ? "blobs missing and board corners unusable"
+                                  : "more than four blobs and board corners unusable";
       return false;
     }
-    if (!SortCyclic(&blob)) {
+    std::array<Vec2, 4> quad{blob[0], blob[1], blob[2], blob[3]};
+    if (!SortCyclic(&quad)) {
       diag_.reject_reason = "blobs do not form a convex quadrilateral";
       return false;
     }
-    LabelCyclicQuad(&blob, LongEdgesFirst(blob), ref_dir_px);
+    LabelCyclicQuad(&quad, LongEdgesFirst(quad), ref_dir_px);
     out->status = ExtractionStatus::kFound;
-    out->point_px = blob;
+    out->point_px = quad;
     out->measured.fill(true);
-    diag_.board_axis_px = 0.5 * (blob[0] + blob[3] - blob[1] - blob[2]);
+    diag_.board_axis_px = 0.5 * (quad[0] + quad[3] - quad[1] - quad[2]);
     return true;
   }
 
@@ -434,7 +443,8 @@ bool BlobExtractor::TryParent(const cv::Mat& gray, int parent, const std::vector
                                          Vec2(hl, -hw)};
   const double tol =
       std::max(P.reprojection_tol_min_px, P.reprojection_tol_frac * std::sqrt(parent_area) * s);
-  std::array<int, 4> best_perm{};
+  // best_disc[a]: the disc measured blob a is assigned to (−1: none).
+  std::array<int, BlobExtractorParams::kMaxChildren> best_disc{};
   int best_k = -1;
   double best_cost = std::numeric_limits<double>::infinity();
   cv::Matx33d best_H;
@@ -448,19 +458,43 @@ bool BlobExtractor::TryParent(const cv::Mat& gray, int parent, const std::vector
     const cv::Matx33d H = cv::getPerspectiveTransform(src, dst);
     std::array<Vec2, 4> pred;
     for (int j = 0; j < 4; ++j) pred[j] = EllipseCentre(H, B.disc_centres_N[j], B.disc_radius_m);
-    // Robust assignment of the measured blobs to the four predicted discs (brute force).
-    std::array<int, 4> perm{0, 1, 2, 3};
     const double cap = 9.0 * tol * tol;
-    do {
+    if (m <= 4) {
+      // Robust assignment of the measured blobs to the four predicted discs (brute force).
+      std::array<int, 4> perm{0, 1, 2, 3};
+      do {
+        double cost = 0.0;
+        for (int a = 0; a < m; ++a) cost += std::min((blob[a] - pred[perm[a]]).squaredNorm(), cap);
+        if (cost < best_cost) {
+          best_cost = cost;
+          for (int a = 0; a < m; ++a) best_disc[a] = perm[a];
+          best_k = k;
+          best_H = H;
+        }
+      } while (std::next_permutation(perm.begin(), perm.end()));
+    } else {
+      // More blobs than discs: each predicted disc takes its nearest blob (the discs lie a
+      // disc spacing apart, far more than the tolerance); the other blobs are not the target's.
+      std::array<int, BlobExtractorParams::kMaxChildren> disc;
+      disc.fill(-1);
       double cost = 0.0;
-      for (int a = 0; a < m; ++a) cost += std::min((blob[a] - pred[perm[a]]).squaredNorm(), cap);
+      for (int j = 0; j < 4; ++j) {
+        int nearest = 0;
+        for (int a = 1; a < m; ++a) {
+          if ((blob[a] - pred[j]).squaredNorm() < (blob[nearest] - pred[j]).squaredNorm()) {
+            nearest = a;
+          }
+        }
+        cost += std::min((blob[nearest] - pred[j]).squaredNorm(), cap);
+        if (disc[nearest] < 0) disc[nearest] = j;  // a blob nearest to two discs keeps one
+      }
       if (cost < best_cost) {
         best_cost = cost;
-        best_perm = perm;
+        best_disc = disc;
         best_k = k;
         best_H = H;
       }
-    } while (std::next_permutation(perm.begin(), perm.end()));
+    }
   }
 
   // Inliers of the corner homography; outliers are dropped and completed.
@@ -468,7 +502,8 @@ bool BlobExtractor::TryParent(const cv::Mat& gray, int parent, const std::vector
   std::array<Vec2, 4> pts{};
   int inliers = 0;
   for (int a = 0; a < m; ++a) {
-    const int j = best_perm[a];
+    const int j = best_disc[a];
+    if (j < 0) continue;
     if ((blob[a] - EllipseCentre(best_H, B.disc_centres_N[j], B.disc_radius_m)).norm() <=
         2.0 * tol) {
       measured[j] = true;

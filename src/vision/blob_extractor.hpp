@@ -14,8 +14,10 @@
 //    110, 100, … to threshold_min (the thesis' loop never finds a board darker than 120).
 //    Thresholds at which fewer pixels than the smallest admissible board are white, or at
 //    which most of the image is edges (noise), are skipped.
-//  + Among the parents of one threshold the one with the most valid children in 2..4 is taken
-//    (the thesis takes the one with the most children and fails if that is > 4).
+//  + Among the parents of one threshold the one with the most valid children in
+//    2..max_children is taken (the thesis takes the one with the most children and fails if
+//    that is > 4). With more than four, each predicted disc of the corner homography takes the
+//    nearest blob, and the blobs no disc takes are ignored.
 //  + Sanity checks, so that a wrong point set is never reported: child area consistency
 //    (largest/smallest, child/parent ratio vs the board layout), convex point quadrilateral,
 //    refined blobs must be dark discs on a bright surround, and — whenever all four board
@@ -75,7 +77,12 @@ struct BlobExtractorParams {
   double child_area_max_frac = 0.02;    ///< thesis: 1000 px / 410880 px = 2.4e-3 (too small
                                         ///< below ~1.5 m with the testbed's field of view)
   double child_convexity_min = 0.7;     ///< + blobs are discs
-  double child_area_ratio_max = 3.0;    ///< + largest / smallest valid child
+  /// + Most valid children a parent may have (≥ 4; the thesis: 4). Beyond four (dark marks on
+  /// the board that look like discs), the four that the board-corner homography predicts are
+  /// taken and the others ignored; that needs usable board corners.
+  int max_children = kMaxChildren;
+  static constexpr int kMaxChildren = 8;
+  double child_area_ratio_max = 3.0;  ///< + largest / smallest valid child
   /// + child/parent area ratio must be within [1/tol, tol] × the layout's πr²/(L·W).
   double child_parent_ratio_tol = 3.0;
 

@@ -316,6 +316,56 @@ TEST(BlobExtractor, ClutterOffTheBoard) {
   }
 }
 
+// Dark disc-sized marks on the board itself (a fifth, sixth … blob inside the parent): the
+// four blobs the board-corner homography predicts are reported, found and measured, at the
+// accuracy of a clean board; the marks are ignored. With max_children 4 (the thesis's
+// Algorithm 1) such a board is rejected, and with the board cut by the image border (no usable
+// corners) nothing is reported rather than a guess.
+TEST(BlobExtractor, MarksOnTheBoardAreIgnored) {
+  const CameraIntrinsics K = Camera(640, 480);
+  const std::vector<std::vector<Vec2>> marks{
+      {Vec2(0.3, 0.0)},
+      {Vec2(0.0, 0.2), Vec2(0.0, -0.2)},
+      {Vec2(0.3, 0.0), Vec2(-0.3, 0.0), Vec2(0.0, 0.2), Vec2(0.0, -0.2)}};
+  double worst = 0.0;
+  for (const std::vector<Vec2>& on_board : marks) {
+    for (int i : {0, 1, 3, 6}) {  // the poses whose board corners are all in the image
+      SyntheticScene scene;
+      for (const Vec2& c : on_board) {
+        scene.extras.push_back({c, scene.target.disc_radius_m, scene.disc_level, true});
+      }
+      const PoseCase& pc = Poses()[i];
+      const CameraPose pose = Pose(pc.h, pc.roll, pc.pitch, pc.yaw, pc.aim);
+      cv::Mat img;
+      RenderSyntheticTarget(K, pose, scene, &img);
+      BlobExtractor ex;
+      const TargetPointsPx p = ex.Extract(img);
+      ASSERT_EQ(p.status, ExtractionStatus::kFound)
+          << on_board.size() << " marks, pose " << i << ": " << ex.diagnostics().reject_reason;
+      for (int k = 0; k < 4; ++k) EXPECT_TRUE(p.measured[k]);
+      const double e = MaxError(p, MakeTruth(K, pose, scene.target, pc.yaw).centroid);
+      EXPECT_LT(e, kMeasuredTolPx) << on_board.size() << " marks, pose " << i;
+      worst = std::max(worst, e);
+      BlobExtractorParams thesis;
+      thesis.max_children = 4;
+      BlobExtractor four(thesis);
+      EXPECT_EQ(four.Extract(img).status, ExtractionStatus::kNotFound);
+    }
+  }
+  std::printf("[ accuracy ] with marks on the board: max error %.4f px\n", worst);
+  // The board cut by the image border: its corners are unusable, so five blobs are not sorted out
+  SyntheticScene scene;
+  scene.extras.push_back({Vec2(0.3, 0.0), scene.target.disc_radius_m, scene.disc_level, true});
+  const CameraPose cut = Pose(1.2, 0.0, 0.0, 0.0, Vec2(0.0, 0.55));
+  cv::Mat img;
+  RenderSyntheticTarget(K, cut, scene, &img);
+  BlobExtractor ex;
+  EXPECT_NE(ex.Extract(img).status, ExtractionStatus::kFound) << ex.diagnostics().reject_reason;
+  BlobExtractorParams bad;
+  bad.max_children = 3;
+  EXPECT_THROW(BlobExtractor{bad}, std::invalid_argument);
+}
+
 TEST(BlobExtractor, GaussianNoise) {
   const CameraIntrinsics K = Camera(640, 480);
   SyntheticScene scene;
