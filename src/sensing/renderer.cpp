@@ -168,6 +168,17 @@ ContextCache& Cache() {
   return *cache;
 }
 
+/// Pose of MuJoCo camera `cam` in W at the kinematics of `d` (MuJoCo camera axes: x right,
+/// y up, looking along −z).
+struct CameraInW {
+  Vec3 p_W;
+  Mat3 R_WCam;
+};
+CameraInW CameraPoseW(const mjData* d, int cam) {
+  return {Vec3(d->cam_xpos[3 * cam], d->cam_xpos[3 * cam + 1], d->cam_xpos[3 * cam + 2]),
+          Eigen::Map<const Eigen::Matrix<mjtNum, 3, 3, Eigen::RowMajor>>(d->cam_xmat + 9 * cam)};
+}
+
 /// The drawn geoms that reach above the shadow receivers (kShadowReceiverTop), each as world
 /// points whose convex hull contains it (planar_shadow.hpp); planes and height fields receive.
 std::vector<std::vector<Vec3>> ShadowCasters(const mjModel* m, const mjData* d,
@@ -490,12 +501,9 @@ const CameraFrame& OffscreenRenderer::Render(const mjData* d) {
   ++frame_.index;
   frame_.t_s = d->time;
   frame_.exposure_start_s = frame_.exposure_end_s = d->time;
-  const Eigen::Map<const Eigen::Matrix<mjtNum, 3, 3, Eigen::RowMajor>> R_WCam(rd->cam_xmat +
-                                                                              9 * camera_id_);
-  frame_.R_NC = RotationNBFromWF(R_WCam);
-  frame_.p_NC_N =
-      PositionNFromW(Vec3(rd->cam_xpos[3 * camera_id_], rd->cam_xpos[3 * camera_id_ + 1],
-                          rd->cam_xpos[3 * camera_id_ + 2]));
+  const CameraInW cam = CameraPoseW(rd, camera_id_);
+  frame_.R_NC = RotationNBFromWF(cam.R_WCam);
+  frame_.p_NC_N = PositionNFromW(cam.p_W);
   return frame_;
 }
 
@@ -539,10 +547,7 @@ void OffscreenRenderer::ApplyPlanarShadows() {
 
   // Each shadow polygon on z_W = 0, clipped to the camera's near plane and to the image (plus
   // a margin), in the ideal image (MuJoCo camera axes: x right, y up, looking along −z).
-  const Vec3 cam_p(rd->cam_xpos[3 * camera_id_], rd->cam_xpos[3 * camera_id_ + 1],
-                   rd->cam_xpos[3 * camera_id_ + 2]);
-  const Eigen::Map<const Eigen::Matrix<mjtNum, 3, 3, Eigen::RowMajor>> R_WCam(rd->cam_xmat +
-                                                                              9 * camera_id_);
+  const auto [cam_p, R_WCam] = CameraPoseW(rd, camera_id_);
   const double f = K_.fy_px(), cx = 0.5 * (W - 1), cy = 0.5 * (H - 1);
   const double near = gl_->camera[0].frustum_near, far = gl_->camera[0].frustum_far;
   constexpr double kMargin = 2.0;  // px
@@ -696,10 +701,7 @@ bool OffscreenRenderer::ContentWindow(cv::Rect* window) const {
   const mjModel* rm = gl_->model.get();
   const mjData* rd = gl_->data.get();
   // MuJoCo camera axes: x right, y up, looking along −z; the ideal image has square pixels.
-  const Vec3 cam_p(rd->cam_xpos[3 * camera_id_], rd->cam_xpos[3 * camera_id_ + 1],
-                   rd->cam_xpos[3 * camera_id_ + 2]);
-  const Eigen::Map<const Eigen::Matrix<mjtNum, 3, 3, Eigen::RowMajor>> R_WCam(rd->cam_xmat +
-                                                                              9 * camera_id_);
+  const auto [cam_p, R_WCam] = CameraPoseW(rd, camera_id_);
   const double f = K_.fy_px(), cx = 0.5 * (K_.width_px - 1), cy = 0.5 * (K_.height_px - 1);
   const double near = rm->vis.map.znear * rm->stat.extent;
   double c_min = 1e300, c_max = -1e300, r_min = 1e300, r_max = -1e300;

@@ -88,7 +88,8 @@ class NmpcSolver {
   /// (CondensedProblem::SetVisibilityMargin); no effect without the visibility rows.
   void SetVisibilityMargin(double margin_px);
   /// Measured roll and pitch (rad) for the visibility rows' tilt extrapolation
-  /// (CondensedProblem::SetMeasuredTilt); no effect without visibility.tilt_overshoot.
+  /// (CondensedProblem::SetMeasuredTilt); no effect without visibility.tilt_overshoot. A
+  /// non-finite value (an IMU fault) is not taken: the last finite attitude stays.
   void SetMeasuredTilt(double roll_rad, double pitch_rad);
   /// Forget the warm start and the fallback plan.
   void Reset();
