@@ -18,7 +18,10 @@ const std::vector<std::string>& SummaryMetricKeys() {
       "min_fov_margin_px", "frames_target_lost", "solver_failures",
       // The outcome taxonomy (empty for a run whose metrics.json predates it).
       "outcome", "success", "impacts", "min_altitude_m", "max_speed_mps", "time_target_lost_s",
-      "reacquisitions", "settle_time_s"};
+      "reacquisitions", "settle_time_s",
+      // Lost frames by cause (empty for a run whose metrics.json predates them).
+      "frames_target_lost_outside_image", "frames_target_lost_small_discs",
+      "frames_target_lost_in_image"};
   return keys;
 }
 

@@ -22,6 +22,22 @@ void AppendRunTimes(const RunSummary& sum, nlohmann::ordered_json& j) {
                                 {"inner_loop", st.inner_s},  {"logging", st.logging_s}};
 }
 
+/// Area of the quadrilateral of four points: the largest |shoelace area| over their three
+/// cyclic orders (the convex hull's area when the points are in convex position).
+double QuadArea(const std::array<Vec2, kNumTargetPoints>& p) {
+  auto shoelace = [&](int a, int b, int c, int d) {
+    const std::array<Vec2, 4> q{p[a], p[b], p[c], p[d]};
+    double twice = 0.0;
+    for (int k = 0; k < 4; ++k) {
+      const Vec2& u = q[k];
+      const Vec2& v = q[(k + 1) % 4];
+      twice += u.x() * v.y() - v.x() * u.y();
+    }
+    return 0.5 * std::fabs(twice);
+  };
+  return std::max({shoelace(0, 1, 2, 3), shoelace(0, 1, 3, 2), shoelace(0, 2, 1, 3)});
+}
+
 }  // namespace
 
 MetricsAccumulator::MetricsAccumulator(const MetricsParams& params)
@@ -133,7 +149,23 @@ void MetricsAccumulator::AccumulateCommands(const StepRecord& r) {
 }
 
 void MetricsAccumulator::AccumulateCamera(const StepRecord& r) {
-  if (r.frame && !r.features.valid) ++frames_lost_;
+  if (r.frame && !r.features.valid) {
+    ++frames_lost_;
+    const auto& tp = r.frame_true_points_px;
+    const bool outside = std::any_of(tp.begin(), tp.end(), [&](const Vec2& q) {
+      return !q.allFinite() || BorderMarginPx(q, p_.image_width_px, p_.image_height_px) < 0.0;
+    });
+    // The discs' mean image radius (px): r times the image's scale, the square root of the
+    // ratio of the disc centres' quadrilateral in the image to that on the board.
+    const double layout_m2 = QuadArea(p_.target.disc_centres_N);
+    const double r_px =
+        layout_m2 > 0.0 ? p_.target.disc_radius_m * std::sqrt(QuadArea(tp) / layout_m2) : HUGE_VAL;
+    if (outside) {
+      ++lost_outside_;
+    } else if (r_px < p_.small_disc_radius_px) {
+      ++lost_small_;
+    }
+  }
   if (r.frame && r.features.valid && r.frame_ideal_features.finite()) {
     const ImageMoments& s = r.features.s;
     const ImageMoments& i = r.frame_ideal_features;
@@ -228,6 +260,9 @@ nlohmann::ordered_json MetricsAccumulator::Json(const RunSummary& sum) const {
   j["min_fov_margin_px"] =
       any_point_ && std::isfinite(min_margin_) ? ordered_json(min_margin_) : ordered_json(nullptr);
   j["frames_target_lost"] = frames_lost_;
+  j["frames_target_lost_outside_image"] = lost_outside_;
+  j["frames_target_lost_small_discs"] = lost_small_;
+  j["frames_target_lost_in_image"] = frames_lost_ - lost_outside_ - lost_small_;
   j["frames_dropped"] = frames_dropped_;
   j["frames_wrong_points"] = frames_wrong_points_;
   j["feature_error_vs_ideal_rms"] =

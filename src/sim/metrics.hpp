@@ -16,6 +16,17 @@
 //                        target left the image); null when no point was ever detected or a
 //                        disc went behind the camera;
 //   frames_target_lost   camera frames without a valid measurement;
+//   frames_target_lost_outside_image, _small_discs, _in_image  the same frames by what the
+//                        true disc-centre projections of the frame (log.csv tp1..tp4) show:
+//                        outside_image — a disc centre outside the image or behind the
+//                        camera; small_discs — all inside, with discs of a mean image radius
+//                        below small_disc_radius_px (r times the square root of the ratio of
+//                        the disc centres' quadrilateral in the image to that on the board;
+//                        exact for an affine view): the camera is far for the extractor (at
+//                        700 × 700 px a level view loses the target from 9.5–10 m, r ≈ 2.6 px;
+//                        at 240 × 240 from 7 m, r ≈ 1.2 px); in_image — the rest (an occluder,
+//                        a shadow, glare, blur, the board's edge cut by the border, an
+//                        extraction failure);
 //   frames_wrong_points  camera frames whose extraction reported the target found (or
 //                        completed) with a point farther than wrong_point_px from every true
 //                        disc-centre projection of that frame (log.csv tp1..tp4), or a true
@@ -77,6 +88,7 @@
 #include <string>
 #include <vector>
 
+#include "common/target.hpp"
 #include "sim/step_record.hpp"
 
 namespace ibvs {
@@ -99,6 +111,9 @@ struct MetricsParams {
   bool target_moving = false;
   double tracking_from_s = 0.0;
   double wrong_point_px = 5.0;  ///< metrics.wrong_point_px: a detected point this far is wrong
+  /// Lost frames by cause: the target's layout and metrics.small_disc_radius_px.
+  TargetGeometry target;
+  double small_disc_radius_px = 3.0;
 };
 
 class MetricsAccumulator final : public StepObserver {
@@ -147,6 +162,7 @@ class MetricsAccumulator final : public StepObserver {
   std::array<double, 4> last_error_{};
   long frames_wrong_points_ = 0, feature_error_n_ = 0;
   double feature_error_sq_ = 0.0, feature_error_max_ = 0.0;
+  long lost_outside_ = 0, lost_small_ = 0;  // frames_lost_ by cause (the rest: in image)
   long frames_lost_ = 0, frames_dropped_ = 0, solver_failures_ = 0, empc_outside_ = 0;
   std::vector<double> solve_ms_;
   double min_altitude_ = 1e300, max_speed_ = 0.0, lost_time_ = 0.0, last_valid_t_ = -1.0;

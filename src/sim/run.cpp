@@ -33,6 +33,8 @@ MetricsParams MetricsParamsOf(const Scenario& s, std::vector<double> gust_ends) 
   m.target_moving = s.target_motion.moving();
   m.tracking_from_s = 0.5 * s.duration_s;
   m.wrong_point_px = s.wrong_point_px;
+  m.target = s.target;
+  m.small_disc_radius_px = s.small_disc_radius_px;
   return m;
 }
 

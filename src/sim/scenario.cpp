@@ -373,6 +373,7 @@ void VisitOutputs(Scenario& s, V& v) {
   v.Num("metrics.success_yaw_rad", s.success_yaw_rad, Positive);
   v.Num("metrics.settle_window_s", s.settle_window_s, Positive);
   v.Num("metrics.wrong_point_px", s.wrong_point_px, Positive);
+  v.Num("metrics.small_disc_radius_px", s.small_disc_radius_px, Positive);
 }
 
 /// Every key, in the order of the resolved YAML.

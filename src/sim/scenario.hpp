@@ -271,6 +271,8 @@ struct Scenario {
   double settle_window_s = 3.0;         ///< … for (at least) the last this long of the run
   /// frames_wrong_points: a detected point farther than this from every true projection, px
   double wrong_point_px = 5.0;
+  /// frames_target_lost_small_discs: discs of a smaller image radius than this, px
+  double small_disc_radius_px = 3.0;
 };
 
 /// Load a scenario file and apply `key=value` overrides (values are YAML). Throws ScenarioError.

@@ -96,6 +96,7 @@ TEST(Faults, CameraBlackoutIsCountedAndServoingResumes) {
     const nlohmann::json m = Metrics(OutDir(mode));
     // 0.3 s at 30 ms: 10 frames without a measurement, then measurements again.
     EXPECT_EQ(m["frames_target_lost"], 10) << mode;
+    EXPECT_EQ(m["frames_target_lost_in_image"], 10) << mode;  // the discs were in view
     EXPECT_EQ(m["status"], "completed");
     ExpectFiniteStateAndActuators(OutDir(mode));
     const auto seq = m["controller_sequence"];
@@ -169,6 +170,7 @@ TEST(Faults, TargetOutOfViewAtStart) {
                    std::string("controller.lost_target.policy=") + policy});
     const nlohmann::json m = Metrics(OutDir(name));
     EXPECT_EQ(m["frames_target_lost"], m["outer_steps"]);
+    EXPECT_EQ(m["frames_target_lost_outside_image"], m["outer_steps"]);
     EXPECT_EQ(m["controller_sequence"],
               std::string(policy) == "thesis"
                   ? nlohmann::json::array({"hover"})
@@ -176,6 +178,22 @@ TEST(Faults, TargetOutOfViewAtStart) {
     EXPECT_LT(m["min_fov_margin_px"].is_null() ? -1.0 : m["min_fov_margin_px"].get<double>(), 0.0);
     EXPECT_EQ(m["outcome"], "target_lost");
     ExpectFiniteStateAndActuators(OutDir(name));
+  }
+}
+
+TEST(Faults, TargetTooFarForTheExtractor) {
+  // Level above the board: the discs' image radius is 0.05 m · f / (h · pixel) = 8.57 px / h
+  // at 240 px. From 6 m (1.43 px) the extractor finds the board; from 7 m (1.22 px) it does
+  // not, and every frame is put down to small discs (below metrics.small_disc_radius_px).
+  // With the thesis policy the vehicle hovers (no servoing without a measurement).
+  for (const double h : {6.0, 7.0}) {
+    const std::string name = "far_" + std::to_string(static_cast<int>(h));
+    RunCase(name, {"initial.position_ned=[0,0," + std::to_string(-h) + "]", "duration_s=0.3",
+                   "initial.euler_rpy=[0,0,0]", "controller.lost_target.policy=thesis",
+                   "metrics.small_disc_radius_px=1.4"});
+    const nlohmann::json m = Metrics(OutDir(name));
+    EXPECT_EQ(m["frames_target_lost"], h < 6.5 ? 0 : m["outer_steps"].get<long>()) << h;
+    EXPECT_EQ(m["frames_target_lost_small_discs"], m["frames_target_lost"]) << h;
   }
 }
 

@@ -29,7 +29,8 @@ const char* const kOutcomeMetrics = R"({
   "final_position_error_m": 1.9, "final_yaw_error_rad": 0.1, "min_fov_margin_px": -20.5,
   "frames_target_lost": 12, "solver_failures": 0, "outcome": "crashed", "success": false,
   "impacts": 2, "min_altitude_m": 0.002, "max_speed_mps": 3.25, "time_target_lost_s": 1.5,
-  "reacquisitions": 1, "settle_time_s": null,
+  "reacquisitions": 1, "settle_time_s": null, "frames_target_lost_outside_image": 9,
+  "frames_target_lost_small_discs": 0, "frames_target_lost_in_image": 3,
   "stop_reason": "crash: ground contact at t=1.23 s"
 })";
 
@@ -53,25 +54,66 @@ void Write(const fs::path& p, const std::string& text) {
 
 TEST(Summary, HeaderAndRowFromMetrics) {
   const Sweep s = TwoKeySweep();
-  EXPECT_EQ(SummaryHeader(s),
-            (CsvRow{"id", "controller.type", "initial.position_ned", "status", "converged",
-                    "convergence_time_s", "final_position_error_m", "final_yaw_error_rad",
-                    "min_fov_margin_px", "frames_target_lost", "solver_failures", "outcome",
-                    "success", "impacts", "min_altitude_m", "max_speed_mps", "time_target_lost_s",
-                    "reacquisitions", "settle_time_s"}));
+  EXPECT_EQ(SummaryHeader(s), (CsvRow{"id",
+                                      "controller.type",
+                                      "initial.position_ned",
+                                      "status",
+                                      "converged",
+                                      "convergence_time_s",
+                                      "final_position_error_m",
+                                      "final_yaw_error_rad",
+                                      "min_fov_margin_px",
+                                      "frames_target_lost",
+                                      "solver_failures",
+                                      "outcome",
+                                      "success",
+                                      "impacts",
+                                      "min_altitude_m",
+                                      "max_speed_mps",
+                                      "time_target_lost_s",
+                                      "reacquisitions",
+                                      "settle_time_s",
+                                      "frames_target_lost_outside_image",
+                                      "frames_target_lost_small_discs",
+                                      "frames_target_lost_in_image"}));
   // metrics.json without the outcome keys (written before the taxonomy): empty fields.
   const CsvRow row = SummaryRow(s.runs[1], kMetrics);
-  EXPECT_EQ(row, (CsvRow{"r0001", "nmpc", "[0.5, 0.4, -2.5]", "completed", "true", "1.53",
-                         "0.012345678901234567", "-0.0021", "", "3", "0", "", "", "", "", "", "",
-                         "", ""}));
+  EXPECT_EQ(row, (CsvRow{"r0001",
+                         "nmpc",
+                         "[0.5, 0.4, -2.5]",
+                         "completed",
+                         "true",
+                         "1.53",
+                         "0.012345678901234567",
+                         "-0.0021",
+                         "",
+                         "3",
+                         "0",
+                         "",
+                         "",
+                         "",
+                         "",
+                         "",
+                         "",
+                         "",
+                         "",
+                         "",
+                         "",
+                         ""}));
   // With the outcome keys: strings bare, bools true/false, numbers round-trip, null empty.
   const CsvRow outcome = SummaryRow(s.runs[1], kOutcomeMetrics);
   EXPECT_EQ(CsvRow(outcome.begin() + 11, outcome.end()),
-            (CsvRow{"crashed", "false", "2", "0.002", "3.25", "1.5", "1", ""}));
+            (CsvRow{"crashed", "false", "2", "0.002", "3.25", "1.5", "1", "", "9", "0", "3"}));
   // A failed run: its overrides, status failed, no metrics.
   const CsvRow failed = SummaryRow(s.runs[2], "");
-  EXPECT_EQ(failed, (CsvRow{"r0002", "empc", "[-1, -0.6, -3]", "failed", "", "", "", "", "", "", "",
-                            "", "", "", "", "", "", "", ""}));
+  EXPECT_EQ(failed, (CsvRow{"r0002",  "empc", "[-1, -0.6, -3]",
+                            "failed", "",     "",
+                            "",       "",     "",
+                            "",       "",     "",
+                            "",       "",     "",
+                            "",       "",     "",
+                            "",       "",     "",
+                            ""}));
   EXPECT_EQ(TimingHeader(), (CsvRow{"id", "wall_time_s", "realtime_factor"}));
   EXPECT_EQ(TimingRow(s.runs[1], kMetrics), (CsvRow{"r0001", "0.25", "8.0"}));
   EXPECT_THROW(SummaryRow(s.runs[0], "{not json"), std::runtime_error);

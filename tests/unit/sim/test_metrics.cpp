@@ -87,6 +87,34 @@ TEST(Metrics, FramesLostDroppedAndTheFovMarginOfALostTarget) {
   EXPECT_DOUBLE_EQ(j["min_fov_margin_px"].get<double>(), -7.0);
 }
 
+TEST(Metrics, LostFramesByCause) {
+  const CameraFrame f;
+  MetricsParams p = Params();
+  p.small_disc_radius_px = 3.0;
+  MetricsAccumulator m(p);
+  // The disc centres (±0.25, ±0.2) m seen at k px/m: a 0.5k × 0.4k px rectangle, discs of
+  // radius 0.05k px: 2 px at k = 40, 4 px at k = 80.
+  auto lost = [&](long k, double scale, Vec2 shift) {
+    StepRecord r = Step(k, 0.1 * k, std::nan(""), &f);
+    r.points.status = ExtractionStatus::kNotFound;
+    const double a = 0.25 * scale, b = 0.2 * scale;
+    r.frame_true_points_px = {Vec2(50 + a, 50 + b), Vec2(50 - a, 50 + b), Vec2(50 - a, 50 - b),
+                              Vec2(50 + a, 50 - b)};
+    for (Vec2& q : r.frame_true_points_px) q += shift;
+    return r;
+  };
+  StepRecord behind = lost(4, 80, Vec2::Zero());
+  behind.frame_true_points_px[1] = Vec2::Constant(std::nan(""));
+  const auto j = Accumulate(m, {lost(0, 80, Vec2::Zero()), lost(1, 40, Vec2::Zero()),
+                                lost(2, 40, Vec2(36, 0)),  // x ≤ 60 + 36: 4 px inside
+                                lost(3, 40, Vec2(41, 0)),  // x = 101: 1 px outside (and small)
+                                behind, Step(5, 0.5, 0.01, &f)});
+  EXPECT_EQ(j["frames_target_lost"].get<long>(), 5);
+  EXPECT_EQ(j["frames_target_lost_outside_image"].get<long>(), 2);  // steps 3 and 4
+  EXPECT_EQ(j["frames_target_lost_small_discs"].get<long>(), 2);    // steps 1 and 2
+  EXPECT_EQ(j["frames_target_lost_in_image"].get<long>(), 1);       // step 0
+}
+
 TEST(Metrics, AWrongPointSetReportedAsFoundIsCounted) {
   const CameraFrame f;
   MetricsAccumulator m(Params());  // wrong_point_px = 5
