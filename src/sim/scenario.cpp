@@ -299,6 +299,9 @@ void VisitNmpc(Scenario& s, V& v) {
         Positive);
   v.Num("controller.nmpc.visibility.tilt_overshoot", n.visibility.tilt_overshoot, NonNegative);
   v.Num("controller.nmpc.visibility.tilt_overshoot_s", n.visibility.tilt_overshoot_s, NonNegative);
+  v.Bool("controller.nmpc.disturbance.enabled", n.disturbance.enabled);
+  v.Num("controller.nmpc.disturbance.time_constant_s", n.disturbance.time_constant_s, Positive);
+  v.Num("controller.nmpc.disturbance.max_mps2", n.disturbance.max_mps2, Positive);
 }
 template <class V>
 void VisitEmpc(Scenario& s, V& v) {

@@ -7,8 +7,28 @@
 
 namespace ibvs {
 
+namespace {
+
+DisturbanceEstimatorParams EstimatorParamsOf(const NmpcParams& p) {
+  DisturbanceEstimatorParams e;
+  e.time_constant_s = p.disturbance.time_constant_s;
+  e.max_mps2 = p.disturbance.max_mps2;
+  e.mass_kg = p.mass_kg;
+  return e;
+}
+
+/// T_d = m ‖(f1, f2, f3 − g)‖ of (3.23).
+double ThrustOf(const OuterCommand& u, double mass_kg, double g) {
+  return mass_kg * (u.f_V - Vec3(0.0, 0.0, g)).norm();
+}
+
+}  // namespace
+
 NmpcOuterLoop::NmpcOuterLoop(const NmpcOuterLoopParams& params)
-    : params_(params), lost_(params.lost_hold_s) {
+    : params_(params),
+      lost_(params.lost_hold_s),
+      disturbance_(EstimatorParamsOf(params.nmpc)),
+      last_thrust_N_(params.nmpc.mass_kg * params.nmpc.g) {
   if (params_.fov_adjustment) {
     params_.nmpc.roll_max_rad = params_.fov.roll_max_initial_rad;
     params_.nmpc.pitch_max_rad = params_.fov.pitch_max_initial_rad;
@@ -21,9 +41,17 @@ OuterCommand NmpcOuterLoop::Compute(const OuterLoopInput& in) {
   diag_.roll_max_rad = params_.nmpc.roll_max_rad;
   diag_.pitch_max_rad = params_.nmpc.pitch_max_rad;
 
+  if (params_.nmpc.disturbance.enabled) {
+    disturbance_.Update(in.imu, last_thrust_N_);
+    solver_->SetDisturbance(disturbance_.estimate_V());
+  }
+
   // No measurement: hold the last command for a bounded time, then hover.
   OuterCommand u;
-  if (lost_.Handle(in, &u, &diag_.mode)) return u;
+  if (lost_.Handle(in, &u, &diag_.mode)) {
+    last_thrust_N_ = ThrustOf(u, params_.nmpc.mass_kg, params_.nmpc.g);
+    return u;
+  }
 
   // Adjustment law (3.27)–(3.29): new roll/pitch bounds from the real-image points.
   if (params_.fov_adjustment) {
@@ -59,6 +87,7 @@ OuterCommand NmpcOuterLoop::Compute(const OuterLoopInput& in) {
   diag_.iterations = result_.iterations;
   u = result_.u0.allFinite() ? ToOuterCommand(result_.u0) : OuterCommand{};
   lost_.Remember(u);
+  last_thrust_N_ = ThrustOf(u, params_.nmpc.mass_kg, params_.nmpc.g);
   return u;
 }
 

@@ -7,10 +7,15 @@
 // the loop commands hover (u = 0: T = m g, level, ψ̇ = 0) until measurements return; the
 // solver is not called without a measurement, so no NaN reaches it. A failed solve applies the
 // solver's documented fallback (shifted previous plan, else hover) and is flagged.
+//
+// Offset-free prediction (NmpcParams::disturbance): at every call, also while the target is
+// lost, the IMU's reading and the thrust of the command applied over the last period update
+// the disturbance estimate d̂ (control/disturbance_estimator.hpp) that the solves predict with.
 #pragma once
 
 #include <memory>
 
+#include "control/disturbance_estimator.hpp"
 #include "control/fov_adjustment.hpp"
 #include "control/nmpc/nmpc_solver.hpp"
 #include "control/outer_loop.hpp"
@@ -38,6 +43,8 @@ class NmpcOuterLoop final : public OuterLoopController {
   FovAdjustmentState fov_state_;
   OuterLoopDiagnostics diag_;
   LostTargetPolicy lost_;
+  DisturbanceEstimator disturbance_;
+  double last_thrust_N_;  // of the command applied over the last period (hover at first)
 };
 
 }  // namespace ibvs

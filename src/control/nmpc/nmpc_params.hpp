@@ -104,6 +104,18 @@ struct NmpcParams {
   };
   Visibility visibility;
 
+  // ---- Offset-free prediction (not in the thesis; control/disturbance_estimator.hpp) ----
+  /// A constant acceleration d̂ (m/s², V frame) added to v̇ over the horizon, v̇ = f + d̂ (+ the
+  /// ψ̇ terms), estimated at every step by the outer loop from the accelerometer: the drag of a
+  /// mean wind, a thrust or mass error. Off (the thesis), such a force leaves the loop at rest
+  /// off the goal.
+  struct Disturbance {
+    bool enabled = false;
+    double time_constant_s = 1.0;  ///< the estimate's low-pass time constant τ, s (> 0)
+    double max_mps2 = 2.0;         ///< bound on ‖d̂‖, m/s² (> 0)
+  };
+  Disturbance disturbance;
+
   // ---- Warm start ----
   /// Steps by which the previous plan (and its multipliers) is shifted to initialise the next
   /// solve: 1 when the controller period equals T_pred_s, 0 when it is much shorter (§4.4.1).

@@ -206,9 +206,9 @@ void CondensedProblem::Rollout(const double* w) {
     xn[kS2] = x[kS2] + T * (-inv_z * x[kV2] - x[kS1] * r);
     xn[kS3] = x[kS3] - T * inv_z * x[kV3];
     xn[kS4] = x[kS4] - T * r;
-    xn[kV1] = x[kV1] + T * (x[kV2] * r + u[kF1]);
-    xn[kV2] = x[kV2] + T * (-x[kV1] * r + u[kF2]);
-    xn[kV3] = x[kV3] + T * u[kF3];
+    xn[kV1] = x[kV1] + T * (x[kV2] * r + u[kF1] + d_V_.x());
+    xn[kV2] = x[kV2] + T * (-x[kV1] * r + u[kF2] + d_V_.y());
+    xn[kV3] = x[kV3] + T * (u[kF3] + d_V_.z());
   }
   valid_ = true;
 }

@@ -3,7 +3,8 @@
 // Decision variables w = (ū_0, …, ū_{Nc−1}, [σ_0, …, σ_Np]) ∈ R^{4 Nc [+ Np + 1]}; the stage-j
 // input is ū_{c(j)} with c(j) = min(⌊j/b⌋, Nc − 1) (b = move_block_stages, 1 in the thesis:
 // inputs held after the control horizon). States
-// are propagated with (3.16) from x̄_0 = x_k (3.20)–(3.21). The slacks σ_j (px) exist only with
+// are propagated with (3.16) from x̄_0 = x_k (3.20)–(3.21) [+ T d̂ on v̄ with the offset-free
+// prediction, SetDisturbance]. The slacks σ_j (px) exist only with
 // the visibility rows.
 //
 //   J(w) = Σ_{j=1..Np} (x̄_j − x_ref)ᵀ Q (x̄_j − x_ref) + Σ_{i=0..Nc−1} ū_iᵀ R ū_i     (3.19)
@@ -100,6 +101,13 @@ class CondensedProblem {
     valid_ = false;
   }
 
+  /// The constant acceleration d̂ (m/s², V) the rollout adds to v̇ (NmpcParams::disturbance):
+  /// x̄_{j+1} = F_d(x̄_j, ū_{c(j)}) + T (0, 0, 0, 0, d̂). A constant: the derivatives are unchanged.
+  void SetDisturbance(const Eigen::Vector3d& d_V) {
+    d_V_ = d_V;
+    valid_ = false;
+  }
+
   void VariableBounds(double* w_lo, double* w_hi) const;
   void ConstraintBounds(double* g_lo, double* g_hi) const;
 
@@ -147,9 +155,10 @@ class CondensedProblem {
   NmpcParams params_;
   int n_ = 0, m_ = 0, rows_per_input_ = 0, first_state_row_ = 0;
   int vis_stages_ = 0, vis_rows_ = 0, first_vis_row_ = 0;  // Np + 1 [+ 1] with them, else 0
-  double vis_margin_shift_px_ = 0.0;  // margin_px − m_eff (SetVisibilityMargin)
-  TiltExtrapolation tilt_;            // overshoot and measured tilt (SetMeasuredTilt)
-  std::vector<int> bounded_states_;   // components a with a finite x_min or x_max
+  double vis_margin_shift_px_ = 0.0;               // margin_px − m_eff (SetVisibilityMargin)
+  TiltExtrapolation tilt_;                         // overshoot and measured tilt (SetMeasuredTilt)
+  Eigen::Vector3d d_V_ = Eigen::Vector3d::Zero();  // SetDisturbance
+  std::vector<int> bounded_states_;                // components a with a finite x_min or x_max
   std::vector<int> jac_rows_, jac_cols_;
   double sin_roll_ = 0.0, tan_pitch_ = 0.0;
 

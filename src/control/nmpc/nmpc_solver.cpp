@@ -649,6 +649,10 @@ void NmpcSolver::SetMeasuredTilt(double roll_rad, double pitch_rad) {
   }
 }
 
+void NmpcSolver::SetDisturbance(const Eigen::Vector3d& d_V) {
+  if (d_V.allFinite()) impl_->problem.SetDisturbance(d_V);
+}
+
 void NmpcSolver::Reset() {
   impl_->have_plan = false;
   impl_->it.multipliers = false;

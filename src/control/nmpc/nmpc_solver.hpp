@@ -91,6 +91,9 @@ class NmpcSolver {
   /// (CondensedProblem::SetMeasuredTilt); no effect without visibility.tilt_overshoot. A
   /// non-finite value (an IMU fault) is not taken: the last finite attitude stays.
   void SetMeasuredTilt(double roll_rad, double pitch_rad);
+  /// The disturbance d̂ (m/s², V) of the following solves' predictions
+  /// (CondensedProblem::SetDisturbance); a non-finite value is not taken.
+  void SetDisturbance(const Eigen::Vector3d& d_V);
   /// Forget the warm start and the fallback plan.
   void Reset();
 

@@ -174,6 +174,31 @@ TEST(NmpcProblem, ObjectiveMatchesPlainRollout) {
   }
 }
 
+// The offset-free prediction: each step adds T d̂ to the velocity of the plain rollout.
+TEST(NmpcProblem, DisturbanceAddsToThePredictedAcceleration) {
+  std::mt19937 rng(3);
+  for (const NmpcParams& p : Configurations()) {
+    CondensedProblem pb(p);
+    const State x0 = RandomState(rng);
+    const Eigen::VectorXd w = RandomW(pb.num_variables(), rng);
+    const Eigen::Vector3d d(0.3, -0.2, 0.5);
+    pb.SetInitialState(x0);
+    pb.SetDisturbance(d);
+    State x = x0;
+    for (int j = 0; j < p.Np; ++j) {
+      const Input u = w.segment<kNu>(kNu * pb.InputIndexOfStage(j));
+      x = DiscreteStep(x, u, p.T_pred_s, p.z_star_m);
+      x.tail<3>() += p.T_pred_s * d;
+      EXPECT_LT((pb.PredictedStates(w.data()).col(j + 1) - x).norm(), 1e-12) << j;
+    }
+    pb.SetDisturbance(Eigen::Vector3d::Zero());  // back to (3.16)
+    EXPECT_LT((pb.PredictedStates(w.data()).col(1) -
+               DiscreteStep(x0, w.segment<kNu>(0), p.T_pred_s, p.z_star_m))
+                  .norm(),
+              1e-12);
+  }
+}
+
 // Gradient, Jacobian and Hessian of the Lagrangian vs central differences, h = 1e-5, relative
 // tolerance 1e-6 (the functions are polynomials: truncation error O(h²)).
 TEST(NmpcProblem, DerivativesMatchFiniteDifferences) {
@@ -189,6 +214,9 @@ TEST(NmpcProblem, DerivativesMatchFiniteDifferences) {
           "config " + std::to_string(config) + " trial " + std::to_string(trial) + " ";
       pb.SetInitialState(RandomState(rng));
       pb.SetMeasuredTilt(0.2 * N01(rng), 0.2 * N01(rng));
+      // Odd trials with a disturbance in the prediction (a constant: no new derivative terms)
+      pb.SetDisturbance(trial % 2 ? Eigen::Vector3d(N01(rng), N01(rng), N01(rng)).eval()
+                                  : Eigen::Vector3d::Zero().eval());
       const Eigen::VectorXd w = RandomW(n, rng);
       Eigen::VectorXd lambda(m);
       for (int i = 0; i < m; ++i) lambda[i] = N01(rng);
