@@ -1,0 +1,36 @@
+# robustness_nmpc_visibility_level.yaml (the same starts, seeds and turbulence: paired) with
+# the offset-free prediction (controller.nmpc.disturbance): without it, the mean wind's drag
+# leaves 82 of the 1000 runs at rest 0.10 m (median) downwind of the goal, outside the settle
+# radius (README "Offset-free NMPC").
+name: robustness_nmpc_visibility_level_offset_free
+base: ../thesis/nmpc_visibility.yaml
+set:
+  duration_s: 20
+  camera: {width: 700, height: 700, pixel_size_m: 5.6e-6}
+  drag: {enabled: true}
+  controller:
+    nmpc:
+      disturbance: {enabled: true}   # the offset-free prediction (README "Offset-free NMPC")
+      visibility: {margin_px: 60, softness_px: 10, terminal_margin_px: 150, penalty_px: 100, penalty_sq_px2: 1}   # the 2800-px scenario's values at 700 px
+  wind:
+    dryden: {enabled: true, altitude_m: 3, wind_speed_20ft_mps: 7.7}
+random:
+  initial.position_ned:
+    - {uniform: [-4.0, 4.0]}
+    - {uniform: [-4.0, 4.0]}
+    - {uniform: [-3.5, -1.5]}
+  initial.euler_rpy:
+    - {uniform: [-0.15, 0.15]}
+    - {uniform: [-0.15, 0.15]}
+    - {uniform: [-1.2, 1.2]}
+  initial.velocity_ned:
+    - {uniform: [-1.0, 1.0]}
+    - {uniform: [-1.0, 1.0]}
+    - {uniform: [-1.0, 1.0]}
+  seed: {uniform: [100000, 999000]}   # 6 significant digits: an integer in the text
+require:
+  target_in_image: {margin_px: 10, level: true}
+  max_norm: {initial.velocity_ned: 1.0}
+count: 1000
+seed: 2024
+digits: 6
