@@ -27,7 +27,9 @@ class DisturbanceEstimator {
  public:
   explicit DisturbanceEstimator(const DisturbanceEstimatorParams& params);
   /// One sample: the IMU's reading and the thrust T_d (N) commanded over the period that ended
-  /// at it. The first sample only starts the clock; a non-finite sample is skipped.
+  /// at it. The first sample only starts the clock, and so does one more than τ after the
+  /// previous (the caller was not running: T_d may not be what was applied); a non-finite sample
+  /// is skipped.
   void Update(const ImuReading& imu, double thrust_cmd_N);
   /// d̂, m/s² in V (zero until the second sample).
   const Vec3& estimate_V() const { return d_V_; }

@@ -50,6 +50,13 @@ TEST(DisturbanceEstimator, ConvergesToAConstantDisturbanceWithItsTimeConstant) {
     e.Update(Reading(t, 0.1, -0.15, 1.0, T, d), T);
   }
   EXPECT_LT((e.estimate_V() - d).norm(), 1e-9);
+  // After a gap longer than τ (another law was flying) the next sample only restarts the clock
+  t += 0.6;
+  e.Update(Reading(t, 0.0, 0.0, 0.0, T, Vec3::Zero()), 5.0);
+  EXPECT_LT((e.estimate_V() - d).norm(), 1e-9);
+  t += dt;
+  e.Update(Reading(t, 0.1, -0.15, 1.0, T, d), T);
+  EXPECT_LT((e.estimate_V() - d).norm(), 1e-9);
 }
 
 TEST(DisturbanceEstimator, HoverShowsNoneAndTheBoundHolds) {
