@@ -41,7 +41,9 @@ double QuadArea(const std::array<Vec2, kNumTargetPoints>& p) {
 }  // namespace
 
 MetricsAccumulator::MetricsAccumulator(const MetricsParams& params)
-    : p_(params), gust_recovery_s_(p_.gust_end_times_s.size(), -1.0) {}
+    : p_(params),
+      layout_area_m2_(QuadArea(p_.target.disc_centres_N)),
+      gust_recovery_s_(p_.gust_end_times_s.size(), -1.0) {}
 
 void MetricsAccumulator::OnStep(const StepRecord& r) {
   // After the §4.4.1 termination (landing) the servoing metrics are frozen; the final pose
@@ -157,9 +159,9 @@ void MetricsAccumulator::AccumulateCamera(const StepRecord& r) {
     });
     // The discs' mean image radius (px): r times the image's scale, the square root of the
     // ratio of the disc centres' quadrilateral in the image to that on the board.
-    const double layout_m2 = QuadArea(p_.target.disc_centres_N);
-    const double r_px =
-        layout_m2 > 0.0 ? p_.target.disc_radius_m * std::sqrt(QuadArea(tp) / layout_m2) : HUGE_VAL;
+    const double r_px = layout_area_m2_ > 0.0
+                            ? p_.target.disc_radius_m * std::sqrt(QuadArea(tp) / layout_area_m2_)
+                            : HUGE_VAL;
     if (outside) {
       ++lost_outside_;
     } else if (r_px < p_.small_disc_radius_px) {

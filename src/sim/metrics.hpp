@@ -143,6 +143,7 @@ class MetricsAccumulator final : public StepObserver {
   static constexpr double kSettleS = 0.3;
 
   MetricsParams p_;
+  double layout_area_m2_;  // the disc centres' quadrilateral on the board (lost-frame causes)
   std::vector<double> gust_recovery_s_;
   bool ever_converged_ = false;
   double max_dev_after_conv_ = 0.0;

@@ -4,6 +4,7 @@
 #include <limits>
 
 #include "common/camera_model.hpp"
+#include "control/input_transform.hpp"
 
 namespace ibvs {
 
@@ -17,9 +18,9 @@ DisturbanceEstimatorParams EstimatorParamsOf(const NmpcParams& p) {
   return e;
 }
 
-/// T_d = m ‖(f1, f2, f3 − g)‖ of (3.23).
+/// T_d of (3.23), as the loop's set-point will have it.
 double ThrustOf(const OuterCommand& u, double mass_kg, double g) {
-  return mass_kg * (u.f_V - Vec3(0.0, 0.0, g)).norm();
+  return SetpointFromOuterCommand(u, mass_kg, g, 0.0, 0.0).thrust_N;
 }
 
 }  // namespace
