@@ -9,9 +9,11 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <iterator>
 #include <map>
 #include <set>
 #include <sstream>
+#include <stdexcept>
 
 #include "plant/plant.hpp"
 #include "plugin/registry.hpp"
@@ -777,23 +779,44 @@ struct KeyCollector {
   }
 };
 
-/// Writes `key: value` lines, opening a section whenever the dotted prefix changes.
+/// Collects `key: value` leaves into one tree that mirrors the dotted paths (a section is
+/// opened once, where its first key is visited, whatever order the keys come in), then writes
+/// it: every key once, so the output is valid YAML.
 struct YamlWriter {
-  std::ostringstream out;
-  std::vector<std::string> open;  // currently open sections
+  struct Node {
+    std::string name;
+    std::string value;  ///< a leaf's YAML text; empty for a section
+    std::vector<Node> children;
+  };
+  Node root;
 
   void Key(const std::string& path, const std::string& value) {
-    std::vector<std::string> parts = SplitPath(path);
-    const std::string leaf = parts.back();
-    parts.pop_back();
-    size_t common = 0;
-    while (common < open.size() && common < parts.size() && open[common] == parts[common]) ++common;
-    open.resize(common);
-    for (size_t i = common; i < parts.size(); ++i) {
-      out << std::string(2 * i, ' ') << parts[i] << ":\n";
-      open.push_back(parts[i]);
+    const std::vector<std::string> parts = SplitPath(path);
+    Node* n = &root;
+    for (size_t i = 0; i + 1 < parts.size(); ++i) {
+      auto it = std::find_if(n->children.begin(), n->children.end(),
+                             [&](const Node& c) { return c.name == parts[i] && c.value.empty(); });
+      if (it == n->children.end()) {
+        n->children.push_back({parts[i], "", {}});
+        it = std::prev(n->children.end());
+      }
+      n = &*it;
     }
-    out << std::string(2 * parts.size(), ' ') << leaf << ": " << value << "\n";
+    for (const Node& c : n->children) {
+      if (c.name == parts.back()) throw std::logic_error("scenario key written twice: " + path);
+    }
+    n->children.push_back({parts.back(), value, {}});
+  }
+  void Write(const Node& n, int depth, std::ostream& out) const {
+    for (const Node& c : n.children) {
+      out << std::string(2 * depth, ' ') << c.name << ":";
+      if (c.value.empty()) {
+        out << "\n";
+        Write(c, depth + 1, out);
+      } else {
+        out << " " << c.value << "\n";
+      }
+    }
   }
   void Num(const std::string& p, double& v, const CheckD&) {
     if (!std::isnan(v)) Key(p, FormatDouble(v));  // NaN = unset (scene.sun.*): left out
@@ -1458,10 +1481,12 @@ std::string ScenarioToYaml(const Scenario& s, const std::string& yaml_dir) {
   copy.controller_plugin.library = PortablePath(s.controller_plugin.library, yaml_dir);
   copy.observer_plugin.library = PortablePath(s.observer_plugin.library, yaml_dir);
   YamlWriter w;
-  w.out << "# Fully resolved scenario (defaults and overrides applied); re-run with\n"
-           "#   build/ibvs run scenario.yaml\n";
   VisitScenario(copy, w);
-  return w.out.str();
+  std::ostringstream out;
+  out << "# Fully resolved scenario (defaults and overrides applied); re-run with\n"
+         "#   build/ibvs run scenario.yaml\n";
+  w.Write(w.root, 0, out);
+  return out.str();
 }
 
 }  // namespace ibvs
