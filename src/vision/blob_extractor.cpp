@@ -584,9 +584,10 @@ bool BlobExtractor::RefineCorners(const cv::Mat& gray, std::array<Vec2, 4>* corn
   std::array<Vec2, 4> q = *corners;
   if (!SortCyclic(&q)) return false;
   const Vec2 centre = 0.25 * (q[0] + q[1] + q[2] + q[3]);
-  const int R = 2 * s + 4;
+  const int R = 2 * s + 4;     // the profile's half-length grows with the pyramid scale
   std::array<Vec2, 4> lp, ld;  // line point and direction of side i (q_i → q_{i+1})
-  std::array<double, 64> prof{};
+  profile_.assign(2 * R + 1, 0.0);
+  std::vector<double>& prof = profile_;
   for (int i = 0; i < 4; ++i) {
     const Vec2 a = q[i], b = q[(i + 1) % 4];
     const double len = (b - a).norm();

@@ -160,6 +160,7 @@ class BlobExtractor {
   std::vector<cv::Point> hull_idx_pts_;
   std::vector<cv::Point2f> hull_;
   std::vector<cv::Point2f> edge_pts_;
+  std::vector<double> profile_;  // grey levels across an edge, 2R + 1 samples (RefineCorners)
   // Geometry of the current search.
   int level_ = 0;
   int scale_ = 1;

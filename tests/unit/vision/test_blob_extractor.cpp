@@ -149,6 +149,27 @@ TEST(BlobExtractor, FindsFourBlobsAtOtherResolutions) {
   }
 }
 
+// 5600×5600, twice the thesis resolution: pyramid level 4, so the corner refinement's edge
+// profiles (2·(2 s + 4) + 1 = 73 samples at scale s = 16) are longer than at 2800 px (41).
+TEST(BlobExtractor, FindsFourBlobsAtTwiceTheThesisResolution) {
+  const CameraIntrinsics K = Camera(5600, 5600);
+  SyntheticScene scene;
+  scene.supersample = 1;
+  const PoseCase& c = Poses()[1];
+  const CameraPose pose = Pose(c.h, c.roll, c.pitch, c.yaw, c.aim);
+  cv::Mat img;
+  RenderSyntheticTarget(K, pose, scene, &img);
+  ExtractionDiagnostics d;
+  const TargetPointsPx p = ExtractTargetPoints(img, {}, &d);
+  ASSERT_EQ(p.status, ExtractionStatus::kFound) << d.reject_reason;
+  EXPECT_EQ(d.pyramid_level, 4);
+  EXPECT_TRUE(d.corners_valid);
+  // Without supersampling the rendered discs carry ±0.5-px aliasing on their outline; the
+  // centroid averages it over ~10^5 pixels, so the angle tolerance of the test above holds.
+  EXPECT_LT(MaxError(p, MakeTruth(K, pose, scene.target, c.yaw).centroid),
+            kMeasuredTolPx * 5600 / 640.0);
+}
+
 // Perspective bias: area centroid of a projected disc vs the projection of its centre.
 TEST(BlobExtractor, PerspectiveBiasOfDiscCentroids) {
   const CameraIntrinsics K = Camera(640, 480);
