@@ -16,7 +16,7 @@ controller:
     enabled: true
     p: 10
     q: 5
-    boundary_px: 0
+    boundary: 0               # 0 = the image border (half the shorter side)
     roll_max_initial_rad: 0.3
     pitch_max_initial_rad: 0.3
     average_with_previous: true

@@ -9,9 +9,6 @@ set:
   duration_s: 20
   camera: {width: 700, height: 700, pixel_size_m: 5.6e-6}
   drag: {enabled: true}
-  controller:
-    nmpc:
-      visibility: {margin_px: 60, softness_px: 10, terminal_margin_px: 150, penalty_px: 100, penalty_sq_px2: 1}   # the 2800-px scenario's values at 700 px
   wind:
     dryden: {enabled: true, altitude_m: 3, wind_speed_20ft_mps: 7.7}
 random:

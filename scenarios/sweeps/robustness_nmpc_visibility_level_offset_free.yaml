@@ -11,7 +11,6 @@ set:
   controller:
     nmpc:
       disturbance: {enabled: true}   # the offset-free prediction (README "Offset-free NMPC")
-      visibility: {margin_px: 60, softness_px: 10, terminal_margin_px: 150, penalty_px: 100, penalty_sq_px2: 1}   # the 2800-px scenario's values at 700 px
   wind:
     dryden: {enabled: true, altitude_m: 3, wind_speed_20ft_mps: 7.7}
 random:

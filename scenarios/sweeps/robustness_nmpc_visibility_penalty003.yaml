@@ -10,7 +10,7 @@ set:
   drag: {enabled: true}
   controller:
     nmpc:
-      visibility: {margin_px: 60, softness_px: 10, terminal_margin_px: 150, penalty_px: 0.03, penalty_sq_px2: 0.0003}
+      visibility: {penalty: 15, penalty_sq: 75}   # 0.03 / px and 0.0003 / px² at 700 px (fx = 500 px)
   wind:
     dryden: {enabled: true, altitude_m: 3, wind_speed_20ft_mps: 7.7}
 random:

@@ -34,7 +34,10 @@ controller:
     yaw_rate_max_radps: 0.4
     thrust_min_mg: 0.5
     thrust_max_mg: 1.5
-    visibility: {enabled: true, margin_px: 240, softness_px: 40, penalty_px: 25, penalty_sq_px2: 0.0625,   # = 60, 10 px, 100 / px and 1 / px² at 700 x 700
-                 terminal_level_view: true, terminal_margin_px: 600,   # the plan ends where a level camera sees the board 150 px (at 700) inside
+    # Image lengths in normalised units (pixels / fx; fx = 2000 px here, 500 px at 700 x 700):
+    # margin 0.12 = 240 px (60 px at 700), softness 0.02 = 40 px; the slack costs 5e4 per unit
+    # (25 / px) plus 2.5e5 per unit² (0.0625 / px²).
+    visibility: {enabled: true, margin: 0.12, softness: 0.02, penalty: 50000, penalty_sq: 250000,
+                 terminal_level_view: true, terminal_margin: 0.3,   # the plan ends where a level camera sees the board 600 px (150 px at 700) inside
                  tilt_overshoot: 0.4, tilt_overshoot_s: 0.2}   # the attitude loop overshoots 0.3-rad steps by up to 34 %, peaking at 0.12-0.15 s
 inner_loop: {kp: [3600, 3600, 3600], kd: [100, 100, 100]}

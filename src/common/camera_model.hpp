@@ -8,6 +8,8 @@
 // by default.
 #pragma once
 
+#include <algorithm>
+
 #include "common/frames.hpp"
 
 namespace ibvs {
@@ -42,6 +44,24 @@ struct CameraIntrinsics {
 /// The thesis camera's field of view (λ = 2.8 mm on a 3.92-mm square sensor, §3.8.1) at
 /// another resolution: the pixel size scales so that the larger side spans 3.92 mm.
 CameraIntrinsics ThesisFieldOfView(int width_px, int height_px);
+
+// ---- Image lengths in normalised units ----------------------------------------------------
+// Parameters that are lengths in the image (a margin from the border, the adjustment law's
+// boundary, the soft minimum's width, the lost-target hand-over margin) are given in normalised
+// image units: pixels divided by fx = λ / pixel width (metres on the sensor divided by λ, the
+// x/z of the normalised image plane). They mean the same at any resolution with the same field
+// of view: the thesis camera's half-side is 0.7 at 2800 px (1400 / 2000) and at 700 px
+// (350 / 500). A length converts to pixels with fx along both image axes.
+
+/// `normalised` × fx: an image length in pixels.
+inline double NormalisedToPx(const CameraIntrinsics& K, double normalised) {
+  return normalised * K.fx_px();
+}
+/// Half the shorter image side, normalised: 0.5 min(W, H) / fx (a margin of this size or more
+/// leaves no image; the adjustment law's default boundary).
+inline double ImageHalfSideNormalised(const CameraIntrinsics& K) {
+  return 0.5 * std::min(K.width_px, K.height_px) / K.fx_px();
+}
 
 /// Sensor-plane point in metres (u^c, n^c) of (2.16).
 Vec2 SensorFromPixel(const CameraIntrinsics& K, const Vec2& px);

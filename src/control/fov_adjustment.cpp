@@ -7,8 +7,9 @@ namespace ibvs {
 
 double ScalingFactor(const FovAdjustmentParams& prm, double norm_px) {
   // Guard: not a number, or at/over the border → the documented maximum.
-  if (!(norm_px < prm.boundary_px)) return prm.max_scaling_factor;
-  const double r = std::max(norm_px, 0.0) / prm.boundary_px;
+  const double boundary_px = prm.boundary_px();
+  if (!(norm_px < boundary_px)) return prm.max_scaling_factor;
+  const double r = std::max(norm_px, 0.0) / boundary_px;
   // (3.28); log1p(−r) = ln((boundary − norm)/boundary) accurately for small r.
   const double sf = -prm.q * std::pow(r, prm.p) * std::log1p(-r) + 1.0;
   return std::min(sf, prm.max_scaling_factor);
@@ -51,11 +52,11 @@ FovAdjustmentOutput UpdateFovAdjustment(const FovAdjustmentParams& prm, FovAdjus
   return out;
 }
 
-bool SolveFovShapeParameters(double boundary_px, double norm_a_px, double sf_a, double norm_b_px,
+bool SolveFovShapeParameters(double boundary, double norm_a, double sf_a, double norm_b,
                              double sf_b, double* p, double* q) {
   // (SF − 1) = q r^p L with L = −ln(1 − r) > 0: the ratio of the two design points eliminates q,
   //   p = ln[(sf_b − 1) L_a / ((sf_a − 1) L_b)] / ln(r_b / r_a),   q = (sf_a − 1) / (r_a^p L_a).
-  const double ra = norm_a_px / boundary_px, rb = norm_b_px / boundary_px;
+  const double ra = norm_a / boundary, rb = norm_b / boundary;
   if (!(ra > 0 && ra < 1 && rb > 0 && rb < 1 && ra != rb && sf_a > 1 && sf_b > 1)) return false;
   const double la = -std::log1p(-ra), lb = -std::log1p(-rb);
   const double pp = std::log((sf_b - 1) * la / ((sf_a - 1) * lb)) / std::log(rb / ra);

@@ -50,7 +50,7 @@ bool LostTargetLaw::Engaged(const OuterLoopInput& in) {
   }
   if (!usable) return true;  // (re-detected and lost again: reacquire continues for hold_s)
   const double margin_px = PointsMarginPx(in.points, p_.image_width_px, p_.image_height_px);
-  const double needed_px = p_.handover_margin * std::min(p_.image_width_px, p_.image_height_px);
+  const double needed_px = p_.handover_margin * p_.fx_px;
   // Within the hold time the servoing simply resumes (a dropout, not a loss).
   if (phase_ == LostTargetPhase::kHold || margin_px >= needed_px) {
     episode_ = false;

@@ -44,8 +44,11 @@ struct LostTargetParams {
   double search_ceiling_m = 4.0;           ///< COG height above the ground where the climb stops
   double backtrack_speed_mps = 0.2;        ///< towards the last seen target while climbing
   double centre_speed_mps = 0.3;           ///< reacquire: towards the re-detected target
-  double handover_margin = 0.15;           ///< fraction of the smaller image side
+  /// reacquire ends when every point is this far inside the border, normalised image units
+  /// (pixels / fx, common/camera_model.hpp; 0.21 = 105 px of the 700-px thesis image)
+  double handover_margin = 0.21;
   int image_width_px = 700, image_height_px = 700;  ///< for the margin (the camera's)
+  double fx_px = 500.0;                             ///< λ / pixel width (the camera's), px
 };
 
 /// The phase of the law (log.csv `controller`, metrics `controller_sequence`).

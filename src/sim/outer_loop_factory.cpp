@@ -56,9 +56,8 @@ NmpcOuterLoopParams NmpcLoopParams(const Scenario& s) {
   np.fov_adjustment = s.fov_adjustment;
   np.fov = s.fov;
   np.fov.image_centre_px = Vec2(s.camera.cx_px(), s.camera.cy_px());
-  if (np.fov.boundary_px <= 0) {
-    np.fov.boundary_px = 0.5 * std::min(s.camera.width_px, s.camera.height_px);
-  }
+  np.fov.fx_px = s.camera.fx_px();
+  if (np.fov.boundary <= 0) np.fov.boundary = ImageHalfSideNormalised(s.camera);
   np.lost_hold_s = s.lost_hold_s;
   NmpcParams::Visibility& vis = np.nmpc.visibility;
   if (vis.enabled) {
@@ -136,6 +135,7 @@ OuterLoop MakeOuterLoop(const Scenario& s, std::unique_ptr<OuterLoopController> 
   sp.lost_target = s.lost_target;
   sp.lost_target.image_width_px = s.camera.width_px;
   sp.lost_target.image_height_px = s.camera.height_px;
+  sp.lost_target.fx_px = s.camera.fx_px();
   // Hover never uses the measurement: no lost-target law under it.
   if (s.controller_type == ControllerType::kHover)
     sp.lost_target.policy = LostTargetPolicyKind::kThesis;

@@ -289,14 +289,13 @@ void VisitNmpc(Scenario& s, V& v) {
   v.Num("controller.nmpc.max_solve_time_s", n.max_solve_time_s, NonNegative);
   v.Num("controller.nmpc.tol", n.tol, Positive);
   v.Bool("controller.nmpc.visibility.enabled", n.visibility.enabled);
-  v.Num("controller.nmpc.visibility.margin_px", n.visibility.margin_px, NonNegative);
-  v.Num("controller.nmpc.visibility.softness_px", n.visibility.softness_px, Positive);
+  v.Num("controller.nmpc.visibility.margin", n.visibility.margin, NonNegative);
+  v.Num("controller.nmpc.visibility.softness", n.visibility.softness, Positive);
   v.Bool("controller.nmpc.visibility.relax_to_measured", n.visibility.relax_to_measured);
   v.Bool("controller.nmpc.visibility.terminal_level_view", n.visibility.terminal_level_view);
-  v.Num("controller.nmpc.visibility.terminal_margin_px", n.visibility.terminal_margin_px,
-        AnyFinite);
-  v.Num("controller.nmpc.visibility.penalty_px", n.visibility.penalty_px, Positive);
-  v.Num("controller.nmpc.visibility.penalty_sq_px2", n.visibility.penalty_sq_px2, NonNegative);
+  v.Num("controller.nmpc.visibility.terminal_margin", n.visibility.terminal_margin, AnyFinite);
+  v.Num("controller.nmpc.visibility.penalty", n.visibility.penalty, Positive);
+  v.Num("controller.nmpc.visibility.penalty_sq", n.visibility.penalty_sq, NonNegative);
   v.Num("controller.nmpc.visibility.terminal_penalty_scale", n.visibility.terminal_penalty_scale,
         Positive);
   v.Num("controller.nmpc.visibility.tilt_overshoot", n.visibility.tilt_overshoot, NonNegative);
@@ -331,7 +330,7 @@ void VisitFovAdjustment(Scenario& s, V& v) {
   v.Bool("controller.fov_adjustment.enabled", s.fov_adjustment);
   v.Num("controller.fov_adjustment.p", s.fov.p, Positive);
   v.Num("controller.fov_adjustment.q", s.fov.q, Positive);
-  v.Num("controller.fov_adjustment.boundary_px", s.fov.boundary_px, NonNegative);
+  v.Num("controller.fov_adjustment.boundary", s.fov.boundary, NonNegative);
   v.Num("controller.fov_adjustment.roll_max_initial_rad", s.fov.roll_max_initial_rad, Positive);
   v.Num("controller.fov_adjustment.pitch_max_initial_rad", s.fov.pitch_max_initial_rad, Positive);
   v.Num("controller.fov_adjustment.max_scaling_factor", s.fov.max_scaling_factor, Positive);
@@ -411,6 +410,33 @@ std::vector<std::string> SplitPath(const std::string& path) {
   for (std::string p; std::getline(ss, p, '.');) parts.push_back(p);
   return parts;
 }
+
+/// Keys of earlier versions whose value no longer means the same: setting one is an error that
+/// says what replaced it (a silent reinterpretation would change a user's flight).
+struct RenamedKey {
+  const char* old_key;
+  const char* new_key;
+  const char* hint;
+};
+constexpr const char* kPxToNormalised =
+    "image lengths are in normalised image units, pixels / fx (fx = camera.focal_length_m / "
+    "camera.pixel_size_m), so that they mean the same at any resolution (scenarios/README.md)";
+constexpr const char* kPerPxToNormalised =
+    "the slack is in normalised image units (pixels / fx): the cost per unit is the old value x "
+    "fx (per px) or x fx^2 (per px^2) (scenarios/README.md)";
+const std::vector<RenamedKey> kRenamedKeys = {
+    {"controller.nmpc.visibility.margin_px", "controller.nmpc.visibility.margin", kPxToNormalised},
+    {"controller.nmpc.visibility.softness_px", "controller.nmpc.visibility.softness",
+     kPxToNormalised},
+    {"controller.nmpc.visibility.terminal_margin_px", "controller.nmpc.visibility.terminal_margin",
+     kPxToNormalised},
+    {"controller.nmpc.visibility.penalty_px", "controller.nmpc.visibility.penalty",
+     kPerPxToNormalised},
+    {"controller.nmpc.visibility.penalty_sq_px2", "controller.nmpc.visibility.penalty_sq",
+     kPerPxToNormalised},
+    {"controller.fov_adjustment.boundary_px", "controller.fov_adjustment.boundary",
+     kPxToNormalised},
+};
 
 class Loader {
  public:
@@ -656,6 +682,16 @@ class Loader {
   std::string KeyName(const YAML::Node& key, const std::string& where) const {
     if (!key.IsScalar() && !key.IsNull()) Fail(where, "plain key names", key);
     return key.as<std::string>();
+  }
+
+  /// A key of an earlier version that is set: an error naming its replacement.
+  void RejectRenamed(const std::vector<RenamedKey>& renamed) {
+    for (const RenamedKey& r : renamed) {
+      if (YAML::Node n = Find(r.old_key)) {
+        throw ScenarioError(Where(r.old_key, n) + ": key '" + r.old_key + "' was replaced by '" +
+                            r.new_key + "': " + r.hint);
+      }
+    }
   }
 
   /// Every leaf of the document must be a known key; `blocks` (plug-in params) are read whole.
@@ -970,9 +1006,39 @@ void ValidateRatesVehicleAndStart(const Scenario& s, const std::string& source) 
   }
 }
 
+/// "expected a normalised image length <relation> half the shorter image side, ..., got ".
+std::string ImageLengthExpected(const CameraIntrinsics& K, const char* relation) {
+  return std::string("expected a normalised image length (pixels / fx) ") + relation +
+         " half the shorter image side, 0.5 min(camera.width, camera.height) / fx = " +
+         FormatDouble(0.5 * std::min(K.width_px, K.height_px)) + " / " + FormatDouble(K.fx_px()) +
+         " = " + FormatDouble(ImageHalfSideNormalised(K)) + ", got ";
+}
+
+/// Image lengths the image cannot hold: a margin of half the image side or more leaves no
+/// image; a boundary of the adjustment law beyond the border is never reached.
+void ValidateImageLengths(const Scenario& s, const std::string& source) {
+  auto fail = [&](const std::string& key, const std::string& msg) { FailKey(source, key, msg); };
+  const double half = ImageHalfSideNormalised(s.camera);
+  const NmpcParams::Visibility& vis = s.nmpc.visibility;
+  if (vis.enabled && vis.margin >= half) {
+    fail("controller.nmpc.visibility.margin",
+         ImageLengthExpected(s.camera, "below") + FormatDouble(vis.margin));
+  }
+  if (vis.enabled && vis.terminal_level_view && vis.terminal_margin >= half) {
+    fail("controller.nmpc.visibility.terminal_margin",
+         ImageLengthExpected(s.camera, "below") + FormatDouble(vis.terminal_margin));
+  }
+  if (s.fov_adjustment && s.fov.boundary > half * (1 + 1e-12)) {
+    fail("controller.fov_adjustment.boundary",
+         ImageLengthExpected(s.camera, "at most (the border; 0 = the border)") +
+             FormatDouble(s.fov.boundary));
+  }
+}
+
 /// Cross-key checks: NMPC, EMPC, delay.
 void ValidateControllers(const Scenario& s, const std::string& source) {
   auto fail = [&](const std::string& key, const std::string& msg) { FailKey(source, key, msg); };
+  ValidateImageLengths(s, source);
   if (s.nmpc.Nc > s.nmpc.Np) fail("controller.nmpc.Nc", "expected <= controller.nmpc.Np");
   if ((s.nmpc.Nc - 1) * s.nmpc.move_block_stages >= s.nmpc.Np) {
     fail("controller.nmpc.move_block_stages",
@@ -1112,10 +1178,9 @@ void ValidateSensorsAndFiles(const Scenario& s, const std::string& source) {
          "expected 'thesis' when velocity_sensor.enabled is false (the recover law brakes with "
          "the velocity sensor)");
   }
-  if (s.lost_target.handover_margin >= 0.5) {
+  if (s.lost_target.handover_margin >= ImageHalfSideNormalised(s.camera)) {
     fail("controller.lost_target.handover_margin",
-         "expected a fraction of the smaller image side in [0, 0.5), got " +
-             FormatDouble(s.lost_target.handover_margin));
+         ImageLengthExpected(s.camera, "below") + FormatDouble(s.lost_target.handover_margin));
   }
   if (s.safety.altitude_ceiling_m > 0 &&
       s.lost_target.search_ceiling_m >= s.safety.altitude_ceiling_m) {
@@ -1391,6 +1456,7 @@ Scenario ParseScenario(const std::string& yaml_text, const std::string& source,
   Loader loader(root, source, set_by);
   KeyCollector keys;
   VisitScenario(s, keys);
+  loader.RejectRenamed(kRenamedKeys);
   loader.RejectUnknown(keys.keys, keys.blocks);
   VisitScenario(s, loader);
 

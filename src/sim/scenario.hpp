@@ -248,7 +248,12 @@ struct Scenario {
   EmpcOuterLoopParams empc_loop;
   /// Roll/pitch limit adjustment law (3.27)–(3.29); boundary 0 = half the smaller image side.
   bool fov_adjustment = false;
-  FovAdjustmentParams fov;
+  /// boundary 0 (the default) = the image border, half the shorter side (outer_loop_factory)
+  FovAdjustmentParams fov = [] {
+    FovAdjustmentParams p;
+    p.boundary = 0.0;
+    return p;
+  }();
   /// Attitude PD (3.41): kp, kd, feed-forward; the inertia is vehicle.inertia_diag_kgm2 (copied
   /// in by the loader).
   AttitudePdParams inner_loop;

@@ -61,30 +61,35 @@ struct NmpcParams {
 
   // ---- Visibility rows (perception-aware NMPC; nmpc_problem.hpp, control/nmpc/visibility.hpp) --
   /// Soft constraints that keep the predicted real-image position of every target point inside
-  /// the image by margin_px at every stage j = 0..Np (the points of x̄_j seen through the tilt
+  /// the image by `margin` at every stage j = 0..Np (the points of x̄_j seen through the tilt
   /// that ū_{c(j)} commands, (3.23)), one row per stage on the soft minimum of their distances
-  /// to the border. One slack σ_j ≥ 0 (px) per stage relaxes it; the cost adds penalty_px σ_j +
-  /// penalty_sq_px2 σ_j² (an exact penalty: σ = 0 whenever the rows can be met and penalty_px
+  /// to the border. One slack σ_j ≥ 0 per stage relaxes it; the cost adds penalty σ_j +
+  /// penalty_sq σ_j² (an exact penalty: σ = 0 whenever the rows can be met and `penalty`
   /// exceeds their multipliers).
+  ///
+  /// Image lengths are in normalised image units (common/camera_model.hpp): pixels divided by
+  /// the focal length in pixels, fx = λ / pixel width, so that a value means the same at any
+  /// resolution with the same field of view. The *_px() accessors give the pixel values the
+  /// rows are evaluated in (fx of `geometry`).
   struct Visibility {
     bool enabled = false;
-    double margin_px = 20.0;  ///< distance kept from the image border, px (≥ 0)
-    /// h of the soft minimum over the 16 point–border distances, px (> 0): the row is
+    double margin = 0.04;  ///< distance kept from the image border, normalised (≥ 0)
+    /// h of the soft minimum over the 16 point–border distances, normalised (> 0): the row is
     /// conservative by at most h log 16 (visibility.hpp, SoftMinBorderDistance)
-    double softness_px = 10.0;
+    double softness = 0.02;
     /// Keep the points no closer to the border than they are now when that is less than
-    /// margin_px: each solve uses min(margin_px, the measured points' distance to the border)
+    /// margin: each solve uses min(margin, the measured points' distance to the border)
     /// (NmpcOuterLoop). Off: a start inside the margin is pushed out of it at any cost — by
     /// tilting away from the target, which accelerates the vehicle away from it.
     bool relax_to_measured = true;
     /// Add the terminal level-view row (nmpc_problem.hpp): at x̄_Np the points seen by a level
     /// camera keep the same margin, with its own slack and the same penalties.
     bool terminal_level_view = false;
-    /// Its margin, px (≥ 0; < 0: margin_px). Not relaxed to the measured points: it is where
-    /// the plan must end, not where the points are now.
-    double terminal_margin_px = -1.0;
-    double penalty_px = 1.0;       ///< ρ1, cost per px of a stage's slack (> 0)
-    double penalty_sq_px2 = 0.01;  ///< ρ2, cost per px² of it (≥ 0)
+    /// Its margin, normalised (≥ 0; < 0: `margin`). Not relaxed to the measured points: it is
+    /// where the plan must end, not where the points are now.
+    double terminal_margin = -1.0;
+    double penalty = 500.0;      ///< ρ1, cost per normalised unit of a stage's slack (> 0)
+    double penalty_sq = 2500.0;  ///< ρ2, cost per squared normalised unit of it (≥ 0)
     /// Factor on ρ1 and ρ2 for the terminal row's slack (> 0): the stage rows and the terminal
     /// row can weigh differently.
     double terminal_penalty_scale = 1.0;
@@ -101,6 +106,16 @@ struct NmpcParams {
     /// Camera and target (set from the scenario); its z_star_m and g are replaced by the
     /// model's above.
     nmpc::VisibilityGeometry geometry;
+
+    // The values above in the pixels the rows are evaluated in (x fx, / fx, / fx²).
+    double margin_px() const { return margin * geometry.fx_px; }
+    double softness_px() const { return softness * geometry.fx_px; }
+    /// The level-view row's margin, px (`margin` when terminal_margin < 0).
+    double terminal_margin_px() const {
+      return (terminal_margin >= 0.0 ? terminal_margin : margin) * geometry.fx_px;
+    }
+    double penalty_per_px() const { return penalty / geometry.fx_px; }
+    double penalty_sq_per_px2() const { return penalty_sq / (geometry.fx_px * geometry.fx_px); }
   };
   Visibility visibility;
 

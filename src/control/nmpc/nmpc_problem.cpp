@@ -53,14 +53,14 @@ CondensedProblem::CondensedProblem(const NmpcParams& params) : params_(params) {
   const NmpcParams::Visibility& vis = p.visibility;
   if (vis.enabled) {
     const VisibilityGeometry& geo = vis.geometry;
-    if (!(vis.margin_px >= 0.0) || !(vis.penalty_px > 0.0) || !(vis.penalty_sq_px2 >= 0.0) ||
+    if (!(vis.margin >= 0.0) || !(vis.penalty > 0.0) || !(vis.penalty_sq >= 0.0) ||
         !(vis.tilt_overshoot >= 0.0) || !(vis.tilt_overshoot_s >= 0.0) ||
-        !(vis.terminal_penalty_scale > 0.0) || !(vis.softness_px > 0.0) || vis.width_px < 1 ||
+        !(vis.terminal_penalty_scale > 0.0) || !(vis.softness > 0.0) || vis.width_px < 1 ||
         vis.height_px < 1 || !(geo.fx_px > 0.0) || !(geo.fy_px > 0.0) ||
         !std::isfinite(geo.cx_px) || !std::isfinite(geo.cy_px)) {
       throw std::invalid_argument(
-          "NMPC: visibility needs margin_px >= 0, softness_px > 0, penalty_px > 0, "
-          "penalty_sq_px2 >= 0, terminal_penalty_scale > 0, tilt_overshoot(_s) >= 0, an image "
+          "NMPC: visibility needs margin >= 0, softness > 0, penalty > 0, "
+          "penalty_sq >= 0, terminal_penalty_scale > 0, tilt_overshoot(_s) >= 0, an image "
           "size and focal lengths > 0");
     }
     vis_stages_ = p.Np + 1;
@@ -253,7 +253,7 @@ void CondensedProblem::StageDistance(int r, int order) {
                          j * params_.T_pred_s <= vis.tilt_overshoot_s + 1e-12;
   PredictImagePoints(xs_.col(j), u, vis.geometry, order, &jets_, nullptr,
                      overshoot ? &tilt_ : nullptr);
-  dist_ = SoftMinBorderDistance(jets_, vis.width_px, vis.height_px, vis.softness_px, order);
+  dist_ = SoftMinBorderDistance(jets_, vis.width_px, vis.height_px, vis.softness_px(), order);
 }
 
 void CondensedProblem::StageZ(int r, int k) {
@@ -309,7 +309,7 @@ double CondensedProblem::Objective(const double* w) {
   }
   for (int r = 0; r < vis_rows_; ++r) {
     const double sr = w[first_slack() + r], k = PenaltyScale(r);
-    J += k * sr * (p.visibility.penalty_px + p.visibility.penalty_sq_px2 * sr);
+    J += k * sr * (p.visibility.penalty_per_px() + p.visibility.penalty_sq_per_px2() * sr);
   }
   return J;
 }
@@ -335,8 +335,8 @@ void CondensedProblem::Gradient(const double* w, double* grad) {
   }
   for (int r = 0; r < vis_rows_; ++r) {
     const int v = first_slack() + r;
-    grad[v] =
-        PenaltyScale(r) * (p.visibility.penalty_px + 2.0 * p.visibility.penalty_sq_px2 * w[v]);
+    grad[v] = PenaltyScale(r) *
+              (p.visibility.penalty_per_px() + 2.0 * p.visibility.penalty_sq_per_px2() * w[v]);
   }
 }
 
@@ -504,7 +504,7 @@ void CondensedProblem::HessianValues(const double* w, double obj_factor, const d
   }
   for (int r = 0; r < vis_rows_; ++r) {
     H_(first_slack() + r, first_slack() + r) +=
-        2.0 * obj_factor * PenaltyScale(r) * p.visibility.penalty_sq_px2;
+        2.0 * obj_factor * PenaltyScale(r) * p.visibility.penalty_sq_per_px2();
   }
   // Lower triangle, row-major
   int k = 0;

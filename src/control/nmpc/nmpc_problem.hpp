@@ -88,10 +88,10 @@ class CondensedProblem {
   /// New φmax, θmax for (3.25); both in (0, π/2).
   void SetRollPitchLimits(double roll_max_rad, double pitch_max_rad);
   /// The margin m_eff (px) the visibility rows keep from the next evaluation on (initially
-  /// visibility.margin_px). Like SetRollPitchLimits it changes row values, not bounds: the rows
-  /// are (KS_j + σ_j + margin_px − m_eff)/fx ≥ margin_px/fx.
+  /// visibility.margin_px()). Like SetRollPitchLimits it changes row values, not bounds: the
+  /// rows are (KS_j + σ_j + margin_px − m_eff)/fx ≥ margin_px/fx.
   void SetVisibilityMargin(double margin_px) {
-    vis_margin_shift_px_ = params_.visibility.margin_px - margin_px;
+    vis_margin_shift_px_ = params_.visibility.margin_px() - margin_px;
   }
 
   /// The measured roll and pitch (rad) that the visibility rows' tilt extrapolation starts
@@ -143,7 +143,7 @@ class CondensedProblem {
   }
   double RowMargin(int r) const {
     const NmpcParams::Visibility& v = params_.visibility;
-    return IsLevelViewRow(r) && v.terminal_margin_px >= 0.0 ? v.terminal_margin_px : v.margin_px;
+    return IsLevelViewRow(r) ? v.terminal_margin_px() : v.margin_px();
   }
   // Soft-minimum border distance of visibility row r at the cached rollout into dist_ (order
   // of visibility.hpp).

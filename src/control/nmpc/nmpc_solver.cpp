@@ -639,7 +639,7 @@ void NmpcSolver::SetRollPitchLimits(double roll_max_rad, double pitch_max_rad) {
 }
 
 void NmpcSolver::SetVisibilityMargin(double margin_px) {
-  const double m = impl_->params.visibility.margin_px;
+  const double m = impl_->params.visibility.margin_px();
   impl_->problem.SetVisibilityMargin(std::isfinite(margin_px) ? std::clamp(margin_px, 0.0, m) : m);
 }
 

@@ -44,13 +44,13 @@ std::vector<NmpcParams> Configurations() {
   d.roll_max_rad = d.pitch_max_rad = 0.35;
   out.push_back(d);
   b.visibility = d.visibility;
-  b.visibility.margin_px = 30;
-  b.visibility.penalty_px = 2.0;
-  b.visibility.penalty_sq_px2 = 0.05;
   b.visibility.width_px = 640;
   b.visibility.height_px = 480;
   VisibilityGeometry& geo = b.visibility.geometry;
   geo.fx_px = 450;
+  b.visibility.margin = 30.0 / geo.fx_px;                  // 30 px
+  b.visibility.penalty = 2.0 * geo.fx_px;                  // 2 per px
+  b.visibility.penalty_sq = 0.05 * geo.fx_px * geo.fx_px;  // 0.05 per px²
   geo.fy_px = 470;
   geo.cx_px = 330;
   geo.cy_px = 231;
@@ -65,7 +65,7 @@ std::vector<NmpcParams> Configurations() {
   d.move_block_stages = 5;
   d.warm_start_shift = 0;
   d.visibility.terminal_level_view = true;
-  d.visibility.terminal_margin_px = 150;
+  d.visibility.terminal_margin = 150.0 / d.visibility.geometry.fx_px;  // 150 px
   out.push_back(d);
   b.move_block_stages = 2;
   b.warm_start_shift = 0;
@@ -167,7 +167,7 @@ TEST(NmpcProblem, ObjectiveMatchesPlainRollout) {
         const double sj = w[pb.first_slack() + j];
         const bool terminal = p.visibility.terminal_level_view && j == pb.num_visibility_rows() - 1;
         J += (terminal ? p.visibility.terminal_penalty_scale : 1.0) *
-             (p.visibility.penalty_px * sj + p.visibility.penalty_sq_px2 * sj * sj);
+             (p.visibility.penalty_per_px() * sj + p.visibility.penalty_sq_per_px2() * sj * sj);
       }
       EXPECT_NEAR(pb.Objective(w.data()), J, 1e-10 * (1.0 + J));
     }

@@ -27,7 +27,7 @@ NmpcParams Params(bool visibility, double margin_px) {
   NmpcParams p = NmpcParams::ThesisSimulation();
   p.roll_max_rad = p.pitch_max_rad = 0.35;
   p.visibility.enabled = visibility;
-  p.visibility.margin_px = margin_px;
+  p.visibility.margin = margin_px / p.visibility.geometry.fx_px;
   p.visibility.width_px = p.visibility.height_px = 700;  // geometry default: 700-px thesis FOV
   return p;
 }
@@ -62,7 +62,7 @@ TEST(NmpcVisibility, RowsKeepThePredictedPointsInsideTheMargin) {
   EXPECT_GE(m_vis, kMargin - 1e-3);
   // ... and not more cautious than the soft minimum makes it: its row is active, and the soft
   // minimum is within h log n of the true one when n distances compete (here at most 4)
-  EXPECT_LE(m_vis, kMargin + vis.visibility.softness_px * std::log(4.0));
+  EXPECT_LE(m_vis, kMargin + vis.visibility.softness_px() * std::log(4.0));
   const nmpc::ThrustAttitude ta = nmpc::InputToThrustAttitude(r_vis.u0, vis.mass_kg, vis.g);
   EXPECT_GT(std::max(std::abs(ta.roll_rad), std::abs(ta.pitch_rad)), 0.1);  // beyond 0.1 rad
 }
@@ -81,7 +81,7 @@ TEST(NmpcVisibility, UnreachableMarginRelaxesThroughTheSlack) {
   nmpc::CondensedProblem plain(Params(false, 330.0));
   plain.SetInitialState(ThesisX0());
   Eigen::VectorXd w = r.plan[0];
-  EXPECT_GT(r.cost, plain.Objective(w.data()) + p.visibility.penalty_px * (p.Np + 1) * 15.0);
+  EXPECT_GT(r.cost, plain.Objective(w.data()) + p.visibility.penalty_per_px() * (p.Np + 1) * 15.0);
 }
 
 // SetVisibilityMargin (relax_to_measured): the rows keep the given margin instead of margin_px
@@ -94,7 +94,7 @@ TEST(NmpcVisibility, SetVisibilityMarginReplacesTheMargin) {
   ASSERT_TRUE(r.success);
   const double m = MinPredictedMargin(p, r);
   EXPECT_GE(m, 100.0 - 1e-3);
-  EXPECT_LE(m, 100.0 + p.visibility.softness_px * std::log(4.0));
+  EXPECT_LE(m, 100.0 + p.visibility.softness_px() * std::log(4.0));
   nmpc::CondensedProblem plain(Params(false, 330.0));
   plain.SetInitialState(ThesisX0());
   Eigen::VectorXd w = r.plan[0];
@@ -125,7 +125,7 @@ TEST(NmpcVisibility, TerminalRowIsTheLevelViewOfTheLastStage) {
   p.Np = 20;
   p.T_pred_s = 0.05;
   p.visibility.terminal_level_view = true;
-  p.visibility.terminal_margin_px = 150.0;
+  p.visibility.terminal_margin = 150.0 / p.visibility.geometry.fx_px;
   nmpc::CondensedProblem pb(p);
   ASSERT_EQ(pb.num_visibility_rows(), p.Np + 2);
   const int n = pb.num_variables(), m = pb.num_constraints();
@@ -141,7 +141,7 @@ TEST(NmpcVisibility, TerminalRowIsTheLevelViewOfTheLastStage) {
   std::array<nmpc::PixelJet, nmpc::kNumVisibilityRows> px;
   const State xN = pb.PredictedStates(w.data()).col(p.Np);
   nmpc::PredictImagePoints(xN, Input::Zero(), p.visibility.geometry, 0, &px);
-  const double ks = nmpc::SoftMinBorderDistance(px, 700, 700, p.visibility.softness_px, 0).value;
+  const double ks = nmpc::SoftMinBorderDistance(px, 700, 700, p.visibility.softness_px(), 0).value;
   const double fx = p.visibility.geometry.fx_px;
   EXPECT_NEAR(g[m - 1], (ks + 7.0) / fx, 1e-12);
   EXPECT_NEAR(lo[m - 1], 150.0 / fx, 1e-15);
@@ -170,7 +170,7 @@ TEST(NmpcVisibility, TerminalRowTradesHeightForTheLevelView) {
   NmpcSolver without(p);
   const NmpcResult r0 = without.Solve(x0);
   p.visibility.terminal_level_view = true;
-  p.visibility.terminal_margin_px = 100.0;
+  p.visibility.terminal_margin = 100.0 / p.visibility.geometry.fx_px;
   NmpcSolver with(p);
   const NmpcResult r1 = with.Solve(x0);
   ASSERT_TRUE(r0.success);

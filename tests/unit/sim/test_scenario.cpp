@@ -37,8 +37,9 @@ TEST(Scenario, DefaultsAreTheThesisSetup) {
 }
 
 TEST(Scenario, ValuesAndOverridesAreApplied) {
-  const Scenario s = ParseScenario("duration_s: 2.5\ncamera: {width: 640, height: 480}\n", "t.yaml",
-                                   {"initial.position_ned=[1,-0.6,-3]", "seed=42"});
+  const Scenario s =
+      ParseScenario("duration_s: 2.5\ncamera: {width: 640, height: 480, pixel_size_m: 6e-6}\n",
+                    "t.yaml", {"initial.position_ned=[1,-0.6,-3]", "seed=42"});
   EXPECT_DOUBLE_EQ(s.duration_s, 2.5);
   EXPECT_EQ(s.camera.width_px, 640);
   EXPECT_EQ(s.camera.height_px, 480);
@@ -243,6 +244,60 @@ TEST(Scenario, MissingFileIsAClearError) {
 
 // Issue 13 keys: the recover law needs the velocity sensor; the search ceiling stays below the
 // fly-away ceiling; the hand-over margin is a fraction below one half; enums by name.
+// Image lengths are normalised (pixels / fx): a value the image cannot hold is an error naming
+// the key, and the pixel keys of earlier versions name their replacement.
+TEST(Scenario, ImageLengthsAreNormalisedAndMustFitTheImage) {
+  const std::vector<std::string> vis = {"controller.nmpc.visibility.enabled=true"};
+  auto with = [&](std::vector<std::string> sets) {
+    sets.insert(sets.begin(), vis.begin(), vis.end());
+    return sets;
+  };
+  // The thesis camera at 2800 px (fx = 2000) and at 700 px (fx = 500): half-side 0.7 in both
+  for (const char* px : {"camera.pixel_size_m=1.4e-6", "camera.pixel_size_m=5.6e-6"}) {
+    const bool small = std::string(px).find("5.6") != std::string::npos;
+    std::vector<std::string> cam = {small ? "camera.width=700" : "camera.width=2800",
+                                    small ? "camera.height=700" : "camera.height=2800", px};
+    auto and_cam = [&](std::vector<std::string> sets) {
+      sets.insert(sets.end(), cam.begin(), cam.end());
+      return with(sets);
+    };
+    EXPECT_NO_THROW(DefaultScenario(and_cam({"controller.nmpc.visibility.margin=0.69"})));
+    ExpectMentions(
+        ErrorOf("", and_cam({"controller.nmpc.visibility.margin=0.7"})),
+        {"controller.nmpc.visibility.margin", "half the shorter image side", "= 0.7", "got 0.7"});
+  }
+  ExpectMentions(ErrorOf("", with({"controller.nmpc.visibility.terminal_level_view=true",
+                                   "controller.nmpc.visibility.terminal_margin=0.8"})),
+                 {"controller.nmpc.visibility.terminal_margin", "half the shorter image side"});
+  // Without the rows the margin is not used, so it is not checked
+  EXPECT_NO_THROW(DefaultScenario({"controller.nmpc.visibility.margin=0.8"}));
+  // The adjustment law's boundary: 0 = the border; at most the border
+  const std::vector<std::string> fov = {"controller.fov_adjustment.enabled=true"};
+  EXPECT_NO_THROW(DefaultScenario({fov[0], "controller.fov_adjustment.boundary=0.7"}));
+  ExpectMentions(ErrorOf("", {fov[0], "controller.fov_adjustment.boundary=0.71"}),
+                 {"controller.fov_adjustment.boundary", "at most", "got 0.71"});
+  // Bebop-like non-square image: the shorter side (480 px) with fx = 535.32 px
+  ExpectMentions(ErrorOf("", {fov[0], "camera.width=856", "camera.height=480",
+                              "camera.pixel_size_m=5.230516326e-6",
+                              "controller.fov_adjustment.boundary=0.45"}),
+                 {"controller.fov_adjustment.boundary", "240 / 535.32"});
+  // Renamed pixel keys
+  for (const auto& [old_key, new_key] : std::vector<std::pair<std::string, std::string>>{
+           {"controller.nmpc.visibility.margin_px", "controller.nmpc.visibility.margin"},
+           {"controller.nmpc.visibility.softness_px", "controller.nmpc.visibility.softness"},
+           {"controller.nmpc.visibility.terminal_margin_px",
+            "controller.nmpc.visibility.terminal_margin"},
+           {"controller.nmpc.visibility.penalty_px", "controller.nmpc.visibility.penalty"},
+           {"controller.nmpc.visibility.penalty_sq_px2", "controller.nmpc.visibility.penalty_sq"},
+           {"controller.fov_adjustment.boundary_px", "controller.fov_adjustment.boundary"}}) {
+    ExpectMentions(ErrorOf("", {old_key + "=60"}),
+                   {"--set " + old_key, "'" + old_key + "' was replaced by '" + new_key + "'",
+                    "normalised image units"});
+  }
+  ExpectMentions(ErrorOf("controller:\n  fov_adjustment: {boundary_px: 0}\n"),
+                 {"test.yaml:2", "controller.fov_adjustment.boundary_px", "replaced by"});
+}
+
 TEST(Scenario, SafetyAndLostTargetKeysAreValidated) {
   ExpectMentions(ErrorOf("", {"velocity_sensor.enabled=false"}),
                  {"controller.lost_target.policy", "expected 'thesis'", "velocity_sensor"});
@@ -250,8 +305,11 @@ TEST(Scenario, SafetyAndLostTargetKeysAreValidated) {
       DefaultScenario({"velocity_sensor.enabled=false", "controller.lost_target.policy=thesis"}));
   ExpectMentions(ErrorOf("", {"controller.lost_target.search_ceiling_m=12"}),
                  {"controller.lost_target.search_ceiling_m", "safety.altitude_ceiling_m", "12"});
-  ExpectMentions(ErrorOf("", {"controller.lost_target.handover_margin=0.5"}),
-                 {"controller.lost_target.handover_margin", "[0, 0.5)"});
+  // Normalised image units: the thesis camera's half-side is 1400 / 2000 = 0.7
+  EXPECT_NO_THROW(DefaultScenario({"controller.lost_target.handover_margin=0.69"}));
+  ExpectMentions(ErrorOf("", {"controller.lost_target.handover_margin=0.7"}),
+                 {"controller.lost_target.handover_margin", "half the shorter image side",
+                  "1400 / 2000 = 0.7", "got 0.7"});
   ExpectMentions(ErrorOf("", {"safety.on_crash=halt"}), {"safety.on_crash", "stop", "continue"});
   ExpectMentions(ErrorOf("", {"metrics.settle_window_s=0"}), {"metrics.settle_window_s", "> 0"});
   const Scenario s = DefaultScenario({"safety.on_crash=continue", "safety.altitude_floor_m=0.2"});

@@ -14,7 +14,7 @@ controller:
     enabled: true
     p: 10
     q: 5
-    boundary_px: 0            # 0 = half the image side: 1400 px at 2800 px
+    boundary: 0               # 0 = the image border (half the shorter side): 1400 px at 2800 px
     roll_max_initial_rad: 0.3
     pitch_max_initial_rad: 0.3
     average_with_previous: true
