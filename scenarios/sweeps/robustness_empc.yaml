@@ -16,7 +16,7 @@
 # Monte Carlo estimate of the accepted set (4e6 draws, /usr/bin/python3 with the projection of
 # require: target_in_image) gives max |n|, |e| = 3.92 m and none outside +-4 m, so north/east are
 # sampled in the box [-4, 4] m, which contains the whole set. require: target_in_image keeps a
-# draw when the four board corners (0.8 x 0.6 m) project at least 10 px inside the image at the
+# draw when the four board corners (0.8 x 0.6 m) project at least 0.02 (10 px) inside the image at the
 # initial pose (position, attitude, camera offset; src/batch/sweep.hpp TargetImageMarginPx);
 # about 11 % of the position/attitude draws pass, so a sample takes about 17 draws (both
 # requirements). The accepted starts are uniform over the set, which is larger at greater height:
@@ -49,7 +49,7 @@ random:
     - {uniform: [-1.0, 1.0]}
   seed: {uniform: [100000, 999000]}   # 6 significant digits: an integer in the text
 require:
-  target_in_image: {margin_px: 10}
+  target_in_image: {margin: 0.02}
   max_norm: {initial.velocity_ned: 1.0}
 count: 1000
 seed: 2024

@@ -26,7 +26,7 @@ random:
     - {uniform: [-1.0, 1.0]}
   seed: {uniform: [100000, 999000]}   # 6 significant digits: an integer in the text
 require:
-  target_in_image: {margin_px: 10, level: true}
+  target_in_image: {margin: 0.02, level: true}
   max_norm: {initial.velocity_ned: 1.0}
 count: 1000
 seed: 2024

@@ -227,7 +227,7 @@ std::vector<CaseFactor> ParseCases(const YAML::Node& c, const std::string& sourc
 /// The `require:` section: acceptance constraints on each random sample (rejection sampling).
 struct Requirements {
   bool target_in_image = false;
-  double margin_px = 0;
+  double margin = 0;  ///< normalised image units (pixels / fx)
   /// target_in_image in the start image AND in that of a level camera at the start position
   bool level = false;
   int target_line = 0;
@@ -255,7 +255,7 @@ double NumberOf(const YAML::Node& n, bool& ok) {
 }
 
 const char* const kRequireKeys =
-    "target_in_image: {margin_px: M[, level: true]}, max_norm: {KEY: MAX, ...}";
+    "target_in_image: {margin: M[, level: true]}, max_norm: {KEY: MAX, ...}";
 
 Requirements ParseRequirements(const YAML::Node& r, const std::string& source,
                                const std::vector<std::string>& random_keys) {
@@ -274,10 +274,17 @@ Requirements ParseRequirements(const YAML::Node& r, const std::string& source,
     const std::string what = Where(source, kv.first) + ": require '" + name + "': ";
     if (name == "target_in_image") {
       const YAML::Node v = kv.second;
-      if (!v.IsMap() || !v["margin_px"] || v.size() != (v["level"] ? 2u : 1u)) {
+      if (v.IsMap() && v["margin_px"]) {
         throw SweepError(what +
-                         "expected {margin_px: M} or {margin_px: M, level: true|false} with a "
-                         "number M >= 0, got " +
+                         "margin_px was replaced by margin, in normalised image units (pixels / "
+                         "fx, fx = camera.focal_length_m / camera.pixel_size_m), so that it means "
+                         "the same at any resolution; got " +
+                         FlowText(v));
+      }
+      if (!v.IsMap() || !v["margin"] || v.size() != (v["level"] ? 2u : 1u)) {
+        throw SweepError(what +
+                         "expected {margin: M} or {margin: M, level: true|false} with a number "
+                         "M >= 0 (normalised image units, pixels / fx), got " +
                          FlowText(v));
       }
       if (v["level"]) {
@@ -289,10 +296,9 @@ Requirements ParseRequirements(const YAML::Node& r, const std::string& source,
         req.level = t == "true";
       }
       bool ok = false;
-      req.margin_px = NumberOf(v["margin_px"], ok);
-      if (!ok || req.margin_px < 0) {
-        throw SweepError(what + "margin_px: expected a number >= 0, got " +
-                         FlowText(v["margin_px"]));
+      req.margin = NumberOf(v["margin"], ok);
+      if (!ok || req.margin < 0) {
+        throw SweepError(what + "margin: expected a number >= 0, got " + FlowText(v["margin"]));
       }
       req.target_in_image = true;
       req.target_line = LineOf(kv.first);
@@ -709,7 +715,7 @@ Sweep ParseSweep(const std::string& yaml_text, const std::string& source,
         }
         double margin = TargetImageMarginPx(sc, false);
         if (req.level) margin = std::min(margin, TargetImageMarginPx(sc, true));
-        if (!(margin >= req.margin_px)) {
+        if (!(margin >= NormalisedToPx(sc.camera, req.margin))) {
           accepted = false;
           ++rejected[0];
         }

@@ -17,7 +17,7 @@
 //   seed: 7                            # sampler seed (not the scenario's `seed` key)
 //   digits: 6                          # significant digits of sampled numbers (default 6)
 //   require:                           # optional acceptance constraints on each random sample
-//     target_in_image: {margin_px: 10} #   the board's 4 corners inside the image at the start
+//     target_in_image: {margin: 0.02}  #   the board's 4 corners inside the image at the start
 //                                      #   (`level: true`: and in a level camera's image)
 //     max_norm: {initial.velocity_ned: 1.0}   # Euclidean norm of a random key's value <= max
 //
@@ -93,7 +93,8 @@ struct Sweep {
 /// ProjectToPixel with the scenario's intrinsics. −inf when a corner is not in front of the
 /// camera. level: with the initial roll and pitch set to 0 (the yaw kept): the view of a level
 /// camera at the start position. The `require: target_in_image` test is TargetImageMarginPx
-/// >= margin_px; with `level: true`, for the start image and the level one.
+/// >= margin × fx (margin in normalised image units); with `level: true`, for the start image
+/// and the level one.
 double TargetImageMarginPx(const Scenario& scenario, bool level = false);
 
 /// Parses a sweep. `source` names it in messages; `base_dir` resolves a relative `base:`.

@@ -136,6 +136,10 @@ OuterLoop MakeOuterLoop(const Scenario& s, std::unique_ptr<OuterLoopController> 
   sp.lost_target.image_width_px = s.camera.width_px;
   sp.lost_target.image_height_px = s.camera.height_px;
   sp.lost_target.fx_px = s.camera.fx_px();
+  if (sp.lost_target.handover_margin < 0) {  // 0.3 of the half side: 0.15 min(W, H) px
+    sp.lost_target.handover_margin =
+        0.15 * std::min(s.camera.width_px, s.camera.height_px) / s.camera.fx_px();
+  }
   // Hover never uses the measurement: no lost-target law under it.
   if (s.controller_type == ControllerType::kHover)
     sp.lost_target.policy = LostTargetPolicyKind::kThesis;

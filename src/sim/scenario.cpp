@@ -28,6 +28,9 @@ const char* Positive(double v) { return v > 0 ? nullptr : "a number > 0"; }
 const char* NonNegative(double v) { return v >= 0 ? nullptr : "a number >= 0"; }
 const char* PositiveInt(double v) { return v >= 1 ? nullptr : "an integer >= 1"; }
 const char* NonNegativeInt(double v) { return v >= 0 ? nullptr : "an integer >= 0"; }
+const char* NonNegativeOrAuto(double v) {
+  return v >= 0 || v == -1 ? nullptr : "a number >= 0, or -1 for the default rule";
+}
 const char* AutoOrNonNegativeInt(double v) {
   return v >= -1 ? nullptr : "an integer >= 0, or -1 for auto";
 }
@@ -258,7 +261,7 @@ void VisitController(Scenario& s, V& v) {
   v.Num("controller.lost_target.search_ceiling_m", l.search_ceiling_m, Positive);
   v.Num("controller.lost_target.backtrack_speed_mps", l.backtrack_speed_mps, NonNegative);
   v.Num("controller.lost_target.centre_speed_mps", l.centre_speed_mps, Positive);
-  v.Num("controller.lost_target.handover_margin", l.handover_margin, NonNegative);
+  v.Num("controller.lost_target.handover_margin", l.handover_margin, NonNegativeOrAuto);
   v.Enum("controller.delay.mode", s.delay_mode);
   v.Num("controller.delay.fixed_s", s.fixed_delay_s, NonNegative);
   v.Num("controller.delay.loop_rate_hz", s.loop_rate_hz, Positive);

@@ -224,7 +224,13 @@ struct Scenario {
   double lost_hold_s = 0.5;  ///< policy thesis: hold the last command this long, then hover
   /// What happens while the target is lost (control/lost_target.hpp): recover (hold, brake,
   /// search) or thesis (hold lost_hold_s, then hover open loop).
-  LostTargetParams lost_target;
+  /// handover_margin −1 (the default) = 0.3 of the half shorter image side (outer_loop_factory;
+  /// 0.21 on the thesis camera)
+  LostTargetParams lost_target = [] {
+    LostTargetParams p;
+    p.handover_margin = -1.0;
+    return p;
+  }();
   /// Computation delay: none | measured (the controller's wall-clock solve time; breaks
   /// byte-identical reruns) | fixed (fixed_delay_s) | rate (the controller runs at
   /// loop_rate_hz and its command takes effect one loop period later, e.g. the thesis's

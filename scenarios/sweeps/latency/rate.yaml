@@ -51,7 +51,7 @@ random:
     - {uniform: [-0.5, 0.5]}
   seed: {uniform: [100000, 999000]}   # 6 significant digits: an integer in the text
 require:
-  target_in_image: {margin_px: 20}
+  target_in_image: {margin: 0.04}
 count: 20
 seed: 2025
 digits: 6

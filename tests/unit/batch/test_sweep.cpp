@@ -422,7 +422,7 @@ const char* const kRequireRandom =
     "seed: 11\n";
 const char* const kRequire =
     "require:\n"
-    "  target_in_image: {margin_px: 10}\n"
+    "  target_in_image: {margin: 0.02}\n"
     "  max_norm: {initial.velocity_ned: 1.0}\n";
 
 /// The sampled start of a run: position, Euler angles and velocity (three numbers each).
@@ -496,7 +496,7 @@ TEST(SweepRequire, AcceptedSamplesSatisfyTheConstraintsByAnIndependentProjection
 TEST(SweepRequire, LevelTargetInImageAlsoNeedsTheLevelCamerasView) {
   const Sweep tilted = Parse(std::string(kRequireRandom) + kRequire);
   const Sweep s = Parse(std::string(kRequireRandom) +
-                        "require:\n  target_in_image: {margin_px: 10, level: true}\n"
+                        "require:\n  target_in_image: {margin: 0.02, level: true}\n"
                         "  max_norm: {initial.velocity_ned: 1.0}\n");
   int differ = 0;
   for (size_t k = 0; k < 40; ++k) {
@@ -510,9 +510,9 @@ TEST(SweepRequire, LevelTargetInImageAlsoNeedsTheLevelCamerasView) {
   }
   EXPECT_GT(differ, 0);  // the two requirements accept different draws for some samples
   const std::string r = std::string(kRequireRandom);
-  ExpectMentions(ErrorOf(r + "require: {target_in_image: {margin_px: 1, level: yes please}}\n"),
+  ExpectMentions(ErrorOf(r + "require: {target_in_image: {margin: 0.01, level: yes please}}\n"),
                  {"test.yaml:", "require 'target_in_image'", "level: expected true or false"});
-  ExpectMentions(ErrorOf(r + "require: {target_in_image: {margin_px: 1, tilt: 0}}\n"),
+  ExpectMentions(ErrorOf(r + "require: {target_in_image: {margin: 0.01, tilt: 0}}\n"),
                  {"test.yaml:", "require 'target_in_image'", "level: true|false"});
 }
 
@@ -557,30 +557,32 @@ TEST(SweepRequire, AttemptZeroIsTheDrawWithoutRequireAndResultsAreDeterministic)
 
 TEST(SweepRequire, BadRequirementsAreLocated) {
   const std::string r = "random: {initial.velocity_ned: [{uniform: [-1, 1]}, 0, 0]}\ncount: 2\n";
-  ExpectMentions(ErrorOf(r + "require: {in_image: {margin_px: 1}}\n"),
+  ExpectMentions(ErrorOf(r + "require: {in_image: {margin: 0.01}}\n"),
                  {"test.yaml:4", "unknown require key 'in_image'", "target_in_image", "max_norm"});
-  ExpectMentions(ErrorOf(r + "require: {target_in_image: {margin_px: -1}}\n"),
-                 {"test.yaml:4", "require 'target_in_image'", "margin_px", ">= 0"});
-  ExpectMentions(ErrorOf(r + "require: {target_in_image: {margin: 1}}\n"),
-                 {"test.yaml:4", "require 'target_in_image'", "{margin_px: M}"});
+  ExpectMentions(ErrorOf(r + "require: {target_in_image: {margin: -1}}\n"),
+                 {"test.yaml:4", "require 'target_in_image'", "margin", ">= 0"});
+  ExpectMentions(ErrorOf(r + "require: {target_in_image: {border: 1}}\n"),
+                 {"test.yaml:4", "require 'target_in_image'", "{margin: M}"});
+  ExpectMentions(ErrorOf(r + "require: {target_in_image: {margin_px: 10}}\n"),
+                 {"test.yaml:4", "margin_px was replaced by margin", "normalised image units"});
   ExpectMentions(ErrorOf(r + "require:\n  max_norm: {initial.position_ned: 1}\n"),
                  {"test.yaml:5", "require 'max_norm' key 'initial.position_ned'", "random"});
   ExpectMentions(ErrorOf(r + "require: {max_norm: {initial.velocity_ned: big}}\n"),
                  {"test.yaml:4", "key 'initial.velocity_ned'", "a number >= 0"});
   ExpectMentions(ErrorOf(r + "require: []\n"), {"test.yaml:4", "key 'require'", "mapping"});
-  ExpectMentions(ErrorOf("require: {target_in_image: {margin_px: 1}}\n"),
+  ExpectMentions(ErrorOf("require: {target_in_image: {margin: 0.01}}\n"),
                  {"key 'require'", "random"});
   ExpectMentions(ErrorOf("random: {observer.init: {choice: [zero, first_measurement]}}\ncount: 1\n"
                          "require: {max_norm: {observer.init: 1}}\n"),
                  {"test.yaml:4", "key 'observer.init'", "not a number"});
   // A requirement that no draw meets: the file, the line and the requirement after the limit.
   ExpectMentions(ErrorOf("random: {initial.position_ned: [{uniform: [40, 50]}, 0, -3]}\ncount: 1\n"
-                         "require:\n  target_in_image: {margin_px: 10}\n"),
+                         "require:\n  target_in_image: {margin: 0.02}\n"),
                  {"test.yaml:5", "require 'target_in_image'", "random sample 0", "10000 attempts"});
   // A scenario error while evaluating a requirement names the sweep key.
   ExpectMentions(ErrorOf("set: {camera.widht: 240}\n"
                          "random: {initial.position_ned: [{uniform: [-0.1, 0.1]}, 0, -3]}\n"
-                         "count: 1\nrequire: {target_in_image: {margin_px: 10}}\n"),
+                         "count: 1\nrequire: {target_in_image: {margin: 0.02}}\n"),
                  {"test.yaml:2", "set key 'camera.widht'", "random sample 0", "unknown key"});
 }
 
