@@ -17,6 +17,7 @@
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <set>
 #include <stdexcept>
 #include <thread>
@@ -24,6 +25,7 @@
 #include "batch/summary.hpp"
 #include "batch/sweep.hpp"
 #include "batch/worker.hpp"
+#include "io/folder_lock.hpp"
 
 namespace ibvs::batch {
 namespace {
@@ -104,6 +106,11 @@ class Progress {
   }
   void End() {
     if (tty_) std::fputc('\n', stderr);
+  }
+  /// A line of its own between progress lines.
+  void Note(const std::string& text) {
+    std::fprintf(stderr, "%sibvs batch: %s\n", tty_ ? "\r\033[K" : "", text.c_str());
+    std::fflush(stderr);
   }
 
  private:
@@ -418,8 +425,18 @@ std::string CompletedMetrics(const fs::path& run_dir) {
   return ReadFile(m);
 }
 
-/// Writes DIR/batch.json, or checks that an existing one describes the same sweep and shard.
+/// Writes DIR/batch.json, or checks that an existing one describes the same sweep and shard —
+/// under DIR's lock, so that of two batches starting together on one folder the second sees the
+/// first one's manifest (batch.hpp, "Concurrent batches").
 void CheckOrWriteManifest(const fs::path& dir, const std::string& manifest) {
+  LockHolder holder;
+  std::optional<FolderLock> lock = FolderLock::TryAcquire(dir, &holder);
+  if (!lock) {
+    std::fprintf(stderr, "ibvs batch: waiting for the lock of '%s' (held by %s)\n",
+                 dir.string().c_str(), holder.Describe().c_str());
+    lock = FolderLock::Acquire(dir);
+    if (!lock) throw std::runtime_error("interrupted while waiting for '" + dir.string() + "'");
+  }
   const fs::path path = dir / "batch.json";
   std::error_code ec;
   if (fs::exists(path, ec)) {
@@ -433,6 +450,26 @@ void CheckOrWriteManifest(const fs::path& dir, const std::string& manifest) {
     return;
   }
   WriteFileAtomically(path, manifest);
+}
+
+/// What claiming a run's folder found.
+enum class Claim {
+  kClaimed,   ///< this batch holds the run's lock: it writes the run
+  kComplete,  ///< the run is complete (another process finished it): nothing to do
+  kHeld,      ///< another process writes it (or a signal interrupted the wait)
+};
+
+/// Claims `run_dir` for this batch — waiting for its lock when `wait` — and checks that it is
+/// still to run; the lock goes to `*lock` (kClaimed), the holder to `*holder` (kHeld, no wait).
+/// Throws when the folder or its lock file cannot be created.
+Claim ClaimRun(const fs::path& run_dir, bool wait, FolderLock* lock, LockHolder* holder) {
+  fs::create_directories(run_dir);
+  std::optional<FolderLock> l =
+      wait ? FolderLock::Acquire(run_dir) : FolderLock::TryAcquire(run_dir, holder);
+  if (!l) return Claim::kHeld;
+  if (!CompletedMetrics(run_dir).empty()) return Claim::kComplete;
+  *lock = std::move(*l);
+  return Claim::kClaimed;
 }
 
 double ChildrenCpuSeconds() {
@@ -529,9 +566,15 @@ int RunBatchCommand(const BatchOptions& options) {
           : "",
       skipped, queue.size(), jobs);
 
-  // ---- Run them, at most `jobs` at a time ----
+  // ---- Run them, at most `jobs` at a time, each under its claim (batch.hpp) ----
   StopSignals stop_signals;
   Progress progress(static_cast<int>(selected.size()));
+  // The claims of the runs being written here (released when they end; declared before the
+  // executor, so that they outlive its processes), and the runs another process was writing
+  // when this batch came to them (taken over when their writer lets go).
+  std::map<size_t, FolderLock> claims;
+  std::vector<std::pair<size_t, LockHolder>> deferred;
+  int by_others = 0;  // runs found complete after another process wrote them
   std::unique_ptr<Executor> executor;
   if (options.process_per_run) {
     executor = std::make_unique<ProcessPerRun>(exe);
@@ -546,23 +589,60 @@ int RunBatchCommand(const BatchOptions& options) {
   auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - tr).count(); };
   auto log_of = [&](size_t i) { return (runs_dir / selected[i]->id / "ibvs.log").string(); };
   bool report = !queue.empty();
-  while ((next < queue.size() || executor->busy() > 0) && g_stop_signal == 0) {
-    while (next < queue.size() && executor->busy() < jobs && g_stop_signal == 0) {
-      const size_t i = queue[next++];
-      const fs::path run_dir = runs_dir / selected[i]->id;
-      std::error_code ec;
-      fs::create_directories(run_dir, ec);
-      std::string error;
-      if (ec) {
-        failures[i] = "cannot create " + run_dir.string() + ": " + ec.message();
-      } else if (!executor->Start(
-                     i, {sweep.base_scenario, selected[i]->overrides, run_dir.string(), log_of(i)},
-                     &error)) {
-        failures[i] = error;
-      } else {
+  // Claims run i and starts it; false when another process holds it (`holder`, no wait).
+  auto claim_and_start = [&](size_t i, bool wait, LockHolder* holder) {
+    const fs::path run_dir = runs_dir / selected[i]->id;
+    FolderLock lock;
+    std::string error;
+    try {
+      const Claim c = ClaimRun(run_dir, wait, &lock, holder);
+      if (c == Claim::kHeld) return false;
+      if (c == Claim::kComplete) ++by_others;
+      if (c == Claim::kClaimed &&
+          executor->Start(
+              i, {sweep.base_scenario, selected[i]->overrides, run_dir.string(), log_of(i)},
+              &error)) {
+        claims.emplace(i, std::move(lock));
+        return true;
+      }
+    } catch (const std::exception& e) {
+      error = "cannot claim " + run_dir.string() + ": " + e.what();
+    }
+    if (!error.empty()) failures[i] = error;
+    ++done;
+    report = true;
+    return true;
+  };
+  // A deferred run whose writer let go is claimed (or found complete); with `wait`, when none
+  // is free, waits for the first. False when none was taken (or a signal ended the wait).
+  auto take_over_deferred = [&](bool wait) {
+    for (auto it = deferred.begin(); it != deferred.end(); ++it) {
+      if (claim_and_start(it->first, false, &it->second)) {
+        deferred.erase(it);
+        return true;
+      }
+    }
+    if (!wait || deferred.empty()) return false;
+    progress.Note("waiting for run " + selected[deferred.front().first]->id +
+                  ", being written by another process (" + deferred.front().second.Describe() +
+                  ")");
+    if (!claim_and_start(deferred.front().first, true, nullptr)) return false;
+    deferred.erase(deferred.begin());
+    return true;
+  };
+  while ((next < queue.size() || !deferred.empty() || executor->busy() > 0) && g_stop_signal == 0) {
+    while (executor->busy() < jobs && g_stop_signal == 0) {
+      if (next < queue.size()) {
+        const size_t i = queue[next++];
+        LockHolder holder;
+        if (!claim_and_start(i, false, &holder)) {
+          progress.Note("run " + selected[i]->id + " is being written by another process (" +
+                        holder.Describe() + "); this batch leaves it to it");
+          deferred.emplace_back(i, holder);
+        }
         continue;
       }
-      ++done;
+      if (!take_over_deferred(executor->busy() == 0)) break;
     }
     if (report) {
       progress.Update(done, static_cast<int>(failures.size()), executor->busy(), finished_here,
@@ -580,6 +660,7 @@ int RunBatchCommand(const BatchOptions& options) {
     ++done;
     ++finished_here;
     const size_t i = ended.run;
+    claims.erase(i);  // its process is done with the folder
     if (!ended.failure.empty()) {
       failures[i] = ended.failure + ", see " + log_of(i);
     } else if (CompletedMetrics(runs_dir / selected[i]->id).empty()) {
@@ -638,10 +719,12 @@ int RunBatchCommand(const BatchOptions& options) {
   const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
   const double cpu = ChildrenCpuSeconds() - cpu0;
   const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
+  const std::string others =
+      by_others > 0 ? ", " + std::to_string(by_others) + " written by another process" : "";
   std::fprintf(stderr,
-               "ibvs batch: %zu runs (%d ran, %d skipped), %zu failed; %.2f s wall, %.1f runs/min, "
-               "runs' CPU %.2f s (%.0f %% of %u cores)\n",
-               selected.size(), finished_here, skipped, failures.size(), wall,
+               "ibvs batch: %zu runs (%d ran, %d skipped%s), %zu failed; %.2f s wall, %.1f "
+               "runs/min, runs' CPU %.2f s (%.0f %% of %u cores)\n",
+               selected.size(), finished_here, skipped, others.c_str(), failures.size(), wall,
                finished_here > 0 ? 60.0 * finished_here / elapsed() : 0.0, cpu,
                100.0 * cpu / std::max(elapsed(), 1e-9) / cores, cores);
   // Outcomes of the runs (metrics.json `outcome`; empty: none recorded), in summary.csv order.

@@ -18,6 +18,23 @@
 // (re)started, which clears its folder.
 // A rerun must use the same sweep and shard as the manifest in DIR (else exit 2).
 // Shards: --shard i/n runs the runs with index % n == i; merge combines shard folders.
+//
+// Concurrent batches (one writer per run folder, io/folder_lock.hpp): before a run starts, the
+// batch claims its folder by taking the flock of runs/<id>/.ibvs.lock, and holds it until the
+// run's process is done; the process it starts (`ibvs worker`, `ibvs run`) writes under its
+// parent's claim. A run whose folder another process holds is left to it; once this batch has
+// nothing else to do it waits for that lock, then finds the run complete (counted "written by
+// another process") or, when its writer failed or died, runs it itself. So two batches started
+// on one folder share its runs — each run written once — and both end with the same complete
+// summary.csv and exit code; a third joining later only skips. Why a claim per run and not one
+// lock per folder: a folder-wide lock would turn the second batch away (or make it wait for the
+// whole first batch) although it could take half of the work; the run folder is also what
+// `ibvs run --out` locks, so a hand-started run and a batch never write one run together. The
+// batch folder's own lock (DIR/.ibvs.lock) is only held while batch.json is checked or
+// written. Shards are unaffected: each shard has its own folder (the manifest pins the shard;
+// scripts/slurm/README.md), and runs of different shards are different folders anyway. The
+// lock files are removed when their holder is done; a killed batch leaves its lock files
+// behind, unlocked, and the next writer takes them over (flock dies with its holder).
 // The children get PR_SET_PDEATHSIG = SIGKILL, so killing the batch kills its runs; SIGINT or
 // SIGTERM stop the runs, leave the summary unwritten and exit 130. A worker that dies during a
 // run fails that run only (reported with the signal; resumable like any failed run).

@@ -1,8 +1,8 @@
-# ibvs_io: writing run outputs (files only): the atomic output folder, CSV rows with fixed
-# formatting, PNG frames and video — the last two through the media module below, which the
-# library loads on first use (media.hpp) so that processes writing no images never load
-# OpenCV's codec libraries.
-add_library(ibvs_io output_dir.cpp csv_row.cpp frame_sink.cpp media.cpp)
+# ibvs_io: writing run outputs (files only): the atomic output folder and its lock, CSV rows
+# with fixed formatting, PNG frames and video — the last two through the media module below,
+# which the library loads on first use (media.hpp) so that processes writing no images never
+# load OpenCV's codec libraries.
+add_library(ibvs_io output_dir.cpp folder_lock.cpp csv_row.cpp frame_sink.cpp media.cpp)
 target_link_libraries(ibvs_io PUBLIC ${IBVS_OPENCV_LIBS} PRIVATE ${CMAKE_DL_LIBS})
 target_include_directories(ibvs_io SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 

@@ -20,6 +20,12 @@ OutputDir::OutputDir(const std::string& dir) : dir_(dir) {
     throw OutputError("cannot create output folder '" + dir +
                       "': " + (ec ? ec.message() : "not a directory"));
   }
+  // One writer per folder: before anything in it is touched.
+  try {
+    lock_ = FolderLock::ForWriter(dir_);
+  } catch (const FolderLockError& e) {
+    throw OutputError(e.what());
+  }
   // Remove an earlier run's outputs (metrics.json first: the folder stops looking complete).
   for (const std::string& name : OutputNames()) {
     fs::remove_all(dir_ / name, ec);

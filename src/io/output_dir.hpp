@@ -1,8 +1,10 @@
 // A run's output folder, written so that an interrupted run never leaves files that look
 // complete: every file is first written under a temporary name ("x.partial.ext") and renamed
 // into place by Commit(); metrics.json is renamed last, so its presence marks a finished run.
-// Opening the folder removes the outputs of an earlier run and checks that it is writable,
-// before anything is simulated.
+// Opening the folder takes its lock (io/folder_lock.hpp: one writer per folder; a second
+// concurrent writer gets an OutputError naming the holder's pid and host), removes the outputs
+// of an earlier run and checks that it is writable, before anything is simulated. The lock is
+// held until the OutputDir is destroyed; its file, DIR/.ibvs.lock, is then removed.
 #pragma once
 
 #include <filesystem>
@@ -10,6 +12,8 @@
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include "io/folder_lock.hpp"
 
 namespace ibvs {
 
@@ -19,7 +23,8 @@ struct OutputError : std::runtime_error {
 
 class OutputDir {
  public:
-  /// Creates `dir` (and parents); throws OutputError with the path and the reason.
+  /// Creates `dir` (and parents) and locks it; throws OutputError with the path and the reason
+  /// (for a folder that another process writes: its pid and host).
   explicit OutputDir(const std::string& dir);
   /// Opens `name` for writing under its temporary name.
   std::ofstream Open(const std::string& name);
@@ -39,6 +44,7 @@ class OutputDir {
  private:
   std::filesystem::path Partial(const std::string& name) const;
   std::filesystem::path dir_;
+  FolderLock lock_;
   std::vector<std::string> pending_;
 };
 
