@@ -51,6 +51,11 @@ void CheckGoldenValue(const std::string& file, const std::string& label, const R
 
 }  // namespace
 
+std::string RepositoryPath(const std::string& path) {
+  const std::filesystem::path p(path);
+  return p.is_absolute() ? path : (std::filesystem::path(IBVS_SOURCE_DIR) / p).string();
+}
+
 GoldenFile LoadGoldenFile(const std::string& path) {
   GoldenFile f;
   f.path = path;
@@ -141,7 +146,7 @@ namespace {
 /// Sweep goldens: run the batch, then check every run's summary.csv columns.
 RegressionOutcome RunSweepRegression(GoldenFile& f, const std::string& out_dir, bool update) {
   batch::BatchOptions bo;
-  bo.sweep_path = std::string(IBVS_SOURCE_DIR) + "/" + f.sweep;
+  bo.sweep_path = RepositoryPath(f.sweep);
   bo.out_dir = out_dir;
   std::filesystem::remove_all(out_dir);  // a fresh batch, not a resumed one
   if (batch::RunBatchCommand(bo) != 0) {
@@ -231,8 +236,7 @@ RegressionOutcome RunRegression(const std::string& golden_path, const std::strin
   // Run the scenario.
   RunOptions opt;
   opt.out_dir = out_dir;
-  const RunResult run = RunScenario(
-      LoadScenarioFile(std::string(IBVS_SOURCE_DIR) + "/" + f.scenario, f.overrides), opt);
+  const RunResult run = RunScenario(LoadScenarioFile(RepositoryPath(f.scenario), f.overrides), opt);
   const Json metrics = Json::parse(run.metrics_json);
   for (const auto& [key, rule] : f.checks) {
     (void)rule;

@@ -5,7 +5,8 @@
 //
 // Golden file (JSON):
 //   { "description": "...",
-//     "scenario": "scenarios/thesis/nmpc.yaml",          // relative to the repository root
+//     "scenario": "scenarios/thesis/nmpc.yaml",          // relative to the repository root,
+//                                                         // or an absolute path
 //     "overrides": ["camera.width=700", ...],
 //     "tolerances": "../tolerances.json",                 // relative to this file
 //     "checks": {                                          // metric → rule
@@ -34,8 +35,8 @@ namespace ibvs::regress {
 /// A golden file, parsed and validated.
 struct GoldenFile {
   std::string path;
-  std::string scenario;  ///< repository-relative scenario, or "" for a sweep golden
-  std::string sweep;     ///< repository-relative sweep file, or ""
+  std::string scenario;  ///< scenario as written (RepositoryPath), or "" for a sweep golden
+  std::string sweep;     ///< sweep file as written (RepositoryPath), or ""
   std::vector<std::string> overrides;
   std::string tolerance_file;  ///< resolved path ("" when no check uses a tolerance)
   ToleranceTable tolerances;
@@ -43,6 +44,10 @@ struct GoldenFile {
   Json golden;  ///< scenario: {metric → value}; sweep: {run id → {column → value}}
   Json raw;     ///< the file as read (rewritten with new goldens by --update)
 };
+
+/// A golden file's "scenario" or "sweep" path as a file name: an absolute path as it is, a
+/// relative one from the repository root (IBVS_SOURCE_DIR).
+std::string RepositoryPath(const std::string& path);
 
 /// Reads and validates a golden file and the tolerance file it names (GoldenError naming the
 /// file, the key and the expectation). Recorded golden values are type-checked where present.

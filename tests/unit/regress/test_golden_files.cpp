@@ -216,5 +216,24 @@ TEST_F(BadGoldenFile, MissingGoldenValueStopsBeforeRunning) {
   EXPECT_FALSE(fs::exists(dir_ / "run"));  // nothing ran
 }
 
+// "scenario" (and "sweep") relative to the repository root, or absolute: an absolute path is
+// used as it is, not joined to the root.
+TEST_F(BadGoldenFile, AnAbsoluteScenarioPathIsUsedAsItIs) {
+  EXPECT_EQ(RepositoryPath("/data/s.yaml"), "/data/s.yaml");
+  EXPECT_EQ(RepositoryPath("scenarios/thesis/nmpc.yaml"),
+            std::string(IBVS_SOURCE_DIR) + "/scenarios/thesis/nmpc.yaml");
+  // A scenario outside the repository, named by its absolute path, runs (0.1 s at 240 px).
+  const fs::path scenario = fs::absolute(dir_ / "tiny.yaml");
+  ASSERT_TRUE(scenario.is_absolute());
+  std::ofstream(scenario) << "name: tiny\nduration_s: 0.1\n"
+                             "camera: {width: 240, height: 240, pixel_size_m: 1.63333e-5}\n";
+  ASSERT_EQ(LoadError(R"({"scenario": ")" + scenario.string() + R"(",
+    "checks": {"status": {"equals": "completed"}}})"),
+            "");
+  const RegressionOutcome r = RunRegression(path_, (dir_ / "run").string(), /*update=*/false);
+  EXPECT_TRUE(r.passed) << r.report;
+  EXPECT_TRUE(fs::exists(dir_ / "run/metrics.json"));
+}
+
 }  // namespace
 }  // namespace ibvs::regress
