@@ -2,10 +2,10 @@
 //
 //   norm = max_k ‖(u_k, n_k)‖∞, pixel offsets of the target points from the image centre
 //   SF   = −q (norm/boundary)^p · ln((boundary − norm)/boundary) + 1                     (3.28)
+//   φ_max,new = φ_max,initial / SF,  θ_max,new = θ_max,initial / SF                        (3.27)
 // The boundary is a parameter in normalised image units (pixels / fx, common/camera_model.hpp)
 // so that it means the same at any resolution with the same field of view; the thesis's
 // 1400 px of the 2800-px image (fx = 2000 px) is 0.7, the border of the §3.8.1 camera.
-//   φ_max,new = φ_max,initial / SF,  θ_max,new = θ_max,initial / SF                        (3.27)
 // The thesis's (3.29) uses p = 10, q = 5 for boundary = 1400 px, derived from the design points
 // SF(1000 px) = 1.2 and SF(1200 px) = 3 (those rounded values give 1.217 and 3.083; the exact
 // solution is p ≈ 10.21, q ≈ 4.96 — see SolveFovShapeParameters and its test).
