@@ -112,7 +112,7 @@ function(ibvs_add_test name)
     set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES "${script}")
   endif()
 endfunction()
-# ibvs_add_benchmark(NAME SOURCES ... LIBS ...): built with the suite, run by hand (README "Benchmarks").
+# ibvs_add_benchmark(NAME SOURCES ... LIBS ...): built with the suite, run by hand (tests/bench/README.md).
 function(ibvs_add_benchmark name)
   cmake_parse_arguments(B "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${B_SOURCES})

@@ -1,7 +1,7 @@
 # Moving target (issue 17): the thesis/empc.yaml set-up (explicit MPC + yaw law, §3.8.4) at
 # 700 x 700 px (same FOV), started above the board, over a board that drives a circle of
 # radius 2 m at 0.5 m/s from t = 0; its centripetal acceleration (0.125 m/s²) is not in the
-# controller's model, and its estimate is fed forward (README "Moving targets").
+# controller's model, and its estimate is fed forward (scenarios/moving/README.md).
 name: moving_empc_circle
 duration_s: 40
 seed: 1
@@ -12,7 +12,7 @@ target:
 controller:
   type: empc
   z_star_m: 1
-  disturbance_feedforward: {enabled: true}   # the board's acceleration, estimated (README "Moving targets")
+  disturbance_feedforward: {enabled: true}   # the board's acceleration, estimated (scenarios/moving/README.md)
   empc:
     prediction_step_s: 0.5
     horizon_steps: 10

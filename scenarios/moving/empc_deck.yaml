@@ -1,6 +1,6 @@
 # Moving target (issue 17): the thesis/empc.yaml set-up (explicit MPC + yaw law, §3.8.4) at
 # 700 x 700 px (same FOV), started above the board, on the heaving, rolling and pitching deck
-# of nmpc_deck.yaml (README "Moving targets"). No landing yet.
+# of nmpc_deck.yaml (scenarios/moving/README.md). No landing yet.
 name: moving_empc_deck
 duration_s: 30
 seed: 1
@@ -16,7 +16,7 @@ target:
 controller:
   type: empc
   z_star_m: 1
-  disturbance_feedforward: {enabled: true}   # the board's acceleration, estimated (README "Moving targets")
+  disturbance_feedforward: {enabled: true}   # the board's acceleration, estimated (scenarios/moving/README.md)
   empc:
     prediction_step_s: 0.5
     horizon_steps: 10

@@ -1,6 +1,6 @@
 # Moving target (issue 17): the thesis/empc.yaml set-up (explicit MPC + yaw law, §3.8.4) at
 # 700 x 700 px (same FOV), started above the board, on the heaving, rolling and pitching deck
-# of nmpc_deck.yaml, and the landing of nmpc_deck_landing.yaml (README "Moving targets").
+# of nmpc_deck.yaml, and the landing of nmpc_deck_landing.yaml (scenarios/moving/README.md).
 name: moving_empc_deck_landing
 duration_s: 30
 seed: 1
@@ -16,7 +16,7 @@ target:
 controller:
   type: empc
   z_star_m: 1
-  disturbance_feedforward:   # the board's acceleration, estimated (README "Moving targets"), and the
+  disturbance_feedforward:   # the board's acceleration, estimated (scenarios/moving/README.md), and the
     enabled: true            # turbulence's, also while landing (blind below 0.45 m: from the
     during_landing: true     # optical-flow sensor there)
   termination_weighted_error: 0.1   # (3.19) with controller.nmpc.q_diag, as nmpc_deck_landing

@@ -1,7 +1,7 @@
 # Moving target (issue 17): the thesis/empc.yaml set-up (explicit MPC + yaw law, §3.8.4) at
 # 700 x 700 px (same FOV), started above the board, over a board that drives along n1 at
 # 0.5 m/s from t = 0. The EMPC's velocity state is the relative one, the velocity the
-# high-gain observer estimates for a board at constant velocity (README "Moving targets").
+# high-gain observer estimates for a board at constant velocity (scenarios/moving/README.md).
 name: moving_empc_line
 duration_s: 30
 seed: 1
@@ -12,7 +12,7 @@ target:
 controller:
   type: empc
   z_star_m: 1
-  disturbance_feedforward: {enabled: true}   # the board's acceleration, estimated (README "Moving targets")
+  disturbance_feedforward: {enabled: true}   # the board's acceleration, estimated (scenarios/moving/README.md)
   empc:
     prediction_step_s: 0.5
     horizon_steps: 10

@@ -1,7 +1,7 @@
 # Moving target (issue 17): the thesis/empc.yaml set-up (explicit MPC + yaw law, §3.8.4) at
 # 700 x 700 px (same FOV), started above the board, over a board that wanders: its horizontal
 # velocity is an Ornstein-Uhlenbeck process (0.3 m/s per axis, correlation time 5 s), as in
-# nmpc_random_walk.yaml (README "Moving targets").
+# nmpc_random_walk.yaml (scenarios/moving/README.md).
 name: moving_empc_random_walk
 duration_s: 40
 seed: 1
@@ -12,7 +12,7 @@ target:
 controller:
   type: empc
   z_star_m: 1
-  disturbance_feedforward: {enabled: true}   # the board's acceleration, estimated (README "Moving targets")
+  disturbance_feedforward: {enabled: true}   # the board's acceleration, estimated (scenarios/moving/README.md)
   empc:
     prediction_step_s: 0.5
     horizon_steps: 10

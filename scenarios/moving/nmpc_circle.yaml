@@ -3,7 +3,7 @@
 # that drives a circle of radius 2 m at 0.5 m/s from t = 0. The NMPC and the observer are the
 # thesis's: the features are relative to the board. The board's centripetal acceleration
 # (0.125 m/s²) is not in their model; its estimate is fed forward (controller.
-# disturbance_feedforward; without it a steady lag of 3.3 cm remains, README "Moving targets").
+# disturbance_feedforward; without it a steady lag of 3.3 cm remains, scenarios/moving/README.md).
 # Keys not listed keep their defaults (`build/ibvs resolve FILE` prints every key).
 name: moving_nmpc_circle
 duration_s: 40
@@ -22,7 +22,7 @@ target:
 controller:
   type: nmpc
   z_star_m: 1
-  disturbance_feedforward: {enabled: true}   # the board's acceleration, estimated (README "Moving targets")
+  disturbance_feedforward: {enabled: true}   # the board's acceleration, estimated (scenarios/moving/README.md)
   nmpc:
     Np: 10
     Nc: 1

@@ -2,7 +2,7 @@
 # above the board (the thesis start loses it: the 0.1-rad NMPC cannot catch up), over a board
 # on a heaving, rolling and pitching deck. The features of the tilted board are those of the
 # level virtual image of a tilted plane: the NMPC regulates the vehicle above the board's
-# centroid at the height its image area gives (README "Moving targets"). The deck rides
+# centroid at the height its image area gives (scenarios/moving/README.md). The deck rides
 # 0.5 m above the ground. No landing yet.
 # Keys not listed keep their defaults (`build/ibvs resolve FILE` prints every key).
 name: moving_nmpc_deck
@@ -27,7 +27,7 @@ target:
 controller:
   type: nmpc
   z_star_m: 1
-  disturbance_feedforward: {enabled: true}   # the board's acceleration, estimated (README "Moving targets")
+  disturbance_feedforward: {enabled: true}   # the board's acceleration, estimated (scenarios/moving/README.md)
   nmpc:
     Np: 10
     Nc: 1

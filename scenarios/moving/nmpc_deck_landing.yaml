@@ -2,7 +2,7 @@
 # above the board (the thesis start loses it: the 0.1-rad NMPC cannot catch up), over a board
 # on a heaving, rolling and pitching deck. The features of the tilted board are those of the
 # level virtual image of a tilted plane: the NMPC regulates the vehicle above the board's
-# centroid at the height its image area gives (README "Moving targets"). The deck rides
+# centroid at the height its image area gives (scenarios/moving/README.md). The deck rides
 # 0.5 m above the ground. Landing (§4.4.1): once the weighted error (3.19) is below 0.1, the
 # landing law descends at 0.3 m/s relative to the deck (the observer's velocity is relative)
 # and cuts the motors 2.5 cm above it (the COG rests 2 cm above it; the default 5 cm adds a
@@ -32,7 +32,7 @@ target:
 controller:
   type: nmpc
   z_star_m: 1
-  disturbance_feedforward:   # the board's acceleration, estimated (README "Moving targets"), and the
+  disturbance_feedforward:   # the board's acceleration, estimated (scenarios/moving/README.md), and the
     enabled: true            # turbulence's, also while landing (blind below 0.45 m: from the
     during_landing: true     # optical-flow sensor there)
   termination_weighted_error: 0.1

@@ -2,7 +2,7 @@
 # above the board (the thesis start loses it: the 0.1-rad NMPC cannot catch up), over a board
 # that drives along n1 at 0.5 m/s from t = 0. The NMPC and the observer are the thesis's: the
 # features are relative to the board, and for a board at constant velocity the high-gain
-# observer's velocity is the relative one (README "Moving targets").
+# observer's velocity is the relative one (scenarios/moving/README.md).
 # Keys not listed keep their defaults (`build/ibvs resolve FILE` prints every key).
 name: moving_nmpc_line
 duration_s: 30
@@ -21,7 +21,7 @@ target:
 controller:
   type: nmpc
   z_star_m: 1
-  disturbance_feedforward: {enabled: true}   # the board's acceleration, estimated (README "Moving targets")
+  disturbance_feedforward: {enabled: true}   # the board's acceleration, estimated (scenarios/moving/README.md)
   nmpc:
     Np: 10
     Nc: 1

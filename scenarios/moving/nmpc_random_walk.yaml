@@ -2,7 +2,7 @@
 # above the board (the thesis start loses it: the 0.1-rad NMPC cannot catch up), over a board
 # that wanders: its horizontal velocity is an Ornstein-Uhlenbeck process (0.3 m/s per axis,
 # correlation time 5 s). The board's acceleration is not in the controller's model; its
-# estimate is fed forward (controller.disturbance_feedforward, README "Moving targets").
+# estimate is fed forward (controller.disturbance_feedforward, scenarios/moving/README.md).
 # Keys not listed keep their defaults (`build/ibvs resolve FILE` prints every key).
 name: moving_nmpc_random_walk
 duration_s: 40
@@ -21,7 +21,7 @@ target:
 controller:
   type: nmpc
   z_star_m: 1
-  disturbance_feedforward: {enabled: true}   # the board's acceleration, estimated (README "Moving targets")
+  disturbance_feedforward: {enabled: true}   # the board's acceleration, estimated (scenarios/moving/README.md)
   nmpc:
     Np: 10
     Nc: 1

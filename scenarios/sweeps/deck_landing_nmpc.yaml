@@ -2,7 +2,7 @@
 # 0.2 m at 0.2 Hz, rolls 5 deg at 0.1 Hz and pitches 2 deg, 0.5 m above the ground) from 100
 # random starts above it, in Dryden turbulence with quadratic drag; the seed (one per run)
 # changes the turbulence. The issue's goal: lateral touchdown error <= 10 cm and relative
-# vertical speed <= 0.5 m/s in >= 95 % of the runs (README "Moving targets": the numbers, and
+# vertical speed <= 0.5 m/s in >= 95 % of the runs (scenarios/moving/README.md: the numbers, and
 # scripts/deck_landing_report.py, which checks them).
 name: deck_landing_nmpc
 base: ../moving/nmpc_deck_landing.yaml

@@ -1,8 +1,7 @@
 # Monte Carlo robustness study: the perception-aware NMPC with move blocking (Nc 2 x 5 stages of
 # thesis/nmpc_visibility_blocked.yaml) and the terminal row's slack weighted 4x the stage rows'
 # (controller.nmpc.visibility.terminal_penalty_scale: no climbing flyaway), the starts,
-# turbulence and settings of robustness_nmpc.yaml (paired; see there). README "Perception-aware
-# NMPC": 100/100 on --shard 0/10, 99/100 on --shard 1/10.
+# turbulence and settings of robustness_nmpc.yaml (paired; see there). scenarios/sweeps/robustness/visibility/README.md: 100/100 on --shard 0/10, 99/100 on --shard 1/10.
 name: robustness_nmpc_visibility_blocked
 base: ../thesis/nmpc_visibility_blocked.yaml
 set:

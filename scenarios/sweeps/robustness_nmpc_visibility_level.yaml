@@ -2,7 +2,7 @@
 # over the starts whose whole board is in the start image and also in that of a LEVEL camera
 # at the start position (require target_in_image level: true). Of robustness_nmpc_visibility.yaml's starts, 23 %
 # see the board only thanks to their start tilt (up to 0.15 rad), and every failure of that
-# sweep is one of them (README "Perception-aware NMPC"); those samples are drawn again here.
+# sweep is one of them (scenarios/sweeps/robustness/visibility/README.md); those samples are drawn again here.
 name: robustness_nmpc_visibility_level
 base: ../thesis/nmpc_visibility.yaml
 set:

@@ -1,7 +1,7 @@
 # robustness_nmpc_visibility_level.yaml (the same starts, seeds and turbulence: paired) with
 # the offset-free prediction (controller.nmpc.disturbance): without it, the mean wind's drag
 # leaves 82 of the 1000 runs at rest 0.10 m (median) downwind of the goal, outside the settle
-# radius (README "Offset-free NMPC").
+# radius (scenarios/wind/README.md).
 name: robustness_nmpc_visibility_level_offset_free
 base: ../thesis/nmpc_visibility.yaml
 set:
@@ -10,7 +10,7 @@ set:
   drag: {enabled: true}
   controller:
     nmpc:
-      disturbance: {enabled: true}   # the offset-free prediction (README "Offset-free NMPC")
+      disturbance: {enabled: true}   # the offset-free prediction (scenarios/wind/README.md)
   wind:
     dryden: {enabled: true, altitude_m: 3, wind_speed_20ft_mps: 7.7}
 random:

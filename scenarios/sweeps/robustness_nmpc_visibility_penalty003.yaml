@@ -1,5 +1,5 @@
 # Monte Carlo robustness study: the perception-aware NMPC with a 30x weaker slack penalty (it gives
-# up the view rather than fly away; README "Perception-aware NMPC"), (controller.nmpc.visibility, 1-s
+# up the view rather than fly away; scenarios/sweeps/robustness/visibility/README.md), (controller.nmpc.visibility, 1-s
 # horizon, tilt limits 0.35 rad), the starts, turbulence and settings of robustness_nmpc.yaml
 # (paired; see there).
 name: robustness_nmpc_visibility_penalty003

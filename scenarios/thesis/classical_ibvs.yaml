@@ -2,7 +2,7 @@
 # law on the virtual-plane features through the interaction matrix of (2.28), with a velocity
 # loop on (3.2)) from the thesis start of §3.8.1, on rendered 2800x2800 images, with the
 # thesis's visibility means: the tilt the law may ask for is bounded at 0.1 rad, as the NMPC's
-# roll and pitch (thesis/nmpc.yaml). README "Results on the thesis scenarios" compares them.
+# roll and pitch (thesis/nmpc.yaml). scenarios/thesis/README.md compares them.
 # Keys not listed keep their defaults (`build/ibvs resolve FILE` prints every key).
 name: thesis_classical_ibvs
 duration_s: 20

@@ -1,7 +1,7 @@
 # Thesis §3.8.2 with the perception-aware NMPC (issue 16): the same set-up as thesis/nmpc.yaml,
 # but the target is kept in view by soft constraints on the predicted real-image position of
 # every disc centre (controller.nmpc.visibility), not by the tilt bounds, which are physical
-# limits here (0.35 rad). Measured at 700 x 700 (margin 60 px): README "Perception-aware NMPC".
+# limits here (0.35 rad). Measured at 700 x 700 (margin 60 px): scenarios/sweeps/robustness/visibility/README.md.
 # Keys not listed keep their defaults (`build/ibvs resolve FILE` prints every key).
 name: thesis_nmpc_visibility
 duration_s: 20
@@ -22,7 +22,7 @@ controller:
     Np: 10                   # a 1-s horizon: with 0.3 s (Np 10, 0.03 s) the plan from an edge
     Nc: 1                    # start tilts away from the target to keep it in view, and flies off
     prediction_step_s: 0.1   # 10 x 0.1 s: half the stage rows of 20 x 0.05 s, so the terminal
-                             # row weighs more (README "Perception-aware NMPC": the trade-off)
+                             # row weighs more (scenarios/sweeps/robustness/visibility/README.md: the trade-off)
     warm_start_shift: 0      # the 0.1-s stages do not move by a 0.03-s step: start from the plan
     q_diag: [10, 10, 10, 1, 1, 1, 1]
     r_diag: [0, 0, 0, 0]

@@ -25,7 +25,7 @@ controller:
     Nc: 2                    # start tilts away from the target to keep it in view, and flies off
     move_block_stages: 5     # input 0 on stages 0-4, input 1 on 5-9
     prediction_step_s: 0.1   # 10 x 0.1 s: half the stage rows of 20 x 0.05 s, so the terminal
-                             # row weighs more (README "Perception-aware NMPC": the trade-off)
+                             # row weighs more (scenarios/sweeps/robustness/visibility/README.md: the trade-off)
     warm_start_shift: 0      # the 0.1-s stages do not move by a 0.03-s step: start from the plan
     q_diag: [10, 10, 10, 1, 1, 1, 1]
     r_diag: [0, 0, 0, 0]

@@ -1,6 +1,5 @@
 # The Python module `ibvs` (pybind11 from Debian, for Debian's /usr/bin/python3, which has numpy):
-# build/python/ibvs.cpython-*.so, imported with PYTHONPATH=build/python (README "Your own
-# controller"). The static libraries it links are position-independent (CMakeLists.txt).
+# build/python/ibvs.cpython-*.so, imported with PYTHONPATH=build/python (src/python/README.md). The static libraries it links are position-independent (CMakeLists.txt).
 set(PYBIND11_FINDPYTHON ON)
 if(EXISTS /usr/bin/python3 AND NOT Python_EXECUTABLE)
   set(Python_EXECUTABLE /usr/bin/python3)

@@ -1,5 +1,5 @@
 # Regression gate: each golden file runs a (reduced-resolution) scenario through
-# `ibvs regress` and checks its metrics under named tolerances (README "Regression tests").
+# `ibvs regress` and checks its metrics under named tolerances (tests/regression/README.md).
 file(GLOB IBVS_GOLDEN_FILES ${CMAKE_CURRENT_SOURCE_DIR}/golden/*.json)
 foreach(golden ${IBVS_GOLDEN_FILES})
   get_filename_component(name ${golden} NAME_WE)

@@ -3,7 +3,7 @@
 # elements on its own: extraction success (frames lost), wrong point sets reported as found
 # (frames_wrong_points against log.csv tp1..tp4), the feature error against the ideal features
 # of each frame's pose, outcome, settle time, and the render time per frame (timing.csv /
-# metrics.json wall_time_breakdown_s.render over 667 frames). README "Scene realism".
+# metrics.json wall_time_breakdown_s.render over 667 frames). scenarios/sweeps/scene/README.md.
 #   build/ibvs batch scenarios/sweeps/scene/scene_elements_empc.yaml --out OUT --jobs 2
 name: scene_elements_empc
 base: ../../thesis/empc.yaml
