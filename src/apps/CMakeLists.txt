@@ -1,4 +1,4 @@
-# The `ibvs` command-line tool, built at build/ibvs (DESIGN.md §4).
+# The `ibvs` command-line tool, built at build/ibvs (contract: src/README.md, "CLI").
 add_executable(ibvs ibvs_main.cpp)
 target_link_libraries(ibvs PRIVATE ibvs_sim ibvs_regress ibvs_calibration ibvs_batch CLI11::CLI11)
 set_target_properties(ibvs PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# End-to-end checks of the `ibvs` CLI contract (DESIGN.md §4): exit codes, error messages,
-# output files, atomic writes, determinism. Usage: test_cli.sh IBVS_BINARY WORK_DIR
+# End-to-end checks of the `ibvs` CLI contract (src/README.md, "CLI" and "Output folder"): exit
+# codes, error messages, output files, atomic writes, determinism.
+# Usage: test_cli.sh IBVS_BINARY WORK_DIR
 set -uo pipefail
 IBVS="$1"
 WORK="$2"

@@ -1,5 +1,5 @@
 # The smoke sweep as a 4-task Slurm job array + merge on a single-node Slurm started by the
-# test (DESIGN.md §5); exit 77 = skipped (Slurm cannot be installed or started here).
+# test (scripts/slurm/README.md); exit 77 = skipped (Slurm cannot be installed or started here).
 add_test(NAME slurm
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_slurm.sh ${CMAKE_CURRENT_BINARY_DIR}/work
                  ${CMAKE_SOURCE_DIR}/scenarios/sweeps/smoke.yaml

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# The smoke sweep on a single-node Slurm (DESIGN.md §5): installs slurm-wlm and munge with
-# apt-get when missing (root only), starts munged (unless one answers), slurmctld and slurmd
+# The smoke sweep on a single-node Slurm (scripts/slurm/README.md): installs slurm-wlm and munge
+# with apt-get when missing (root only), starts munged (unless one answers), slurmctld and slurmd
 # with a private slurm.conf on private ports, submits the sweep with scripts/slurm/submit_sweep.sh
 # as a 4-task job array + dependent merge, checks that the merged summary.csv equals a local
 # batch's byte for byte, and stops the daemons it started by their PIDs.
