@@ -1,4 +1,4 @@
-// ibvs — command-line front end of the testbed (contract: DESIGN.md §4).
+// ibvs — command-line front end of the testbed (contract: src/README.md).
 //
 //   ibvs run [SCENARIO.yaml] [--out DIR] [--set key=value]... [--frames] [--video] [--overlay]
 //   ibvs resolve [SCENARIO.yaml] [--set key=value]...

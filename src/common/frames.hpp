@@ -8,7 +8,7 @@
 //   W   MuJoCo's world frame, z up: w1 = n1, w2 = −n2, w3 = −n3.
 //
 // Only this header (and frames.cpp) knows how W relates to N; the plant and the renderer call
-// these functions whenever a MuJoCo quantity enters or leaves the project (DESIGN.md §3).
+// these functions whenever a MuJoCo quantity enters or leaves the project (src/README.md).
 // MuJoCo bodies and cameras use their own z-up axes: a MuJoCo body frame is FLU
 // (forward-left-up) and a MuJoCo camera looks along its −z with +y up in the image, so both
 // relate to B and C by the same diag(1, −1, −1) flip as W relates to N.

@@ -1,6 +1,6 @@
-// Every signal that crosses a module boundary, in the order of the data flow (DESIGN.md §2).
+// Every signal that crosses a module boundary, in the order of the data flow (src/README.md).
 // SI units inside (m, s, rad, N, kg); pixels only at the image boundary (suffix _px).
-// Frame names follow DESIGN.md §3: p_NB_N = position of B in N expressed in N, R_NB maps
+// Frame names follow src/README.md: p_NB_N = position of B in N expressed in N, R_NB maps
 // B-vectors to N, v_V = velocity expressed in V.
 #pragma once
 

@@ -1,4 +1,4 @@
-// Outer-loop controller interface (DESIGN.md §2): image moments and the velocity estimate in,
+// Outer-loop controller interface (src/README.md): image moments and the velocity estimate in,
 // u* = (ψ̇_d, f1d, f2d, f3d) out. NMPC (3.18)–(3.26) and EMPC (3.30)–(3.31) implement it.
 #pragma once
 

@@ -1,6 +1,6 @@
 // Small MuJoCo helpers shared by the plant and the renderer: error handling and RAII owners.
 //
-// MuJoCo 2.2.2's default error handler waits on stdin and writes MUJOCO_LOG.TXT (DESIGN.md §5);
+// MuJoCo 2.2.2's default error handler waits on stdin and writes MUJOCO_LOG.TXT (src/README.md);
 // InstallMujocoErrorHandlers() replaces it with one that throws ibvs::MujocoError, so a MuJoCo
 // error becomes an ordinary, located C++ error instead of a hang.
 #pragma once

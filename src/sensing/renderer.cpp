@@ -293,7 +293,7 @@ OffscreenRenderer::OffscreenRenderer(const mjModel* m, int camera_id, const Came
   const bool want_window = options.multisamples == 0;
   if (want_window) rm->vis.global.offwidth = rm->vis.global.offheight = 1;
 
-  // The OSMesa context bound to a W×H RGBA buffer, before mjr_makeContext (DESIGN.md §5):
+  // The OSMesa context bound to a W×H RGBA buffer, before mjr_makeContext (src/README.md):
   // a released one of this size from the cache, else a new one bound with the whole image
   // (Render rebinds it only rarely: ChooseBinding).
   ApplyRenderThreads(options, static_cast<long>(W) * H);

@@ -7,7 +7,7 @@
 // and then skipped).
 // Image axes follow (2.16): column along c1, row along c2, origin top-left.
 //
-// Speed (DESIGN.md §5): the scene is drawn straight into the OSMesa colour buffer (row 0 at the
+// Speed (src/README.md): the scene is drawn straight into the OSMesa colour buffer (row 0 at the
 // top, OSMESA_Y_UP = 0); only the rendered window is read back (glReadPixels, one copy per row)
 // and converted to grey; multisampling, shadows, reflections, skybox, haze and fog are off by
 // default. Three costs that the closed loop meets and a fixed pose does not (2-core VM;

@@ -1,5 +1,5 @@
 // The closed loop — the multi-rate scheduler and the one place where the stages of
-// DESIGN.md §2 are wired together. Each stage is an object with its own header and tests;
+// src/README.md are wired together. Each stage is an object with its own header and tests;
 // this file only calls them, at their rates, with zero-order holds in between:
 //
 //   every outer period Ts (camera instant, outer step k)

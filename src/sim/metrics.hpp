@@ -1,4 +1,4 @@
-// The metrics of metrics.json, accumulated over the StepRecords of a run (DESIGN.md §4).
+// The metrics of metrics.json, accumulated over the StepRecords of a run (src/README.md).
 //
 // Definitions (s_ref = (0, 0, 1, 0), e = s − s_ref, tol = convergence_tolerance):
 //   converged            the last outer step has a valid measurement with |e|∞ < tol, and

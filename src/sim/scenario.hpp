@@ -1,4 +1,4 @@
-// A scenario: one typed struct with defaults and its seed, loaded from YAML (DESIGN.md §4, §6).
+// A scenario: one typed struct with defaults and its seed, loaded from YAML (src/README.md).
 //
 // Every key is declared once, in VisitScenario() (scenario.cpp), with its type, unit and
 // check; loading, validation, `--set` overrides and saving the resolved scenario all go
