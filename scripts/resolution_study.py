@@ -12,8 +12,8 @@ principal-point offset scaled alike), so the field of view, the intrinsics in me
 normalised image length stay as they are; scale 1 is the scenario's own camera, the reference
 whose outcome the others must keep unless --reference names another scale (a cheaper one whose
 outcome a golden file checks: the tests run the 2800-px scenarios against 700 px). The run's
-outcome and success come from its metrics.json; "not seen" marks a run whose first frame does
-not measure the target (the extractor's size limits: too few pixels per disc), which says
+outcome and success come from its metrics.json; "not seen" marks a run whose first ten outer
+steps do not measure the target (the extractor's size limits: too few pixels per disc), which says
 nothing about the controller. Prints a Markdown table (and writes it to --report); exits 1 when
 a seen run's outcome differs from the reference's, 2 on bad arguments or a failed run.
 """
@@ -53,16 +53,20 @@ def scaled_overrides(cam, k):
     return [a for key, v in sets.items() for a in ("--set", f"{key}={v!r}")]
 
 
-def first_frame_seen(log_csv):
-    """True when the first row of log.csv has the measured features."""
+def target_seen_at_start(log_csv, rows=10):
+    """True when one of the first `rows` outer steps of log.csv has measured features (a few,
+    not only the first: camera latency leaves the first steps without a measurement)."""
     with open(log_csv) as f:
         header = f.readline().strip().split(",")
-        row = f.readline().strip().split(",")
-    s1 = row[header.index("s1")] if "s1" in header else ""
-    try:
-        return math.isfinite(float(s1))
-    except ValueError:
-        return False
+        col = header.index("s1")
+        for _ in range(rows):
+            row = f.readline().strip().split(",")
+            try:
+                if math.isfinite(float(row[col])):
+                    return True
+            except (ValueError, IndexError):
+                pass
+    return False
 
 
 def run_one(ibvs, scenario, k, cam, out, resume):
@@ -77,7 +81,7 @@ def run_one(ibvs, scenario, k, cam, out, resume):
             return ("error: " + (r.stderr.strip().splitlines() or ["?"])[-1], False, True, width)
     with open(os.path.join(out, "metrics.json")) as f:
         m = json.load(f)
-    return (m["outcome"], m["success"], first_frame_seen(os.path.join(out, "log.csv")), width)
+    return (m["outcome"], m["success"], target_seen_at_start(os.path.join(out, "log.csv")), width)
 
 
 def main():
