@@ -2,6 +2,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <array>
 #include <cinttypes>
 #include <cmath>
 #include <cstdint>
@@ -231,6 +232,11 @@ struct Requirements {
   /// target_in_image in the start image AND in that of a level camera at the start position
   bool level = false;
   int target_line = 0;
+  /// board_cut_by_border: a board corner outside the start image, every disc centre inside it
+  /// by at least disc_margin_px
+  bool board_cut = false;
+  double disc_margin_px = 0;
+  int board_cut_line = 0;
   struct Norm {
     std::string key;
     double max = 0;
@@ -238,7 +244,7 @@ struct Requirements {
     size_t random_index = 0;  ///< which random key
   };
   std::vector<Norm> max_norm;
-  bool any() const { return target_in_image || !max_norm.empty(); }
+  bool any() const { return target_in_image || board_cut || !max_norm.empty(); }
 };
 
 double NumberOf(const YAML::Node& n, bool& ok) {
@@ -255,7 +261,8 @@ double NumberOf(const YAML::Node& n, bool& ok) {
 }
 
 const char* const kRequireKeys =
-    "target_in_image: {margin_px: M[, level: true]}, max_norm: {KEY: MAX, ...}";
+    "target_in_image: {margin_px: M[, level: true]}, board_cut_by_border: {disc_margin_px: M}, "
+    "max_norm: {KEY: MAX, ...}";
 
 Requirements ParseRequirements(const YAML::Node& r, const std::string& source,
                                const std::vector<std::string>& random_keys) {
@@ -296,6 +303,20 @@ Requirements ParseRequirements(const YAML::Node& r, const std::string& source,
       }
       req.target_in_image = true;
       req.target_line = LineOf(kv.first);
+    } else if (name == "board_cut_by_border") {
+      const YAML::Node v = kv.second;
+      if (!v.IsMap() || !v["disc_margin_px"] || v.size() != 1u) {
+        throw SweepError(what + "expected {disc_margin_px: M} with a number M >= 0, got " +
+                         FlowText(v));
+      }
+      bool ok = false;
+      req.disc_margin_px = NumberOf(v["disc_margin_px"], ok);
+      if (!ok || req.disc_margin_px < 0) {
+        throw SweepError(what + "disc_margin_px: expected a number >= 0, got " +
+                         FlowText(v["disc_margin_px"]));
+      }
+      req.board_cut = true;
+      req.board_cut_line = LineOf(kv.first);
     } else if (name == "max_norm") {
       if (!kv.second.IsMap() || kv.second.size() == 0) {
         throw SweepError(what + "expected a mapping KEY: MAX (a random key and a number), got " +
@@ -383,21 +404,34 @@ std::string RunId(int index, int total) {
   return buf;
 }
 
-double TargetImageMarginPx(const Scenario& s, bool level) {
+namespace {
+/// Smallest border margin, px, of ground points (n1, n2, 0) at the scenario's initial pose.
+template <size_t N>
+double GroundPointsMarginPx(const Scenario& s, bool level, const std::array<Vec3, N>& points_N) {
   EulerRPY euler = EulerRPY::from(s.initial_euler_rpy);
   if (level) euler.roll_rad = euler.pitch_rad = 0.0;
   const Mat3 R_NB = RotationFromEuler(euler);
   const Vec3 p_NC_N = s.initial_position_ned + R_NB * s.camera_offset_body_m;  // C has B's axes
-  const double hl = 0.5 * s.target.board_length_m, hw = 0.5 * s.target.board_width_m;
   const CameraIntrinsics& K = s.camera;
   double margin = std::numeric_limits<double>::infinity();
-  for (const Vec3& corner_N :
-       {Vec3(hl, hw, 0), Vec3(-hl, hw, 0), Vec3(-hl, -hw, 0), Vec3(hl, -hw, 0)}) {
-    const Vec3 p_C = R_NB.transpose() * (corner_N - p_NC_N);
+  for (const Vec3& point_N : points_N) {
+    const Vec3 p_C = R_NB.transpose() * (point_N - p_NC_N);
     if (!(p_C.z() > 0)) return -std::numeric_limits<double>::infinity();
     margin = std::min(margin, BorderMarginPx(ProjectToPixel(K, p_C), K.width_px, K.height_px));
   }
   return margin;
+}
+}  // namespace
+
+double TargetImageMarginPx(const Scenario& s, bool level) {
+  const double hl = 0.5 * s.target.board_length_m, hw = 0.5 * s.target.board_width_m;
+  return GroundPointsMarginPx(
+      s, level,
+      std::array<Vec3, 4>{Vec3(hl, hw, 0), Vec3(-hl, hw, 0), Vec3(-hl, -hw, 0), Vec3(hl, -hw, 0)});
+}
+
+double DiscImageMarginPx(const Scenario& s) {
+  return GroundPointsMarginPx(s, false, s.target.points_N());
 }
 
 namespace {
@@ -635,7 +669,7 @@ Sweep ParseSweep(const std::string& yaml_text, const std::string& source,
   // + the sample (never the grid: every grid combination gets the same samples).
   std::string base_text;
   std::vector<std::string> set_overrides;
-  if (req.target_in_image) {
+  if (req.target_in_image || req.board_cut) {
     std::ifstream in(sweep.base_scenario);
     std::stringstream t;
     t << in.rdbuf();
@@ -649,16 +683,20 @@ Sweep ParseSweep(const std::string& yaml_text, const std::string& source,
   const std::string base_dir_abs = fs::path(sweep.base_scenario).parent_path().string();
   sweep.sample_attempts.assign(static_cast<size_t>(count), 1);
   for (long k = 0; k < count; ++k) {
-    std::vector<long> rejected(1 + req.max_norm.size(), 0);  // target, then each norm
+    // target_in_image, board_cut_by_border, then each norm
+    std::vector<long> rejected(2 + req.max_norm.size(), 0);
     for (long a = 0;; ++a) {
       if (a == kMaxSampleAttempts) {
         size_t worst = 0;
         for (size_t i = 1; i < rejected.size(); ++i) {
           if (rejected[i] > rejected[worst]) worst = i;
         }
-        const std::string name =
-            worst == 0 ? "target_in_image" : "max_norm' key '" + req.max_norm[worst - 1].key;
-        const int line = worst == 0 ? req.target_line : req.max_norm[worst - 1].line;
+        const std::string name = worst == 0   ? std::string("target_in_image")
+                                 : worst == 1 ? std::string("board_cut_by_border")
+                                              : "max_norm' key '" + req.max_norm[worst - 2].key;
+        const int line = worst == 0   ? req.target_line
+                         : worst == 1 ? req.board_cut_line
+                                      : req.max_norm[worst - 2].line;
         throw SweepError(source + ":" + std::to_string(line) + ": require '" + name +
                          "': random sample " + std::to_string(k) + " has no accepted draw in " +
                          std::to_string(kMaxSampleAttempts) + " attempts (rejected by it " +
@@ -692,10 +730,10 @@ Sweep ParseSweep(const std::string& yaml_text, const std::string& source,
         }
         if (norm > n.max) {
           accepted = false;
-          ++rejected[1 + i];
+          ++rejected[2 + i];
         }
       }
-      if (accepted && req.target_in_image) {
+      if (accepted && (req.target_in_image || req.board_cut)) {
         std::vector<std::string> overrides = set_overrides;
         for (size_t i = 0; i < random.size(); ++i) {
           overrides.push_back(random[i].key + "=" + sample[i]);
@@ -707,11 +745,18 @@ Sweep ParseSweep(const std::string& yaml_text, const std::string& source,
           throw LocatedScenarioError(source, sweep.keys,
                                      "random sample " + std::to_string(k) + ", require", e.what());
         }
-        double margin = TargetImageMarginPx(sc, false);
-        if (req.level) margin = std::min(margin, TargetImageMarginPx(sc, true));
-        if (!(margin >= req.margin_px)) {
+        if (req.target_in_image) {
+          double margin = TargetImageMarginPx(sc, false);
+          if (req.level) margin = std::min(margin, TargetImageMarginPx(sc, true));
+          if (!(margin >= req.margin_px)) {
+            accepted = false;
+            ++rejected[0];
+          }
+        }
+        if (accepted && req.board_cut &&
+            !(TargetImageMarginPx(sc, false) < 0 && DiscImageMarginPx(sc) >= req.disc_margin_px)) {
           accepted = false;
-          ++rejected[0];
+          ++rejected[1];
         }
       }
       if (accepted) {

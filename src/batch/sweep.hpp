@@ -19,6 +19,8 @@
 //   require:                           # optional acceptance constraints on each random sample
 //     target_in_image: {margin_px: 10} #   the board's 4 corners inside the image at the start
 //                                      #   (`level: true`: and in a level camera's image)
+//     board_cut_by_border: {disc_margin_px: 20}   # a board corner outside the start image, every
+//                                      #   disc centre at least that far inside it
 //     max_norm: {initial.velocity_ned: 1.0}   # Euclidean norm of a random key's value <= max
 //
 // Runs: index = g * count + k, with g the grid combination (nested loops over the grid keys in
@@ -95,6 +97,11 @@ struct Sweep {
 /// camera at the start position. The `require: target_in_image` test is TargetImageMarginPx
 /// >= margin_px; with `level: true`, for the start image and the level one.
 double TargetImageMarginPx(const Scenario& scenario, bool level = false);
+
+/// The same for the four disc centres (TargetGeometry::disc_centres_N) in the start image. The
+/// `require: board_cut_by_border` test is TargetImageMarginPx < 0 and DiscImageMarginPx >=
+/// disc_margin_px: the board's outline is cut by the image border, its discs are in view.
+double DiscImageMarginPx(const Scenario& scenario);
 
 /// Parses a sweep. `source` names it in messages; `base_dir` resolves a relative `base:`.
 /// Checks the sweep's own structure only (SweepError naming source:line and the key); with

@@ -175,12 +175,13 @@ ClosedLoop::ClosedLoop(const Scenario& scenario, std::unique_ptr<OuterLoopContro
 
 void ClosedLoop::MoveOccluder(double t_s) {
   if (occluder_body_ < 0) return;
-  const Vec3 p_W =
-      PositionWFromN(Vec3(0.0, sc_.scene_occluder_speed_mps * (t_s - sc_.scene_occluder_pass_s),
-                          -sc_.scene_occluder_height_m));
-  BodyPose pose;
-  for (int i = 0; i < 3; ++i) pose.pos[i] = p_W[i];
-  camera_->SetBodyPose(occluder_body_, pose);
+  // The bar's yaw about n3 from its rest pose (long axis along n1, travelling along +n2).
+  const double yaw = (sc_.scene_occluder_direction_deg - 90.0) * (M_PI / 180.0);
+  const double d = sc_.scene_occluder_speed_mps * (t_s - sc_.scene_occluder_pass_s);
+  const Vec3 p_N(-std::sin(yaw) * d, std::cos(yaw) * d, -sc_.scene_occluder_height_m);
+  camera_->SetBodyPose(occluder_body_,
+                       QuadrotorPlant::TargetBodyPose(
+                           p_N, Eigen::AngleAxisd(yaw, Vec3::UnitZ()).toRotationMatrix()));
 }
 
 bool ClosedLoop::OverMovingBoard(const Vec3& p_NB_N, double* height_m) const {

@@ -157,6 +157,7 @@ void VisitCamera(Scenario& s, V& v) {
   v.Num("scene.occluder.height_m", s.scene_occluder_height_m, Positive);
   v.Num("scene.occluder.speed_mps", s.scene_occluder_speed_mps, Positive);
   v.Num("scene.occluder.pass_s", s.scene_occluder_pass_s, AnyFinite);
+  v.Num("scene.occluder.direction_deg", s.scene_occluder_direction_deg, AnyFinite);
   CameraEffectsParams& fx = s.camera_effects;
   v.Num("camera.noise.read_std", fx.read_noise_std, NonNegative);
   v.Num("camera.noise.shot_gain", fx.shot_noise_gain, NonNegative);

@@ -157,12 +157,14 @@ struct Scenario {
   int scene_distractors = 0;                 ///< dark disc-sized distractors, 0–4
   double scene_distractor_distance_m = 0.3;  ///< from the board's edge to theirs, m
   bool scene_glossy_board = false;
-  /// scene.occluder.*: the presets' dark bar (0.8 m × 6 cm, long axis along n1), height_m above
-  /// the ground, crossing over the board's centre along +n2 at speed_mps, there at pass_s.
+  /// scene.occluder.*: the presets' dark bar (0.8 m × 6 cm), height_m above the ground, crossing
+  /// over the board's centre at speed_mps, there at pass_s, travelling direction_deg from n1
+  /// towards n2 with its long axis across its travel (90: along +n2, long axis along n1).
   bool scene_occluder = false;
   double scene_occluder_height_m = 0.5;
   double scene_occluder_speed_mps = 0.5;
   double scene_occluder_pass_s = 10.0;
+  double scene_occluder_direction_deg = 90.0;
   /// camera.rolling_shutter.* (CameraSensorParams): read-out time (0: global shutter), s, and
   /// the bound on a row's pose error that sets the band count, px.
   double rolling_shutter_readout_s = 0.0;

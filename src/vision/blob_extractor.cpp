@@ -138,6 +138,20 @@ Vec2 EllipseCentre(const cv::Matx33d& H, const Vec2& c, double r) {
   return Vec2(x[0], x[1]);
 }
 
+// Area scale of the homography at board point p: |det J| = |det H| / w³, w = (H p)₃.
+double AreaScale(const cv::Matx33d& H, const Vec2& p) {
+  const double w = H(2, 0) * p.x() + H(2, 1) * p.y() + H(2, 2);
+  return std::abs(cv::determinant(H) / (w * w * w));
+}
+
+// Median of the first n values (n ≥ 1; the mean of the middle two for even n).
+double Median(std::array<double, BlobExtractorParams::kMaxChildren> v, int n) {
+  for (int i = 1; i < n; ++i) {  // insertion sort of the first n
+    for (int j = i; j > 0 && v[j] < v[j - 1]; --j) std::swap(v[j], v[j - 1]);
+  }
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
 TargetPointsPx NotFound() {
   TargetPointsPx t;
   t.status = ExtractionStatus::kNotFound;
@@ -363,7 +377,9 @@ bool BlobExtractor::TryParent(const cv::Mat& gray, int parent, const std::vector
 
   // Refine every blob at full resolution (a second pass when the first one moved the centre).
   std::array<Vec2, BlobExtractorParams::kMaxChildren> blob{};
+  std::array<double, BlobExtractorParams::kMaxChildren> blob_area{};  // coverage area, px
   int m = 0;
+  int cut_holes = 0;  // valid holes whose refinement failed: a disc touching something dark
   for (const Child& k : kids) {
     const cv::Moments mo = cv::moments(contours_[k.contour]);
     if (std::abs(mo.m00) < 1e-9) continue;
@@ -373,13 +389,18 @@ bool BlobExtractor::TryParent(const cv::Mat& gray, int parent, const std::vector
     const double half = P.refine_window_scale * r_est + 1.5;
     Vec2 c;
     double mass = 0.0;
-    if (!RefineBlob(gray, valid_, c0, half, P.min_contrast, &c, &mass)) continue;
-    if ((c - c0).norm() > 1.0 + 0.1 * r_est &&
-        !RefineBlob(gray, valid_, c, half, P.min_contrast, &c, &mass)) {
+    if (!RefineBlob(gray, valid_, c0, half, P.min_contrast, &c, &mass) ||
+        ((c - c0).norm() > 1.0 + 0.1 * r_est &&
+         !RefineBlob(gray, valid_, c, half, P.min_contrast, &c, &mass))) {
+      ++cut_holes;
       continue;
     }
     const double coarse_area_full = k.area_coarse * s * s;
-    if (mass < 0.25 * coarse_area_full || mass > 2.0 * coarse_area_full + 4.0 * s * s) continue;
+    if (mass < 0.25 * coarse_area_full || mass > 2.0 * coarse_area_full + 4.0 * s * s) {
+      ++cut_holes;
+      continue;
+    }
+    blob_area[m] = mass;
     blob[m++] = c;
   }
   diag_.num_measured = m;
@@ -417,24 +438,14 @@ bool BlobExtractor::TryParent(const cv::Mat& gray, int parent, const std::vector
     }
   }
 
-  // Without usable corners only a complete, convex set of four blobs is reported.
+  // Without usable corners only a complete, convex, rigid set of four blobs is reported.
   if (!corners_ok) {
     if (m != 4) {
       diag_.reject_reason = m < 4 ? "blobs missing and board corners unusable"
                                   : "more than four blobs and board corners unusable";
       return false;
     }
-    std::array<Vec2, 4> quad{blob[0], blob[1], blob[2], blob[3]};
-    if (!SortCyclic(&quad)) {
-      diag_.reject_reason = "blobs do not form a convex quadrilateral";
-      return false;
-    }
-    LabelCyclicQuad(&quad, LongEdgesFirst(quad), ref_dir_px);
-    out->status = ExtractionStatus::kFound;
-    out->point_px = quad;
-    out->measured.fill(true);
-    diag_.board_axis_px = 0.5 * (quad[0] + quad[3] - quad[1] - quad[2]);
-    return true;
+    return FourBlobs(blob, blob_area, parent, ref_dir_px, out);
   }
 
   // Homography board → image from the corners, for both long-edge hypotheses.
@@ -497,23 +508,73 @@ bool BlobExtractor::TryParent(const cv::Mat& gray, int parent, const std::vector
     }
   }
 
-  // Inliers of the corner homography; outliers are dropped and completed.
+  diag_.board_size_px =
+      std::sqrt(B.board_length_m * B.board_width_m * AreaScale(best_H, Vec2::Zero()));
+  diag_.max_disc_deviation_px = 0.0;
+
+  // Rule "disc area": a blob whose area is not its disc's is cut (partly covered): it is not a
+  // measurement of the disc centre and is completed instead.
+  std::array<Vec2, BlobExtractorParams::kMaxChildren> assigned_centre{};
+  std::array<int, BlobExtractorParams::kMaxChildren> assigned_disc{};
+  std::array<double, BlobExtractorParams::kMaxChildren> assigned_area{};
+  int n_assigned = 0;
+  for (int a = 0; a < m; ++a) {
+    if (best_disc[a] < 0) continue;
+    assigned_centre[n_assigned] = blob[a];
+    assigned_disc[n_assigned] = best_disc[a];
+    assigned_area[n_assigned] = blob_area[a];
+    ++n_assigned;
+  }
+  std::array<bool, BlobExtractorParams::kMaxChildren> full{};
+  DiscAreasAgree(best_H, assigned_disc, assigned_area, n_assigned, &full);
+
+  // Rule "rigid board": every whole disc must be where the corner homography puts it. One
+  // that is not means the outline is not the board's (an occluder or the border cuts it) or the
+  // blob is not a disc: with four whole blobs the outline is not used, otherwise nothing is
+  // reported.
   std::array<bool, 4> measured{};
   std::array<Vec2, 4> pts{};
   int inliers = 0;
-  for (int a = 0; a < m; ++a) {
-    const int j = best_disc[a];
-    if (j < 0) continue;
-    if ((blob[a] - EllipseCentre(best_H, B.disc_centres_N[j], B.disc_radius_m)).norm() <=
-        2.0 * tol) {
+  bool rigid = true;
+  for (int a = 0; a < n_assigned; ++a) {
+    if (!full[a]) continue;
+    const int j = assigned_disc[a];
+    const double dev =
+        (assigned_centre[a] - EllipseCentre(best_H, B.disc_centres_N[j], B.disc_radius_m)).norm();
+    diag_.max_disc_deviation_px = std::max(diag_.max_disc_deviation_px, dev);
+    if (dev <= 2.0 * tol) {
       measured[j] = true;
-      pts[j] = blob[a];
+      pts[j] = assigned_centre[a];
       ++inliers;
+    } else {
+      rigid = false;
     }
   }
-  if (inliers < 2) {
-    diag_.reject_reason = "blobs inconsistent with the board corners";
+  if (!rigid) {
+    if (m == 4) return FourBlobs(blob, blob_area, parent, ref_dir_px, out);
+    diag_.reject_reason = "blobs inconsistent with the board outline";
     return false;
+  }
+  if (inliers < 2) {
+    diag_.reject_reason = "fewer than two whole discs where the board corners put them";
+    return false;
+  }
+  // Completion extrapolates the homography: from the discs beside an edge the outline is cut at
+  // to those beyond, an outline error grows about five-fold (the layout's discs lie 1/6 of the
+  // board from its edges). Rule "completion geometry": with a disc to complete, every measured
+  // disc is within completion_tol_frac × √(board image area) + completion_tol_px of the corner
+  // homography, and no hole of the board was cut (rule "cut hole": a hole whose window touches
+  // something dark — an occluder, the border — is a disc that the outline's cut reaches).
+  if (inliers < 4) {
+    if (cut_holes > 0) {
+      diag_.reject_reason = "a hole is cut: no completion";
+      return false;
+    }
+    if (diag_.max_disc_deviation_px >
+        P.completion_tol_frac * diag_.board_size_px + P.completion_tol_px) {
+      diag_.reject_reason = "discs not where the outline puts them: no completion";
+      return false;
+    }
   }
 
   // Least-squares homography from corners + consistent blobs (their centroids moved by the
@@ -550,15 +611,20 @@ bool BlobExtractor::TryParent(const cv::Mat& gray, int parent, const std::vector
     return false;
   }
 
-  // Complete the missing blobs; they must lie on the board and inside the image.
+  // Complete the missing blobs. Rule "missing hole": a disc is only known to be where the
+  // homography puts it when its whole image lies on the visible board (its hole is then missing
+  // from white board: a cover, glare); one that reaches the board's outline is hidden by what
+  // cuts the outline (an occluder, the image border) and that outline is not evidence.
   for (int j = 0; j < 4; ++j) {
     if (measured[j]) continue;
     pts[j] = EllipseCentre(H, B.disc_centres_N[j], B.disc_radius_m);
     const cv::Point2d cc((pts[j].x() - 0.5 * (s - 1)) / s - coarse_origin_.x,
                          (pts[j].y() - 0.5 * (s - 1)) / s - coarse_origin_.y);
+    const double r_coarse = B.disc_radius_m * std::sqrt(AreaScale(H, B.disc_centres_N[j])) / s;
     if (pts[j].x() < 0 || pts[j].y() < 0 || pts[j].x() > image_size_.width - 1 ||
-        pts[j].y() > image_size_.height - 1 || cv::pointPolygonTest(pc, cc, true) < 1.0) {
-      diag_.reject_reason = "completed blob off the board or the image";
+        pts[j].y() > image_size_.height - 1 ||
+        cv::pointPolygonTest(pc, cc, true) < P.missing_disc_clearance * r_coarse + 1.0) {
+      diag_.reject_reason = "completed disc not on the visible board";
       return false;
     }
   }
@@ -573,6 +639,98 @@ bool BlobExtractor::TryParent(const cv::Mat& gray, int parent, const std::vector
   diag_.board_axis_px = 0.5 * (pts[0] + pts[3] - pts[1] - pts[2]);
   diag_.corners_valid = true;
   for (int i = 0; i < 4; ++i) diag_.board_corners_px[i] = corner[(perm[i] + 4 - best_k) % 4];
+  return true;
+}
+
+// Rule "disc area": the coverage area of blob a (disc assigned_disc[a]) against the area of that
+// disc's image under H, π r² |det J_H|, as a ratio q_a. The ratios are compared with their median
+// (a homography of the wrong scale moves them all alike): |q_a / median − 1| ≤ disc_area_tol_frac
+// + disc_area_edge_px · perimeter / area (the pixel quantisation of an edge). full[a] = agrees.
+void BlobExtractor::DiscAreasAgree(
+    const cv::Matx33d& H, const std::array<int, BlobExtractorParams::kMaxChildren>& disc,
+    const std::array<double, BlobExtractorParams::kMaxChildren>& area, int n,
+    std::array<bool, BlobExtractorParams::kMaxChildren>* full) const {
+  const TargetGeometry& B = params_.target;
+  std::array<double, BlobExtractorParams::kMaxChildren> q{}, expected{};
+  for (int a = 0; a < n; ++a) {
+    expected[a] = kPi * B.disc_radius_m * B.disc_radius_m * AreaScale(H, B.disc_centres_N[disc[a]]);
+    q[a] = area[a] / expected[a];
+  }
+  full->fill(false);
+  if (n == 0) return;
+  const double q_med = Median(q, n);
+  for (int a = 0; a < n; ++a) {
+    const double perimeter = 2.0 * std::sqrt(kPi * expected[a]);
+    const double tol =
+        params_.disc_area_tol_frac + params_.disc_area_edge_px * perimeter / expected[a];
+    (*full)[a] = std::abs(q[a] / q_med - 1.0) <= tol;
+  }
+}
+
+// Four blobs without the board outline (cut by the image border, or inconsistent with the discs):
+// a convex quadrilateral whose homography H_b (disc layout → blobs) passes the rule "disc area"
+// for all four and the rule "outline inside the board": every point of the visible board (the
+// parent's hull) lies inside the board H_b predicts, grown by outline_tol_frac × √(board image
+// area) + one coarse pixel (the contour's quantisation). The visible board is the board minus
+// what covers or cuts it, never more; four blobs that are not the four discs predict another
+// board, which the visible one overhangs.
+bool BlobExtractor::FourBlobs(const std::array<Vec2, BlobExtractorParams::kMaxChildren>& blob,
+                              const std::array<double, BlobExtractorParams::kMaxChildren>& area,
+                              int parent, const Vec2& ref_dir_px, TargetPointsPx* out) {
+  const BlobExtractorParams& P = params_;
+  const TargetGeometry& B = P.target;
+  std::array<Vec2, 4> quad{blob[0], blob[1], blob[2], blob[3]};
+  if (!SortCyclic(&quad)) {
+    diag_.reject_reason = "blobs do not form a convex quadrilateral";
+    return false;
+  }
+  std::array<int, 4> perm;
+  LabelCyclicQuad(&quad, LongEdgesFirst(quad), ref_dir_px, &perm);
+  // H_b: disc k of the layout → labelled point k (the half-turn ambiguity is a symmetry).
+  cv::Point2f src[4], dst[4];
+  for (int k = 0; k < 4; ++k) {
+    src[k] = cv::Point2f(static_cast<float>(B.disc_centres_N[k].x()),
+                         static_cast<float>(B.disc_centres_N[k].y()));
+    dst[k] = cv::Point2f(static_cast<float>(quad[k].x()), static_cast<float>(quad[k].y()));
+  }
+  const cv::Matx33d Hb = cv::getPerspectiveTransform(src, dst);
+  // Areas: blob k of the labelled quad is input blob a with quad[k] == blob[a].
+  std::array<int, BlobExtractorParams::kMaxChildren> disc{};
+  std::array<double, BlobExtractorParams::kMaxChildren> a4{};
+  for (int k = 0; k < 4; ++k) {
+    int a = 0;
+    while (a < 3 && !(blob[a] == quad[k])) ++a;
+    disc[k] = k;
+    a4[k] = area[a];
+  }
+  std::array<bool, BlobExtractorParams::kMaxChildren> full{};
+  DiscAreasAgree(Hb, disc, a4, 4, &full);
+  for (int k = 0; k < 4; ++k) {
+    if (!full[k]) {
+      diag_.reject_reason = "a disc's area is not its disc's (without the board outline)";
+      return false;
+    }
+  }
+  // The visible board inside the predicted one (board coordinates, the margin converted at
+  // each point by the local scale of H_b).
+  const cv::Matx33d Hi = Hb.inv();
+  const double hl = 0.5 * B.board_length_m, hw = 0.5 * B.board_width_m;
+  const double board_px = std::sqrt(B.board_length_m * B.board_width_m *
+                                    AreaScale(Hb, Vec2::Zero()));  // √(board image area)
+  cv::convexHull(contours_[parent], hull_idx_pts_);
+  for (const cv::Point& c : hull_idx_pts_) {
+    const Vec2 x = ApplyH(Hi, ToFull(cv::Point2d(c.x, c.y)));
+    const double px_per_m = std::sqrt(AreaScale(Hb, x));
+    const double margin_m = (P.outline_tol_frac * board_px + scale_) / px_per_m;
+    if (std::abs(x.x()) > hl + margin_m || std::abs(x.y()) > hw + margin_m) {
+      diag_.reject_reason = "visible board outside the board the blobs predict";
+      return false;
+    }
+  }
+  out->status = ExtractionStatus::kFound;
+  out->point_px = quad;
+  out->measured.fill(true);
+  diag_.board_axis_px = 0.5 * (quad[0] + quad[3] - quad[1] - quad[2]);
   return true;
 }
 
@@ -626,6 +784,16 @@ bool BlobExtractor::RefineCorners(const cv::Mat& gray, std::array<Vec2, 4>* corn
     cv::fitLine(edge_pts_, line, cv::DIST_HUBER, 0, 0.01, 0.01);
     ld[i] = Vec2(line[0], line[1]);
     lp[i] = Vec2(line[2], line[3]);
+    // Rule "straight outline": a side that bends (a cut corner) is not a board edge.
+    const Vec2 nrm(-ld[i].y(), ld[i].x());
+    double worst = 0.0;
+    for (const cv::Point2f& e : edge_pts_) {
+      worst = std::max(worst, std::abs(nrm.dot(Vec2(e.x, e.y) - lp[i])));
+    }
+    diag_.max_edge_deviation_px = std::max(diag_.max_edge_deviation_px, worst);
+    if (worst > params_.edge_straightness_tol_frac * len + params_.edge_straightness_px) {
+      return false;
+    }
   }
   // Corner i is where side i − 1 meets side i.
   for (int i = 0; i < 4; ++i) {

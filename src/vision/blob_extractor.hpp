@@ -103,6 +103,26 @@ struct BlobExtractorParams {
   double reprojection_tol_frac = 0.01;    ///< of sqrt(parent area in px)
   double reprojection_tol_min_px = 1.5;
   int border_margin_px = 2;  ///< corners closer to the image border (coarse px) are unusable
+
+  // ---- Rules against cut evidence (see the header comment) ----
+  /// "disc area": |q / median(q) − 1| ≤ disc_area_tol_frac + disc_area_edge_px · P / A for each
+  /// blob, q = blob coverage area / its disc's image area A (perimeter P) under the homography
+  double disc_area_tol_frac = 0.3;
+  double disc_area_edge_px = 0.5;  ///< px of area per px of perimeter (edge quantisation)
+  /// "straight outline": edge points of a side ≤ this × side length + edge_straightness_px from
+  /// the side's fitted line
+  double edge_straightness_tol_frac = 0.01;
+  double edge_straightness_px = 1.0;  ///< px (sub-pixel edge location of an aliased edge)
+  /// "missing hole": a completed disc's image must lie inside the visible board by this × its
+  /// radius (+ one coarse px)
+  double missing_disc_clearance = 1.0;
+  /// "completion geometry": to complete a disc, every measured disc must be within
+  /// completion_tol_frac × √(board image area) + completion_tol_px of the corner homography
+  double completion_tol_frac = 0.005;
+  double completion_tol_px = 0.5;  ///< px (corner and centroid localisation)
+  /// "outline inside the board" (four blobs without corners): the visible board may overhang
+  /// the board the blobs predict by this × √(board image area) (+ one coarse px)
+  double outline_tol_frac = 0.03;
 };
 
 /// What the last extraction did (for logging, tests and tuning).
@@ -117,7 +137,11 @@ struct ExtractionDiagnostics {
   bool corners_valid = false;              ///< board_corners_px are sub-pixel board corners
   std::array<Vec2, 4> board_corners_px{};  ///< (+x,+y), (−x,+y), (−x,−y), (+x,−y) corners
   double max_residual_px = kNaN;           ///< homography residual (when corners were used)
-  Vec2 board_axis_px = Vec2::Zero();       ///< image direction of the board's +x axis
+  double max_edge_deviation_px = 0.0;      ///< largest edge-point distance from its side's line
+  /// largest distance of a whole disc's blob from where the corner homography puts it
+  double max_disc_deviation_px = 0.0;
+  double board_size_px = 0.0;         ///< √(area of the board's image under the homography used)
+  Vec2 board_axis_px = Vec2::Zero();  ///< image direction of the board's +x axis
   const char* reject_reason = "";
 };
 
@@ -146,6 +170,13 @@ class BlobExtractor {
   bool TryParent(const cv::Mat& gray, int parent, const std::vector<Child>& kids,
                  const Vec2& ref_dir_px, TargetPointsPx* out);
   bool RefineCorners(const cv::Mat& gray, std::array<Vec2, 4>* corners);
+  void DiscAreasAgree(const cv::Matx33d& H,
+                      const std::array<int, BlobExtractorParams::kMaxChildren>& disc,
+                      const std::array<double, BlobExtractorParams::kMaxChildren>& area, int n,
+                      std::array<bool, BlobExtractorParams::kMaxChildren>* full) const;
+  bool FourBlobs(const std::array<Vec2, BlobExtractorParams::kMaxChildren>& blob,
+                 const std::array<double, BlobExtractorParams::kMaxChildren>& area, int parent,
+                 const Vec2& ref_dir_px, TargetPointsPx* out);
   Vec2 ToFull(const cv::Point2d& coarse) const;
 
   BlobExtractorParams params_;

@@ -516,6 +516,27 @@ TEST(SweepRequire, LevelTargetInImageAlsoNeedsTheLevelCamerasView) {
                  {"test.yaml:", "require 'target_in_image'", "level: true|false"});
 }
 
+// `board_cut_by_border`: a board corner outside the start image (the independent margin < 0)
+// and every disc centre at least disc_margin_px inside it (the library's DiscImageMarginPx).
+TEST(SweepRequire, BoardCutByBorderDrawsStartsWithTheOutlineCutAndTheDiscsInView) {
+  const Sweep s = Parse(std::string(kRequireRandom) +
+                        "require:\n  board_cut_by_border: {disc_margin_px: 20}\n");
+  ASSERT_EQ(s.sample_attempts.size(), 40u);
+  for (size_t k = 0; k < 40; ++k) {
+    std::vector<double> p, e, v;
+    ASSERT_NO_FATAL_FAILURE(StartOf(s.runs[k], &p, &e, &v));
+    EXPECT_LT(IndependentMarginPx(p, e), 0.0) << s.runs[k].id;
+    const Scenario sc = LoadScenarioFile(kBase, s.runs[k].overrides);
+    EXPECT_LT(TargetImageMarginPx(sc), 0.0) << s.runs[k].id;
+    EXPECT_GE(DiscImageMarginPx(sc), 20.0) << s.runs[k].id;
+  }
+  const std::string r = std::string(kRequireRandom);
+  ExpectMentions(ErrorOf(r + "require: {board_cut_by_border: {margin_px: 1}}\n"),
+                 {"test.yaml:", "require 'board_cut_by_border'", "disc_margin_px"});
+  ExpectMentions(ErrorOf(r + "require: {board_cut_by_border: {disc_margin_px: -1}}\n"),
+                 {"test.yaml:", "require 'board_cut_by_border'", ">= 0"});
+}
+
 TEST(SweepRequire, AttemptZeroIsTheDrawWithoutRequireAndResultsAreDeterministic) {
   const Sweep plain = Parse(kRequireRandom);
   const Sweep a = Parse(std::string(kRequireRandom) + kRequire);
