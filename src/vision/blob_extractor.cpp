@@ -379,7 +379,6 @@ bool BlobExtractor::TryParent(const cv::Mat& gray, int parent, const std::vector
   std::array<Vec2, BlobExtractorParams::kMaxChildren> blob{};
   std::array<double, BlobExtractorParams::kMaxChildren> blob_area{};  // coverage area, px
   int m = 0;
-  int cut_holes = 0;  // valid holes whose refinement failed: a disc touching something dark
   for (const Child& k : kids) {
     const cv::Moments mo = cv::moments(contours_[k.contour]);
     if (std::abs(mo.m00) < 1e-9) continue;
@@ -389,17 +388,13 @@ bool BlobExtractor::TryParent(const cv::Mat& gray, int parent, const std::vector
     const double half = P.refine_window_scale * r_est + 1.5;
     Vec2 c;
     double mass = 0.0;
-    if (!RefineBlob(gray, valid_, c0, half, P.min_contrast, &c, &mass) ||
-        ((c - c0).norm() > 1.0 + 0.1 * r_est &&
-         !RefineBlob(gray, valid_, c, half, P.min_contrast, &c, &mass))) {
-      ++cut_holes;
+    if (!RefineBlob(gray, valid_, c0, half, P.min_contrast, &c, &mass)) continue;
+    if ((c - c0).norm() > 1.0 + 0.1 * r_est &&
+        !RefineBlob(gray, valid_, c, half, P.min_contrast, &c, &mass)) {
       continue;
     }
     const double coarse_area_full = k.area_coarse * s * s;
-    if (mass < 0.25 * coarse_area_full || mass > 2.0 * coarse_area_full + 4.0 * s * s) {
-      ++cut_holes;
-      continue;
-    }
+    if (mass < 0.25 * coarse_area_full || mass > 2.0 * coarse_area_full + 4.0 * s * s) continue;
     blob_area[m] = mass;
     blob[m++] = c;
   }
@@ -559,22 +554,15 @@ bool BlobExtractor::TryParent(const cv::Mat& gray, int parent, const std::vector
     diag_.reject_reason = "fewer than two whole discs where the board corners put them";
     return false;
   }
-  // Completion extrapolates the homography: from the discs beside an edge the outline is cut at
-  // to those beyond, an outline error grows about five-fold (the layout's discs lie 1/6 of the
-  // board from its edges). Rule "completion geometry": with a disc to complete, every measured
-  // disc is within completion_tol_frac × √(board image area) + completion_tol_px of the corner
-  // homography, and no hole of the board was cut (rule "cut hole": a hole whose window touches
-  // something dark — an occluder, the border — is a disc that the outline's cut reaches).
-  if (inliers < 4) {
-    if (cut_holes > 0) {
-      diag_.reject_reason = "a hole is cut: no completion";
-      return false;
-    }
-    if (diag_.max_disc_deviation_px >
-        P.completion_tol_frac * diag_.board_size_px + P.completion_tol_px) {
-      diag_.reject_reason = "discs not where the outline puts them: no completion";
-      return false;
-    }
+  // Rule "completion geometry": completion extrapolates the corner homography from the discs
+  // beside an edge the outline is cut at to those beyond, and an outline error grows about
+  // five-fold on the way (the layout's discs lie 1/6 of the board from its edges, 4/6 apart).
+  // With a disc to complete, every measured disc must be within completion_tol_frac ×
+  // √(board image area) + completion_tol_px of where the corners put it.
+  if (inliers < 4 && diag_.max_disc_deviation_px >
+                         P.completion_tol_frac * diag_.board_size_px + P.completion_tol_px) {
+    diag_.reject_reason = "discs not where the outline puts them: no completion";
+    return false;
   }
 
   // Least-squares homography from corners + consistent blobs (their centroids moved by the
@@ -614,7 +602,7 @@ bool BlobExtractor::TryParent(const cv::Mat& gray, int parent, const std::vector
   // Complete the missing blobs. Rule "missing hole": a disc is only known to be where the
   // homography puts it when its whole image lies on the visible board (its hole is then missing
   // from white board: a cover, glare); one that reaches the board's outline is hidden by what
-  // cuts the outline (an occluder, the image border) and that outline is not evidence.
+  // cuts the outline (an occluder, the image border), and that outline is not evidence.
   for (int j = 0; j < 4; ++j) {
     if (measured[j]) continue;
     pts[j] = EllipseCentre(H, B.disc_centres_N[j], B.disc_radius_m);
