@@ -118,8 +118,8 @@ struct BlobExtractorParams {
   double missing_disc_clearance = 1.0;
   /// "completion geometry": to complete a disc, every measured disc must be within
   /// completion_tol_frac × √(board image area) + completion_tol_px of the corner homography
-  double completion_tol_frac = 0.005;
-  double completion_tol_px = 0.5;  ///< px (corner and centroid localisation)
+  double completion_tol_frac = 0.002;
+  double completion_tol_px = 0.4;  ///< px (corner and centroid localisation)
   /// "outline inside the board" (four blobs without corners): the visible board may overhang
   /// the board the blobs predict by this × √(board image area) (+ one coarse px)
   double outline_tol_frac = 0.03;

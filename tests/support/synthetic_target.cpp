@@ -58,6 +58,14 @@ void RenderSyntheticTarget(const CameraIntrinsics& K, const CameraPose& pose,
       if (e.on_top && (Vec2(x, y) - e.center_N).squaredNorm() <= e.radius_m * e.radius_m)
         v = e.level;
     }
+    for (const GroundBar& b : scene.bars) {
+      const Vec2 d = Vec2(x, y) - b.center_N;
+      const double c = std::cos(b.angle_rad), s = std::sin(b.angle_rad);
+      if (std::abs(c * d.x() + s * d.y()) <= b.half_extent_m.x() &&
+          std::abs(-s * d.x() + c * d.y()) <= b.half_extent_m.y()) {
+        v = b.level;
+      }
+    }
     return v;
   };
   for (int row = 0; row < K.height_px; ++row) {

@@ -26,12 +26,22 @@ struct GroundDisc {
   bool on_top = false;
 };
 
+/// A rectangle drawn over everything (an occluder's image on the ground plane): centre, half
+/// extents along its own axes, its long axis at angle_rad from n1 towards n2.
+struct GroundBar {
+  Vec2 center_N = Vec2::Zero();
+  Vec2 half_extent_m = Vec2(0.4, 0.03);
+  double angle_rad = 0.0;
+  double level = 15.0;
+};
+
 struct SyntheticScene {
   TargetGeometry target;       ///< board centred at the N origin, x along n1
   double ground_level = 90.0;  ///< grey levels 0..255
   double board_level = 225.0;
   double disc_level = 25.0;
   std::vector<GroundDisc> extras;  ///< clutter and occluders
+  std::vector<GroundBar> bars;     ///< drawn last, over everything
   int supersample = 4;             ///< rays per pixel = supersample²
 };
 

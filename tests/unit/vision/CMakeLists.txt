@@ -1,1 +1,1 @@
-ibvs_add_test(test_vision SOURCES test_blob_extractor.cpp test_find_rectangle.cpp LIBS ibvs_vision ibvs_test_support LABELS unit)
+ibvs_add_test(test_vision SOURCES test_blob_extractor.cpp test_find_rectangle.cpp test_cut_evidence.cpp LIBS ibvs_vision ibvs_test_support LABELS unit)
