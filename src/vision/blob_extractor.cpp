@@ -772,14 +772,20 @@ bool BlobExtractor::RefineCorners(const cv::Mat& gray, std::array<Vec2, 4>* corn
     cv::fitLine(edge_pts_, line, cv::DIST_HUBER, 0, 0.01, 0.01);
     ld[i] = Vec2(line[0], line[1]);
     lp[i] = Vec2(line[2], line[3]);
-    // Rule "straight outline": a side that bends (a cut corner) is not a board edge.
+    // Rule "straight outline": a side whose edge points mostly lie off its fitted line bends
+    // (Alg. 3 kept a vertex of a cut corner) and is not a board edge. A few off the line (a
+    // shadow or a bar touching the side near a corner) leave the robust fit on the board edge.
     const Vec2 nrm(-ld[i].y(), ld[i].x());
+    const double tol = params_.edge_straightness_tol_frac * len + params_.edge_straightness_px;
     double worst = 0.0;
+    int off_line = 0;
     for (const cv::Point2f& e : edge_pts_) {
-      worst = std::max(worst, std::abs(nrm.dot(Vec2(e.x, e.y) - lp[i])));
+      const double dev = std::abs(nrm.dot(Vec2(e.x, e.y) - lp[i]));
+      worst = std::max(worst, dev);
+      off_line += dev > tol;
     }
     diag_.max_edge_deviation_px = std::max(diag_.max_edge_deviation_px, worst);
-    if (worst > params_.edge_straightness_tol_frac * len + params_.edge_straightness_px) {
+    if (off_line > params_.edge_off_line_frac_max * static_cast<double>(edge_pts_.size())) {
       return false;
     }
   }

@@ -113,6 +113,8 @@ struct BlobExtractorParams {
   /// the side's fitted line
   double edge_straightness_tol_frac = 0.01;
   double edge_straightness_px = 1.0;  ///< px (sub-pixel edge location of an aliased edge)
+  /// … and at most this fraction of a side's edge points may lie farther than that
+  double edge_off_line_frac_max = 0.25;
   /// "missing hole": a completed disc's image must lie inside the visible board by this × its
   /// radius (+ one coarse px)
   double missing_disc_clearance = 1.0;

@@ -131,23 +131,23 @@ TEST(CutEvidence, CompletionUnderAWhiteCoverAtEveryResolution) {
   }
 }
 
-// Rule "straight outline": something bright touching the board's +n2 edge (a white disc on the
-// ground, centred on the edge: a 2.5-cm, ≈ 5-px bump) bends that side of the outline. Its line
-// is not a board edge: the corners are not used, and the four whole discs are reported (found);
-// with a disc under a white cover as well nothing is completed from such an outline (lost).
-// (A bar across a corner cuts it by more than the corner refinement's reach, which rejects the
-// corners before this rule: the rule is for the bends between quantisation and that reach.)
+// Rule "straight outline": something bright along the board's +n2 edge (a white strip on the
+// ground, 2 cm ≈ 4 px wide along 20 cm of the edge: a third of its edge points) bends that side.
+// Its line is not a board edge: the corners are not used, and the four whole discs are reported
+// (found); with a disc under a white cover as well nothing is completed from such an outline
+// (lost). (A bar across a corner cuts it by more than the corner refinement's reach, which rejects
+// the corners before this rule: the rule is for the bends between quantisation and that reach.)
 TEST(CutEvidence, ABentOutlineSideMakesTheCornersUnusable) {
   const CameraIntrinsics K = ThesisFieldOfView(480, 480);
   SyntheticScene scene;
   scene.supersample = 2;
-  scene.extras.push_back({Vec2(0.1, 0.3), 0.025, scene.board_level, false});
+  scene.bars.push_back({Vec2(0.0, 0.31), Vec2(0.1, 0.01), 0.0, scene.board_level});
   const CameraPose pose = Above(1.6);
   const Result r = Extract(K, pose, scene);
   ASSERT_EQ(r.points.status, ExtractionStatus::kFound) << r.diag.reject_reason;
   EXPECT_FALSE(r.diag.corners_valid);
   EXPECT_LT(r.error_px, 0.3);
-  EXPECT_GT(r.diag.max_edge_deviation_px, 4.0);
+  EXPECT_GT(r.diag.max_edge_deviation_px, 3.0);
   BlobExtractorParams off;
   off.edge_straightness_tol_frac = 1e9;
   EXPECT_TRUE(Extract(K, pose, scene, off).diag.corners_valid);
