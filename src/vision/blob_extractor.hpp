@@ -22,9 +22,54 @@
 //    (largest/smallest, child/parent ratio vs the board layout), convex point quadrilateral,
 //    refined blobs must be dark discs on a bright surround, and — whenever all four board
 //    corners are inside the image — every blob must agree with the homography from the corners
-//    (blobs that disagree are dropped and completed; fewer than 2 consistent blobs → not
-//    found). Without usable corners (board cut by the image border) only a complete set of
-//    four blobs is reported.
+//    (fewer than 2 consistent blobs → not found). Without usable corners (board cut by the
+//    image border) only a complete set of four blobs is reported.
+//  + Rules against cut evidence: an occluder or the image border that cuts the board's outline
+//    moves its corners, and a homography from them puts the discs elsewhere. The evidence for a
+//    point must be whole, or the point is not measured / the frame is lost. Each threshold is a
+//    ratio (of a disc's area, of a side's length, of the board's image size √(board image
+//    area)) plus, where it matters at low resolution, a pixel term for quantisation, so a rule
+//    means the same at 240 × 240 and 2800 × 2800 with the same field of view.
+//    - "straight outline": the sub-pixel edge points of each side of the Alg. 3 quad must lie on
+//      its fitted line within edge_straightness_tol_frac (1 %) × side length +
+//      edge_straightness_px (1 px, the mid-level crossing of an aliased edge), all but
+//      edge_off_line_frac_max (1/4) of them; otherwise the side bends (a cut corner kept by
+//      Alg. 3, something bright merged with the board) and the corners are not used. A few
+//      points off the line (a shadow across a corner) leave the robust line fit on the edge.
+//    - "disc area": each blob's coverage area (the refinement's weight sum, px) over its disc's
+//      image area π r² |det J_H| under the homography, q, must be within disc_area_tol_frac
+//      (30 %) + disc_area_edge_px (0.5 px) × perimeter / area of the blobs' median q (the
+//      median cancels a homography of the wrong scale). A blob outside is a disc cut by a cover
+//      or the border: not measured (completed if the rest allows it). 30 %: a centroid bias
+//      that matters needs a cut of that order; the edge term is the pixel quantisation of a
+//      disc's rim (≈ 10 % at r = 10 px, ≈ 35 % at r = 3 px).
+//    - "rigid board": every whole blob must be within 2 × the reprojection tolerance of where
+//      the corner homography puts its disc. One that is not means the outline is not the
+//      board's (cut by an occluder) or the blob is not a disc: with exactly four blobs the
+//      outline is set aside and the four blobs are reported by the four-blob rules below,
+//      otherwise nothing is reported. (Before, disagreeing blobs were dropped and completed
+//      from the cut outline: the wrong points of an occluder over the board's edge.)
+//    - "completion geometry": a disc is completed from the corners only if every measured disc
+//      is within completion_tol_frac (0.2 %) × √(board image area) + completion_tol_px
+//      (0.4 px) of the corner homography. Derivation: an edge cut by d compresses the board's
+//      image towards the opposite edge; the discs 1/6 of the board from that edge move by d/6,
+//      those beside the cut (5/6) by 5d/6, so a completion error is ≈ 5 × the measured discs'
+//      deviation; 0.2 % keeps completions within ≈ 1 % of the board (≈ 3 px for the board at
+//      1 m at 700 × 700) plus 5 × the pixel term. Whole outlines deviate by 0.12 % (median)
+//      and 0.34 % (p99) of the board at 700 × 700 (0.2–1 px), mostly within the tolerance; a
+//      completion beyond it is lost rather than risked. 0.4 px: the corner and centroid
+//      localisation floor at 240 × 240 (0.2–0.4 px measured on whole boards of 49 px).
+//    - "missing hole": a completed disc's image must lie inside the visible board by
+//      missing_disc_clearance (1) × its image radius + one coarse px: a hole is only missing
+//      (a cover, glare) where the whole disc would be on white board; a disc reaching the
+//      outline is hidden by what cuts it.
+//    - four blobs without the outline (cut by the border, or set aside by "rigid board"): the
+//      blobs' homography H_b from the disc layout must pass "disc area" for all four, and
+//      "outline inside the board": every hull point of the visible board must lie inside the
+//      board H_b predicts, grown by outline_tol_frac (3 %) × √(board image area) + one coarse
+//      px. The visible board is the board minus what covers or cuts it, never more; four blobs
+//      that are not the discs (a mark on the board with a disc covered) predict a smaller or
+//      shifted board that the visible one overhangs.
 //
 // Area limits are fractions of the image area (pixel count W·H), so they mean the same at any
 // resolution and at any pyramid level; the thesis numbers were for 856×480 = 410 880 px. The
@@ -46,7 +91,8 @@
 // (BlobTrackerParams::continuous_order keeps the previous frame's sense instead).
 //
 // Status: kFound = four blobs measured; kCompleted = 2–3 measured, the rest from the
-// homography (measured[k] = false for those); kNotFound = no consistent target.
+// homography (measured[k] = false for those, and for a blob cut by the "disc area" rule);
+// kNotFound = no consistent target.
 #pragma once
 
 #include <array>
