@@ -51,14 +51,15 @@
 //      from the cut outline: the wrong points of an occluder over the board's edge.)
 //    - "completion geometry": a disc is completed from the corners only if every measured disc
 //      is within completion_tol_frac (0.2 %) × √(board image area) + completion_tol_px
-//      (0.4 px) of the corner homography. Derivation: an edge cut by d compresses the board's
+//      (0.8 px) of the corner homography. Derivation: an edge cut by d compresses the board's
 //      image towards the opposite edge; the discs 1/6 of the board from that edge move by d/6,
 //      those beside the cut (5/6) by 5d/6, so a completion error is ≈ 5 × the measured discs'
 //      deviation; 0.2 % keeps completions within ≈ 1 % of the board (≈ 3 px for the board at
 //      1 m at 700 × 700) plus 5 × the pixel term. Whole outlines deviate by 0.12 % (median)
 //      and 0.34 % (p99) of the board at 700 × 700 (0.2–1 px), mostly within the tolerance; a
-//      completion beyond it is lost rather than risked. 0.4 px: the corner and centroid
-//      localisation floor at 240 × 240 (0.2–0.4 px measured on whole boards of 49 px).
+//      completion beyond it is lost rather than risked. 0.8 px: the corner and centroid
+//      localisation floor of small discs (r ≈ 3 px) and aliased edges: up to 0.6 px measured
+//      at 240 × 240 on whole 49-px boards with a disc not refined.
 //    - "missing hole": a completed disc's image must lie inside the visible board by
 //      missing_disc_clearance (1) × its image radius + one coarse px: a hole is only missing
 //      (a cover, glare) where the whole disc would be on white board; a disc reaching the
@@ -167,7 +168,7 @@ struct BlobExtractorParams {
   /// "completion geometry": to complete a disc, every measured disc must be within
   /// completion_tol_frac × √(board image area) + completion_tol_px of the corner homography
   double completion_tol_frac = 0.002;
-  double completion_tol_px = 0.4;  ///< px (corner and centroid localisation)
+  double completion_tol_px = 0.8;  ///< px (corner and centroid localisation)
   /// "outline inside the board" (four blobs without corners): the visible board may overhang
   /// the board the blobs predict by this × √(board image area) (+ one coarse px)
   double outline_tol_frac = 0.03;
