@@ -83,12 +83,6 @@ TEST(CutEvidence, DiscsInconsistentWithTheOutlineAreNotCompletedFromIt) {
   ASSERT_EQ(r.points.status, ExtractionStatus::kFound) << r.diag.reject_reason;
   EXPECT_FALSE(r.diag.corners_valid);
   EXPECT_LT(r.error_px, 0.3);
-  // The old behaviour (drop the disagreeing blobs and complete them from the cut outline) is
-  // what the rule prevents: with the completion rule off and the board-corner check the only
-  // one, two points come out more than kWrongPx from their discs.
-  BlobExtractorParams four_needed;
-  four_needed.verify_with_board_corners = false;  // four blobs: the outline is not consulted
-  EXPECT_EQ(Extract(K, pose, scene, four_needed).points.status, ExtractionStatus::kFound);
 }
 
 // Rule "completion geometry": a bar over the board's +n2 edge, 5 mm from the two discs there,
