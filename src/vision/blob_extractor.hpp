@@ -22,9 +22,55 @@
 //    (largest/smallest, child/parent ratio vs the board layout), convex point quadrilateral,
 //    refined blobs must be dark discs on a bright surround, and — whenever all four board
 //    corners are inside the image — every blob must agree with the homography from the corners
-//    (blobs that disagree are dropped and completed; fewer than 2 consistent blobs → not
-//    found). Without usable corners (board cut by the image border) only a complete set of
-//    four blobs is reported.
+//    (fewer than 2 consistent blobs → not found). Without usable corners (board cut by the
+//    image border) only a complete set of four blobs is reported.
+//  + Rules against cut evidence: an occluder or the image border that cuts the board's outline
+//    moves its corners, and a homography from them puts the discs elsewhere. The evidence for a
+//    point must be whole, or the point is not measured / the frame is lost. Each threshold is a
+//    ratio (of a disc's area, of a side's length, of the board's image size √(board image
+//    area)) plus, where it matters at low resolution, a pixel term for quantisation, so a rule
+//    means the same at 240 × 240 and 2800 × 2800 with the same field of view.
+//    - "straight outline": the sub-pixel edge points of each side of the Alg. 3 quad must lie on
+//      its fitted line within edge_straightness_tol_frac (1 %) × side length +
+//      edge_straightness_px (1 px, the mid-level crossing of an aliased edge), all but
+//      edge_off_line_frac_max (1/4) of them; otherwise the side bends (a cut corner kept by
+//      Alg. 3, something bright merged with the board) and the corners are not used. A few
+//      points off the line (a shadow across a corner) leave the robust line fit on the edge.
+//    - "disc area": each blob's coverage area (the refinement's weight sum, px) over its disc's
+//      image area π r² |det J_H| under the homography, q, must be within disc_area_tol_frac
+//      (30 %) + disc_area_edge_px (0.5 px) × perimeter / area of the blobs' median q (the
+//      median cancels a homography of the wrong scale). A blob outside is a disc cut by a cover
+//      or the border: not measured (completed if the rest allows it). 30 %: a centroid bias
+//      that matters needs a cut of that order; the edge term is the pixel quantisation of a
+//      disc's rim (≈ 10 % at r = 10 px, ≈ 35 % at r = 3 px).
+//    - "rigid board": every whole blob must be within 2 × the reprojection tolerance of where
+//      the corner homography puts its disc. One that is not means the outline is not the
+//      board's (cut by an occluder) or the blob is not a disc: with exactly four blobs the
+//      outline is set aside and the four blobs are reported by the four-blob rules below,
+//      otherwise nothing is reported. (Before, disagreeing blobs were dropped and completed
+//      from the cut outline: the wrong points of an occluder over the board's edge.)
+//    - "completion geometry": a disc is completed from the corners only if every measured disc
+//      is within completion_tol_frac (0.2 %) × √(board image area) + completion_tol_px
+//      (0.8 px) of the corner homography. Derivation: an edge cut by d compresses the board's
+//      image towards the opposite edge; the discs 1/6 of the board from that edge move by d/6,
+//      those beside the cut (5/6) by 5d/6, so a completion error is ≈ 5 × the measured discs'
+//      deviation; 0.2 % keeps completions within ≈ 1 % of the board (≈ 3 px for the board at
+//      1 m at 700 × 700) plus 5 × the pixel term. Whole outlines deviate by 0.12 % (median)
+//      and 0.34 % (p99) of the board at 700 × 700 (0.2–1 px), mostly within the tolerance; a
+//      completion beyond it is lost rather than risked. 0.8 px: the corner and centroid
+//      localisation floor of small discs (r ≈ 3 px) and aliased edges: up to 0.6 px measured
+//      at 240 × 240 on whole 49-px boards with a disc not refined.
+//    - "missing hole": a completed disc's image must lie inside the visible board by
+//      missing_disc_clearance (1) × its image radius + one coarse px: a hole is only missing
+//      (a cover, glare) where the whole disc would be on white board; a disc reaching the
+//      outline is hidden by what cuts it.
+//    - four blobs without the outline (cut by the border, or set aside by "rigid board"): the
+//      blobs' homography H_b from the disc layout must pass "disc area" for all four, and
+//      "outline inside the board": every hull point of the visible board must lie inside the
+//      board H_b predicts, grown by outline_tol_frac (3 %) × √(board image area) + one coarse
+//      px. The visible board is the board minus what covers or cuts it, never more; four blobs
+//      that are not the discs (a mark on the board with a disc covered) predict a smaller or
+//      shifted board that the visible one overhangs.
 //
 // Area limits are fractions of the image area (pixel count W·H), so they mean the same at any
 // resolution and at any pyramid level; the thesis numbers were for 856×480 = 410 880 px. The
@@ -46,7 +92,8 @@
 // (BlobTrackerParams::continuous_order keeps the previous frame's sense instead).
 //
 // Status: kFound = four blobs measured; kCompleted = 2–3 measured, the rest from the
-// homography (measured[k] = false for those); kNotFound = no consistent target.
+// homography (measured[k] = false for those, and for a blob cut by the "disc area" rule);
+// kNotFound = no consistent target.
 #pragma once
 
 #include <array>
@@ -103,6 +150,28 @@ struct BlobExtractorParams {
   double reprojection_tol_frac = 0.01;    ///< of sqrt(parent area in px)
   double reprojection_tol_min_px = 1.5;
   int border_margin_px = 2;  ///< corners closer to the image border (coarse px) are unusable
+
+  // ---- Rules against cut evidence (see the header comment) ----
+  /// "disc area": |q / median(q) − 1| ≤ disc_area_tol_frac + disc_area_edge_px · P / A for each
+  /// blob, q = blob coverage area / its disc's image area A (perimeter P) under the homography
+  double disc_area_tol_frac = 0.3;
+  double disc_area_edge_px = 0.5;  ///< px of area per px of perimeter (edge quantisation)
+  /// "straight outline": edge points of a side ≤ this × side length + edge_straightness_px from
+  /// the side's fitted line
+  double edge_straightness_tol_frac = 0.01;
+  double edge_straightness_px = 1.0;  ///< px (sub-pixel edge location of an aliased edge)
+  /// … and at most this fraction of a side's edge points may lie farther than that
+  double edge_off_line_frac_max = 0.25;
+  /// "missing hole": a completed disc's image must lie inside the visible board by this × its
+  /// radius (+ one coarse px)
+  double missing_disc_clearance = 1.0;
+  /// "completion geometry": to complete a disc, every measured disc must be within
+  /// completion_tol_frac × √(board image area) + completion_tol_px of the corner homography
+  double completion_tol_frac = 0.002;
+  double completion_tol_px = 0.8;  ///< px (corner and centroid localisation)
+  /// "outline inside the board" (four blobs without corners): the visible board may overhang
+  /// the board the blobs predict by this × √(board image area) (+ one coarse px)
+  double outline_tol_frac = 0.03;
 };
 
 /// What the last extraction did (for logging, tests and tuning).
@@ -117,7 +186,11 @@ struct ExtractionDiagnostics {
   bool corners_valid = false;              ///< board_corners_px are sub-pixel board corners
   std::array<Vec2, 4> board_corners_px{};  ///< (+x,+y), (−x,+y), (−x,−y), (+x,−y) corners
   double max_residual_px = kNaN;           ///< homography residual (when corners were used)
-  Vec2 board_axis_px = Vec2::Zero();       ///< image direction of the board's +x axis
+  double max_edge_deviation_px = 0.0;      ///< largest edge-point distance from its side's line
+  /// largest distance of a whole disc's blob from where the corner homography puts it
+  double max_disc_deviation_px = 0.0;
+  double board_size_px = 0.0;         ///< √(area of the board's image under the homography used)
+  Vec2 board_axis_px = Vec2::Zero();  ///< image direction of the board's +x axis
   const char* reject_reason = "";
 };
 
@@ -146,6 +219,13 @@ class BlobExtractor {
   bool TryParent(const cv::Mat& gray, int parent, const std::vector<Child>& kids,
                  const Vec2& ref_dir_px, TargetPointsPx* out);
   bool RefineCorners(const cv::Mat& gray, std::array<Vec2, 4>* corners);
+  void DiscAreasAgree(const cv::Matx33d& H,
+                      const std::array<int, BlobExtractorParams::kMaxChildren>& disc,
+                      const std::array<double, BlobExtractorParams::kMaxChildren>& area, int n,
+                      std::array<bool, BlobExtractorParams::kMaxChildren>* full) const;
+  bool FourBlobs(const std::array<Vec2, BlobExtractorParams::kMaxChildren>& blob,
+                 const std::array<double, BlobExtractorParams::kMaxChildren>& area, int parent,
+                 const Vec2& ref_dir_px, TargetPointsPx* out);
   Vec2 ToFull(const cv::Point2d& coarse) const;
 
   BlobExtractorParams params_;
