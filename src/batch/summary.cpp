@@ -21,7 +21,9 @@ const std::vector<std::string>& SummaryMetricKeys() {
       "reacquisitions", "settle_time_s",
       // Lost frames by cause (empty for a run whose metrics.json predates them).
       "frames_target_lost_outside_image", "frames_target_lost_small_discs",
-      "frames_target_lost_in_image"};
+      "frames_target_lost_in_image",
+      // Loss events (empty for a run whose metrics.json predates them).
+      "loss_events", "max_reacquisitions_per_loss_event"};
   return keys;
 }
 

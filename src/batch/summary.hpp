@@ -8,7 +8,8 @@
 // convergence_time_s, final_position_error_m, final_yaw_error_rad, min_fov_margin_px,
 // frames_target_lost, solver_failures, then the outcome taxonomy: outcome, success, impacts,
 // min_altitude_m, max_speed_mps, time_target_lost_s, reacquisitions, settle_time_s, then the
-// lost frames by cause: frames_target_lost_outside_image, _small_discs, _in_image (numbers in
+// lost frames by cause: frames_target_lost_outside_image, _small_discs, _in_image, then the loss
+// events: loss_events, max_reacquisitions_per_loss_event (numbers in
 // the shortest form that round-trips; empty for null, for a key metrics.json lacks and for a
 // failed run). timing.csv: id, wall_time_s, realtime_factor.
 #pragma once

@@ -1,6 +1,7 @@
 #include "control/lost_target.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 
 #include "common/camera_model.hpp"
@@ -45,14 +46,27 @@ bool LostTargetLaw::Engaged(const OuterLoopInput& in) {
     if (usable) return false;
     episode_ = true;  // a new episode starts with the hold phase
     episode_start_t_s_ = in.t_s;
+    inside_since_t_s_ = kNaN;
     phase_ = LostTargetPhase::kHold;
     return true;
   }
-  if (!usable) return true;  // (re-detected and lost again: reacquire continues for hold_s)
+  if (!usable) {  // (re-detected and lost again: reacquire continues for reacquire_hold_s)
+    inside_since_t_s_ = kNaN;
+    return true;
+  }
   const double margin_px = PointsMarginPx(in.points, p_.image_width_px, p_.image_height_px);
   const double needed_px = p_.handover_margin * std::min(p_.image_width_px, p_.image_height_px);
-  // Within the hold time the servoing simply resumes (a dropout, not a loss).
-  if (phase_ == LostTargetPhase::kHold || margin_px >= needed_px) {
+  if (margin_px < needed_px) {  // near the border: centre it first
+    inside_since_t_s_ = kNaN;
+    phase_ = LostTargetPhase::kReacquire;
+    return true;
+  }
+  // Within the hold time the servoing simply resumes (a dropout, not a loss); after it, once
+  // the target has been inside the margin for handover_confirm_s (the hysteresis).
+  // Without extracted points (perception.mode ideal) the margin is unknown: at once.
+  if (std::isnan(inside_since_t_s_)) inside_since_t_s_ = in.t_s;
+  if (phase_ == LostTargetPhase::kHold || !in.points.valid() ||
+      in.t_s - inside_since_t_s_ >= p_.handover_confirm_s - 1e-9) {
     episode_ = false;
     return false;
   }
@@ -72,8 +86,8 @@ OuterCommand LostTargetLaw::Compute(const OuterLoopInput& in) {
   const Vec3& v = in.velocity_sensor.v_V;
   const double since_valid_s =
       in.t_s - (std::isnan(last_valid_t_s_) ? episode_start_t_s_ : last_valid_t_s_);
-  if ((phase_ == LostTargetPhase::kHold || phase_ == LostTargetPhase::kReacquire) &&
-      since_valid_s > p_.hold_s) {
+  if ((phase_ == LostTargetPhase::kHold && since_valid_s > p_.hold_s) ||
+      (phase_ == LostTargetPhase::kReacquire && since_valid_s > p_.reacquire_hold_s)) {
     phase_ = LostTargetPhase::kBrake;
   }
   if (phase_ == LostTargetPhase::kBrake && v.norm() < p_.brake_speed_mps) {

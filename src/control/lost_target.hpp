@@ -15,15 +15,22 @@
 //                 seen (BacktrackDirectionV), up to search_ceiling_m above the ground;
 //   search_hold   velocity hold at zero at the ceiling;
 //   reacquire     the target is measured again but a point is within handover_margin of the
-//                 image border: level flight at centre_speed_mps towards it (direction from
-//                 the latest features), altitude held, until every point is inside the
-//                 margin; lost again for more than hold_s: brake. Handing an edge-of-image
-//                 target straight to the servoing law makes it tilt towards the target, which
-//                 turns the camera away and loses it again (measured: 20-m/s gust, 6 losses in
-//                 12 s before this phase existed).
-// The episode ends — the servoing resumes — at the first usable measurement with every point
-// inside the margin (without extracted points, e.g. perception.mode ideal: at the first usable
-// measurement). Every phase is a velocity hold f = k (v_ref − v_meas) in V, ψ̇ = 0 (3.1), the
+//                 image border, or it has been inside the margin for less than
+//                 handover_confirm_s: level flight at centre_speed_mps towards it (direction
+//                 from the latest features), altitude held; lost again, it keeps flying towards
+//                 where it was last seen, and brakes only after reacquire_hold_s without a
+//                 measurement. Handing an edge-of-image target straight to the servoing law
+//                 makes it tilt towards the target, which turns the camera away and loses it
+//                 again (measured: 20-m/s gust, 6 losses in 12 s before this phase existed).
+// Hysteresis, so that one loss is one re-acquisition: the episode ends — the servoing resumes —
+// once every point has been inside the margin for handover_confirm_s of usable measurements
+// without a break (a flicker at the border restarts that clock, a re-loss does not end the
+// episode); within the hold phase (a dropout of a frame or two) at the first usable
+// measurement with every point inside the margin, and one near the border goes to reacquire
+// (without extracted points, e.g. perception.mode ideal, every point counts as inside).
+// Measured in the 1000-start robustness studies (scenarios/sweeps/robustness/README.md):
+// without the hysteresis an EMPC start had 14 returns of the target in 2 s at the border.
+// Every phase is a velocity hold f = k (v_ref − v_meas) in V, ψ̇ = 0 (3.1), the
 // horizontal |f| bounded: through (3.23) a thrust near m g and small tilts. The observer
 // re-initialises after a long gap (estimation/high_gain_observer.hpp).
 #pragma once
@@ -45,6 +52,8 @@ struct LostTargetParams {
   double backtrack_speed_mps = 0.2;        ///< towards the last seen target while climbing
   double centre_speed_mps = 0.3;           ///< reacquire: towards the re-detected target
   double handover_margin = 0.15;           ///< fraction of the smaller image side
+  double handover_confirm_s = 0.3;         ///< inside the margin this long before the hand-back, s
+  double reacquire_hold_s = 1.0;           ///< reacquire: fly on without a measurement this long, s
   int image_width_px = 700, image_height_px = 700;  ///< for the margin (the camera's)
 };
 
@@ -80,6 +89,7 @@ class LostTargetLaw {
   bool episode_ = false;
   double last_valid_t_s_ = kNaN;  ///< NaN: no valid measurement yet
   double episode_start_t_s_ = 0.0;
+  double inside_since_t_s_ = kNaN;  ///< start of the usable, inside-the-margin run (NaN: none)
   ImageMoments last_s_;
   OuterCommand last_u_;
   LostTargetPhase phase_ = LostTargetPhase::kHold;

@@ -80,11 +80,26 @@ Vec3 MetricsAccumulator::GoalPosition(const StepRecord& r) const {
 void MetricsAccumulator::AccumulateOutcome(const StepRecord& r) {
   const bool valid = r.features.valid;
   if (valid) {
-    if (seen_ && !prev_valid_) ++reacquisitions_;
+    if (seen_ && !prev_valid_) {
+      ++reacquisitions_;
+      ++event_reacquisitions_;
+      valid_since_t_ = r.t_s;
+    }
+    if (!seen_) valid_since_t_ = r.t_s;
     seen_ = true;
     last_valid_t_ = r.t_s;
+    // A loss event ends after loss_event_gap_s of valid measurements without a break.
+    if (in_loss_event_ && r.t_s - valid_since_t_ >= p_.loss_event_gap_s - 1e-9) {
+      max_event_reacquisitions_ = std::max(max_event_reacquisitions_, event_reacquisitions_);
+      in_loss_event_ = false;
+    }
   } else if (seen_) {
     lost_time_ += p_.outer_period_s;
+    if (!in_loss_event_) {
+      in_loss_event_ = true;
+      ++loss_events_;
+      event_reacquisitions_ = 0;
+    }
   }
   prev_valid_ = valid;
   // Settled interval: within the success radius and yaw of the goal pose.
@@ -323,6 +338,9 @@ nlohmann::ordered_json MetricsAccumulator::Json(const RunSummary& sum) const {
   j["controller_sequence"] = sequence_;
   j["controller_switch_times_s"] = switch_times_;
   AppendRunTimes(sum, j);
+  j["loss_events"] = loss_events_;
+  j["max_reacquisitions_per_loss_event"] =
+      std::max(max_event_reacquisitions_, in_loss_event_ ? event_reacquisitions_ : 0L);
   return j;
 }
 

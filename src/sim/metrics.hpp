@@ -77,6 +77,12 @@
 //   max_speed_mps    largest ‖v_NB_N‖ over the outer steps;
 //   time_target_lost_s  servoing time without a valid measurement after the first one;
 //   reacquisitions   returns of a valid measurement after a loss (servoing).
+//   loss_events      losses of the target while servoing (steps without a valid measurement
+//                    after the first valid one), where losses separated by less than
+//                    loss_event_gap_s of uninterrupted valid measurement are one event: a
+//                    target flickering at the image border is one loss event;
+//   max_reacquisitions_per_loss_event  the most returns of a valid measurement (as
+//                    reacquisitions) within one loss event (0 without a loss).
 // With a §4.4.1 termination rule the servoing metrics cover the servoing phase only, and
 // reaching the rule counts as converged (convergence_time_s is the tolerance time if it was
 // reached, else the termination time). The run driver (sim/run.hpp) adds status,
@@ -114,6 +120,7 @@ struct MetricsParams {
   /// Lost frames by cause: the target's layout and metrics.small_disc_radius_px.
   TargetGeometry target;
   double small_disc_radius_px = 3.0;
+  double loss_event_gap_s = 1.0;  ///< loss_events: valid this long without a break ends one
 };
 
 class MetricsAccumulator final : public StepObserver {
@@ -169,6 +176,9 @@ class MetricsAccumulator final : public StepObserver {
   double min_altitude_ = 1e300, max_speed_ = 0.0, lost_time_ = 0.0, last_valid_t_ = -1.0;
   double settle_since_ = -1.0;
   long reacquisitions_ = 0;
+  long loss_events_ = 0, event_reacquisitions_ = 0, max_event_reacquisitions_ = 0;
+  bool in_loss_event_ = false;
+  double valid_since_t_ = 0.0;  // start of the current run of valid steps
   bool seen_ = false, prev_valid_ = false;
   std::vector<std::string> sequence_;
   std::vector<double> switch_times_;

@@ -257,6 +257,8 @@ void VisitController(Scenario& s, V& v) {
   v.Num("controller.lost_target.backtrack_speed_mps", l.backtrack_speed_mps, NonNegative);
   v.Num("controller.lost_target.centre_speed_mps", l.centre_speed_mps, Positive);
   v.Num("controller.lost_target.handover_margin", l.handover_margin, NonNegative);
+  v.Num("controller.lost_target.handover_confirm_s", l.handover_confirm_s, NonNegative);
+  v.Num("controller.lost_target.reacquire_hold_s", l.reacquire_hold_s, NonNegative);
   v.Enum("controller.delay.mode", s.delay_mode);
   v.Num("controller.delay.fixed_s", s.fixed_delay_s, NonNegative);
   v.Num("controller.delay.loop_rate_hz", s.loop_rate_hz, Positive);
@@ -319,10 +321,13 @@ void VisitEmpc(Scenario& s, V& v) {
   v.Str("controller.empc.file", s.empc_file, kAnyString);
   v.Bool("controller.empc.build_if_missing", s.empc_build_if_missing);
   v.Num("controller.empc.yaw_gain", s.empc_loop.yaw_gain, Positive);
-  v.Num("controller.empc.switch_to_yaw_below", s.empc_loop.switch_to_yaw_below, Positive);
-  v.Num("controller.empc.switch_back_above", s.empc_loop.switch_back_above, Positive);
-  v.Num("controller.empc.yaw_tolerance_rad", s.empc_loop.yaw_tolerance_rad, Positive);
-  v.Num("controller.empc.yaw_retrigger_rad", s.empc_loop.yaw_retrigger_rad, Positive);
+  empc::YawSwitchParams& w = s.empc_loop.switching;
+  v.Enum("controller.empc.switch_rule", w.rule);
+  v.Num("controller.empc.switch_filter_time_constant_s", w.filter_time_constant_s, NonNegative);
+  v.Num("controller.empc.switch_to_yaw_below", w.switch_to_yaw_below, Positive);
+  v.Num("controller.empc.switch_back_above", w.switch_back_above, Positive);
+  v.Num("controller.empc.yaw_tolerance_rad", w.yaw_tolerance_rad, Positive);
+  v.Num("controller.empc.yaw_retrigger_rad", w.yaw_retrigger_rad, Positive);
 }
 template <class V>
 void VisitFovAdjustment(Scenario& s, V& v) {
@@ -977,10 +982,10 @@ void ValidateControllers(const Scenario& s, const std::string& source) {
     fail("controller.empc.state_min",
          "expected the reference (0, 0, 1, 0, 0, 0) inside the state box");
   }
-  if (s.empc_loop.yaw_retrigger_rad < s.empc_loop.yaw_tolerance_rad) {
+  if (s.empc_loop.switching.yaw_retrigger_rad < s.empc_loop.switching.yaw_tolerance_rad) {
     fail("controller.empc.yaw_retrigger_rad", "expected >= controller.empc.yaw_tolerance_rad");
   }
-  if (s.empc_loop.switch_back_above <= s.empc_loop.switch_to_yaw_below) {
+  if (s.empc_loop.switching.switch_back_above <= s.empc_loop.switching.switch_to_yaw_below) {
     fail("controller.empc.switch_back_above", "expected > controller.empc.switch_to_yaw_below");
   }
   if (s.controller_type == ControllerType::kEmpc && !s.empc_file.empty() &&
@@ -1344,6 +1349,12 @@ const EnumNames<NanInjectionStage>& Names(NanInjectionStage) {
 
 const EnumNames<OnCrash>& Names(OnCrash) {
   static const EnumNames<OnCrash> n{{"stop", OnCrash::kStop}, {"continue", OnCrash::kContinue}};
+  return n;
+}
+const EnumNames<empc::YawSwitchRule>& Names(empc::YawSwitchRule) {
+  static const EnumNames<empc::YawSwitchRule> n{
+      {"position", empc::YawSwitchRule::kPosition},
+      {"weighted_state", empc::YawSwitchRule::kWeightedState}};
   return n;
 }
 const EnumNames<LostTargetPolicyKind>& Names(LostTargetPolicyKind) {

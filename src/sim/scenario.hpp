@@ -86,6 +86,7 @@ const EnumNames<CameraFaultMode>& Names(CameraFaultMode);
 const EnumNames<ImuFaultMode>& Names(ImuFaultMode);
 const EnumNames<NanInjectionStage>& Names(NanInjectionStage);
 const EnumNames<OnCrash>& Names(OnCrash);
+const EnumNames<empc::YawSwitchRule>& Names(empc::YawSwitchRule);
 const EnumNames<LostTargetPolicyKind>& Names(LostTargetPolicyKind);
 /// The scenario name of an enum value (e.g. "nmpc").
 template <class E>

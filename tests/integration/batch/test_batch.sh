@@ -26,7 +26,7 @@ for id in r0000 r0003 r0007; do
 done
 S="$WORK/full/summary.csv"
 [[ $(wc -l <"$S") -eq 9 ]] && pass "summary: header + 8 rows" || fail "summary lines: $(wc -l <"$S")"
-head -1 "$S" | grep -qx "id,controller.type,initial.position_ned,status,converged,convergence_time_s,final_position_error_m,final_yaw_error_rad,min_fov_margin_px,frames_target_lost,solver_failures,outcome,success,impacts,min_altitude_m,max_speed_mps,time_target_lost_s,reacquisitions,settle_time_s,frames_target_lost_outside_image,frames_target_lost_small_discs,frames_target_lost_in_image" \
+head -1 "$S" | grep -qx "id,controller.type,initial.position_ned,status,converged,convergence_time_s,final_position_error_m,final_yaw_error_rad,min_fov_margin_px,frames_target_lost,solver_failures,outcome,success,impacts,min_altitude_m,max_speed_mps,time_target_lost_s,reacquisitions,settle_time_s,frames_target_lost_outside_image,frames_target_lost_small_discs,frames_target_lost_in_image,loss_events,max_reacquisitions_per_loss_event" \
   && pass "summary header" || fail "summary header: $(head -1 "$S")"
 ids=$(tail -n +2 "$S" | cut -d, -f1 | tr '\n' ' ')
 [[ "$ids" == "r0000 r0001 r0002 r0003 r0004 r0005 r0006 r0007 " ]] && pass "ids in order" || fail "ids: $ids"

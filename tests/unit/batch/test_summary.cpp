@@ -31,6 +31,7 @@ const char* const kOutcomeMetrics = R"({
   "impacts": 2, "min_altitude_m": 0.002, "max_speed_mps": 3.25, "time_target_lost_s": 1.5,
   "reacquisitions": 1, "settle_time_s": null, "frames_target_lost_outside_image": 9,
   "frames_target_lost_small_discs": 0, "frames_target_lost_in_image": 3,
+  "loss_events": 2, "max_reacquisitions_per_loss_event": 1,
   "stop_reason": "crash: ground contact at t=1.23 s"
 })";
 
@@ -75,7 +76,9 @@ TEST(Summary, HeaderAndRowFromMetrics) {
                                       "settle_time_s",
                                       "frames_target_lost_outside_image",
                                       "frames_target_lost_small_discs",
-                                      "frames_target_lost_in_image"}));
+                                      "frames_target_lost_in_image",
+                                      "loss_events",
+                                      "max_reacquisitions_per_loss_event"}));
   // metrics.json without the outcome keys (written before the taxonomy): empty fields.
   const CsvRow row = SummaryRow(s.runs[1], kMetrics);
   EXPECT_EQ(row, (CsvRow{"r0001",
@@ -99,11 +102,14 @@ TEST(Summary, HeaderAndRowFromMetrics) {
                          "",
                          "",
                          "",
+                         "",
+                         "",
                          ""}));
   // With the outcome keys: strings bare, bools true/false, numbers round-trip, null empty.
   const CsvRow outcome = SummaryRow(s.runs[1], kOutcomeMetrics);
-  EXPECT_EQ(CsvRow(outcome.begin() + 11, outcome.end()),
-            (CsvRow{"crashed", "false", "2", "0.002", "3.25", "1.5", "1", "", "9", "0", "3"}));
+  EXPECT_EQ(
+      CsvRow(outcome.begin() + 11, outcome.end()),
+      (CsvRow{"crashed", "false", "2", "0.002", "3.25", "1.5", "1", "", "9", "0", "3", "2", "1"}));
   // A failed run: its overrides, status failed, no metrics.
   const CsvRow failed = SummaryRow(s.runs[2], "");
   EXPECT_EQ(failed, (CsvRow{"r0002",  "empc", "[-1, -0.6, -3]",
@@ -113,7 +119,7 @@ TEST(Summary, HeaderAndRowFromMetrics) {
                             "",       "",     "",
                             "",       "",     "",
                             "",       "",     "",
-                            ""}));
+                            "",       "",     ""}));
   EXPECT_EQ(TimingHeader(), (CsvRow{"id", "wall_time_s", "realtime_factor"}));
   EXPECT_EQ(TimingRow(s.runs[1], kMetrics), (CsvRow{"r0001", "0.25", "8.0"}));
   EXPECT_THROW(SummaryRow(s.runs[0], "{not json"), std::runtime_error);

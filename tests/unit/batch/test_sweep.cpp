@@ -599,7 +599,8 @@ TEST(SweepFiles, SmokeSweepExpandsToEightValidShortRuns) {
 }
 
 TEST(SweepFiles, RobustnessSweepsArePairedAndMeetTheirRequirements) {
-  // The three robustness sweeps differ only in name, base and duration (so run rNNNN has the
+  // The three robustness sweeps differ only in name, base, duration and the controller's
+  // settings (a one-line `controller:` of set:; so run rNNNN has the
   // same sample for every controller), and their 1000 samples lie inside the envelope with the
   // whole board in the image (10 px) and |v0| <= 1 m/s.
   const std::string dir = std::string(IBVS_SOURCE_DIR) + "/scenarios/sweeps/";
@@ -611,7 +612,8 @@ TEST(SweepFiles, RobustnessSweepsArePairedAndMeetTheirRequirements) {
     while (std::getline(in, line)) {
       all << line << "\n";
       if (line.empty() || line[0] == '#' || line.rfind("name:", 0) == 0 ||
-          line.rfind("base:", 0) == 0 || line.rfind("  duration_s:", 0) == 0) {
+          line.rfind("base:", 0) == 0 || line.rfind("  duration_s:", 0) == 0 ||
+          line.rfind("  controller:", 0) == 0) {
         continue;
       }
       body += line + "\n";

@@ -126,8 +126,8 @@ TEST(LostTargetLaw, ADropoutShorterThanTheHoldDoesNotInterruptServoing) {
   EXPECT_TRUE(law.Engaged(pm.Input(0.06)));
   law.Compute(pm.Input(0.06));
   EXPECT_EQ(law.phase(), LostTargetPhase::kHold);
-  // Back, even near the border: the servoing resumes (a dropout, not a loss).
-  EXPECT_FALSE(law.Engaged(WithTarget(pm.Input(0.09), s, 10)));
+  // Back inside the margin: the servoing resumes (a dropout, not a loss).
+  EXPECT_FALSE(law.Engaged(WithTarget(pm.Input(0.09), s, 150)));
 }
 
 TEST(LostTargetLaw, ReacquiresAtTheBorderThenHandsBackInsideTheMargin) {
@@ -148,11 +148,76 @@ TEST(LostTargetLaw, ReacquiresAtTheBorderThenHandsBackInsideTheMargin) {
   EXPECT_EQ(law.phase(), LostTargetPhase::kReacquire);
   EXPECT_GT(u.f_V.y(), 0.0);
   EXPECT_NEAR(u.f_V.x(), 0.0, 1e-12);
-  // One frame lost while re-acquiring: still reacquire (for hold_s), then found inside.
+  // One frame lost while re-acquiring: still reacquire (for reacquire_hold_s), then found
+  // inside: reacquire until it has been inside for handover_confirm_s (0.3 s: 11 steps).
   ASSERT_TRUE(law.Engaged(pm.Input(t + kTs)));
   law.Compute(pm.Input(t + kTs));
   EXPECT_EQ(law.phase(), LostTargetPhase::kReacquire);
-  EXPECT_FALSE(law.Engaged(WithTarget(pm.Input(t + 2 * kTs), s, 105)));
+  for (int k = 0; k < 10; ++k) {
+    ASSERT_TRUE(law.Engaged(WithTarget(pm.Input(t + (2 + k) * kTs), s, 105))) << k;
+  }
+  EXPECT_FALSE(law.Engaged(WithTarget(pm.Input(t + 12 * kTs), s, 105)));
+}
+
+TEST(LostTargetLaw, ABorderFlickerIsOneReacquisition) {
+  // After a loss (braked), the target flickers at the border — detected 40 px from it for two
+  // frames, lost for one to three (turbulence tilting the camera), 8 times over 1.3 s — then
+  // sits 150 px inside. Without the confirmation (handover_confirm_s = 0) each frame found
+  // inside the margin in between (120, 110, 130 px) hands back at once and the servoing law
+  // loses the target again: 4 hand-backs; with it, the law stays engaged through the flicker
+  // and hands back exactly once, 0.3 s (10 steps) after the target is inside for good.
+  const int pattern[] = {40, 40, -1, 40,  120, -1, -1, 40, 40, -1, -1, -1, 110, 40, -1, 40,
+                         40, -1, -1, 130, -1,  40, 40, -1, 40, 40, -1, -1, 40,  40, -1};
+  for (const double confirm_s : {0.0, 0.3}) {
+    LostTargetParams lp;
+    lp.handover_confirm_s = confirm_s;
+    LostTargetLaw law(lp);
+    PointMass pm;
+    const ImageMoments s{0.0, 0.5, 1.0, 0.0};
+    law.Engaged(WithTarget(pm.Input(0.0), s, 200));
+    double t = kTs;
+    for (; t < 1.0; t += kTs) {  // lost long enough to brake
+      law.Engaged(pm.Input(t));
+      law.Compute(pm.Input(t));
+    }
+    int handbacks = 0, engaged_steps = 0;
+    bool engaged = true;
+    auto step = [&](int margin_px) {
+      const OuterLoopInput in = margin_px < 0 ? pm.Input(t) : WithTarget(pm.Input(t), s, margin_px);
+      const bool e = law.Engaged(in);
+      if (e) {
+        pm.Apply(law.Compute(in));
+        ++engaged_steps;
+      }
+      if (engaged && !e) ++handbacks;
+      engaged = e;
+      t += kTs;
+    };
+    for (const int m : pattern) step(m);
+    for (int k = 0; k < 40; ++k) step(150);
+    if (confirm_s == 0.0) {
+      EXPECT_EQ(handbacks, 4);  // at the 120-, 110-, 130-px frames and at the first 150
+    } else {
+      EXPECT_EQ(handbacks, 1);
+      EXPECT_EQ(engaged_steps, 31 + 10);  // through the flicker, then 10 steps inside
+    }
+  }
+}
+
+TEST(LostTargetLaw, ADropoutNearTheBorderReacquiresInsteadOfHandingBack) {
+  // Lost for one frame (within hold_s) with the target then 40 px from the border: reacquire
+  // (the servoing law put it there); 150 px inside within the hold: the servoing resumes.
+  LostTargetLaw law(LostTargetParams{});
+  PointMass pm;
+  const ImageMoments s{0.0, 0.5, 1.0, 0.0};
+  EXPECT_FALSE(law.Engaged(WithTarget(pm.Input(0.0), s, 200)));
+  EXPECT_TRUE(law.Engaged(pm.Input(kTs)));
+  EXPECT_TRUE(law.Engaged(WithTarget(pm.Input(2 * kTs), s, 40)));
+  EXPECT_EQ(law.phase(), LostTargetPhase::kReacquire);
+  LostTargetLaw law2(LostTargetParams{});
+  EXPECT_FALSE(law2.Engaged(WithTarget(pm.Input(0.0), s, 200)));
+  EXPECT_TRUE(law2.Engaged(pm.Input(kTs)));
+  EXPECT_FALSE(law2.Engaged(WithTarget(pm.Input(2 * kTs), s, 150)));
 }
 
 TEST(LostTargetLaw, NoPointsMeansHandBackAtTheFirstMeasurement) {

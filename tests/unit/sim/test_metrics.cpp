@@ -310,6 +310,33 @@ TEST(MetricsOutcome, ReacquisitionsAndTimeLostCountFromTheFirstMeasurement) {
   EXPECT_NEAR(j["time_target_lost_s"].get<double>(), 5 * 0.03, 1e-12);
 }
 
+TEST(MetricsOutcome, LossEventsMergeLossesLessThanASecondApart) {
+  const CameraFrame f;
+  // valid ×5; a flicker: invalid, valid ×2, invalid ×3, valid, invalid (3 returns within
+  // 0.27 s); valid × gap; invalid ×2, valid ×10 (a second loss with 1 return, open at the end).
+  auto run = [&](int gap) {
+    const double n = std::nan("");
+    std::vector<double> e(5, 0.01);
+    for (double v : {n, 0.01, 0.01, n, n, n, 0.01, n}) e.push_back(v);
+    e.insert(e.end(), gap, 0.01);
+    e.insert(e.end(), 2, n);
+    e.insert(e.end(), 10, 0.01);
+    std::vector<StepRecord> steps;
+    for (size_t k = 0; k < e.size(); ++k) steps.push_back(Step(k, 0.03 * k, e[k], &f));
+    return Outcome(steps, RunSummary{});
+  };
+  // 40 steps valid (1.2 s ≥ 1 s) end the first event: two events, at most 3 returns.
+  auto j = run(40);
+  EXPECT_EQ(j["reacquisitions"], 4);
+  EXPECT_EQ(j["loss_events"], 2);
+  EXPECT_EQ(j["max_reacquisitions_per_loss_event"], 3);
+  // 30 steps (0.9 s) do not: one event with all 4 returns.
+  j = run(30);
+  EXPECT_EQ(j["reacquisitions"], 4);
+  EXPECT_EQ(j["loss_events"], 1);
+  EXPECT_EQ(j["max_reacquisitions_per_loss_event"], 4);
+}
+
 TEST(MetricsOutcome, SafetyEventsDecideBeforeConvergence) {
   const CameraFrame f;
   const std::vector<StepRecord> ok = Steps(10, 0.01, &f);
