@@ -6,7 +6,10 @@
 #   air:    Dryden turbulence (W20 = 7.7 m/s, light) with drag;
 #   estimator: the IMU-aided Kalman filter (observer.type ekf), which takes each measurement at
 #           its mid-exposure time; the thesis's high-gain observer is one key away
-#           (--set observer.type=high_gain, or high_gain_delay_compensated).
+#           (--set observer.type=high_gain, or high_gain_delay_compensated);
+#   controller: the thesis NMPC without integral action — the offset-free prediction
+#           (controller.nmpc.disturbance) and the disturbance feed-forward
+#           (controller.disturbance_feedforward) are both off, stated below.
 name: realistic_nmpc
 duration_s: 20
 seed: 1
@@ -27,7 +30,7 @@ imu:
   accel_noise_std_mps2: 0.1
   accel_bias_mps2: [0.05, -0.05, 0.1]
 observer: {type: ekf}
-controller: {type: nmpc}
+controller: {type: nmpc, nmpc: {disturbance: {enabled: false}}, disturbance_feedforward: {enabled: false}}
 drag: {enabled: true}
 wind:
   dryden: {enabled: true, altitude_m: 3, wind_speed_20ft_mps: 7.7}

@@ -1,10 +1,10 @@
 # Monte Carlo robustness study: the NMPC with the adjustment law (3.27)-(3.29), initial bounds 0.3 rad (thesis §3.8.3)
 # from 1000 random starts in Dryden turbulence, drawn uniformly over the whole set of starts
 # where the entire board is in the image. robustness_nmpc.yaml, robustness_nmpc_adaptive.yaml and
-# robustness_empc.yaml differ only in name:, base: and duration_s: (one sweep file cannot select
-# three controller configurations without an invalid empc + adjustment-law combination); their
-# random:, require:, count and seed are identical, so run rNNNN starts from the same state with
-# the same turbulence seed for every controller (paired comparison).
+# robustness_empc.yaml differ only in name:, base:, duration_s: and controller: (one sweep file
+# cannot select three controller configurations without an invalid empc + adjustment-law
+# combination); their random:, require:, count and seed are identical, so run rNNNN starts from
+# the same state with the same turbulence seed for every controller (paired comparison).
 #
 # Envelope: height h = -z in [1.5, 3.5] m; roll, pitch in [-0.15, 0.15] rad; yaw in [-1.2, 1.2]
 # rad; initial velocity in the ball |v| <= 1 m/s (uniform in the box [-1, 1]^3, kept when
@@ -32,6 +32,7 @@ set:
   duration_s: 20
   camera: {width: 700, height: 700, pixel_size_m: 5.6e-6}
   drag: {enabled: true}
+  controller: {nmpc: {disturbance: {enabled: false}}}   # offset-free prediction off (the thesis NMPC)
   wind:
     dryden: {enabled: true, altitude_m: 3, wind_speed_20ft_mps: 7.7}
 random:

@@ -6,6 +6,7 @@ set:
   duration_s: 20
   camera: {width: 700, height: 700, pixel_size_m: 5.6e-6}
   drag: {enabled: true}
+  controller: {nmpc: {disturbance: {enabled: false}}}   # offset-free prediction off (the thesis NMPC)
   wind:
     dryden: {enabled: true, altitude_m: 3, wind_speed_20ft_mps: 7.7}
 random:

@@ -9,6 +9,7 @@ set:
   drag: {enabled: true}
   controller:
     nmpc:
+      disturbance: {enabled: false}   # offset-free prediction off (the thesis NMPC; on: robustness_nmpc_visibility_level_offset_free.yaml)
       visibility: {margin_px: 60, softness_px: 10, terminal_margin_px: 150, penalty_px: 100, penalty_sq_px2: 1}   # the 2800-px scenario's values at 700 px
   wind:
     dryden: {enabled: true, altitude_m: 3, wind_speed_20ft_mps: 7.7}
