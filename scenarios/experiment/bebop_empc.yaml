@@ -1,7 +1,8 @@
 # Thesis §4.4.2: the Bebop 2 experiment with the explicit MPC, in simulation. Vehicle, camera
 # (856×480, intrinsics (4.3), offset d = (0.12, 0, 0) m with (4.9)), Z* = 1.35 m and the true
 # velocity as in experiment/bebop_nmpc.yaml; the EMPC settings of §3.8.4 with K_ψ = 10; the
-# yaw regulator is switched on when the weighted position error falls below 0.1 (§4.4.2).
+# yaw regulator is switched on when the weighted state error (the six EMPC states) falls below
+# 0.1 (§4.4.2: switch_rule weighted_state, unfiltered, stated below).
 name: bebop_empc
 duration_s: 30
 seed: 1
@@ -34,6 +35,8 @@ controller:
     r_diag: [1, 1, 1]
     form: separated
     yaw_gain: 10
+    switch_rule: weighted_state      # §4.4.2's rule (the default is position)
+    switch_filter_time_constant_s: 0
     switch_to_yaw_below: 0.1
     switch_back_above: 1.0
     yaw_tolerance_rad: 0.01

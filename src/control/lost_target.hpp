@@ -28,8 +28,9 @@
 // episode); within the hold phase (a dropout of a frame or two) at the first usable
 // measurement with every point inside the margin, and one near the border goes to reacquire
 // (without extracted points, e.g. perception.mode ideal, every point counts as inside).
-// Measured in the 1000-start robustness studies (scenarios/sweeps/robustness/README.md):
-// without the hysteresis an EMPC start had 14 returns of the target in 2 s at the border.
+// Measured in the EMPC robustness study (scenarios/sweeps/robustness/README.md): without it,
+// braking at every flicker kept the vehicle at the border, up to 12 returns of the target in
+// one loss (2.5 s).
 // Every phase is a velocity hold f = k (v_ref − v_meas) in V, ψ̇ = 0 (3.1), the
 // horizontal |f| bounded: through (3.23) a thrust near m g and small tilts. The observer
 // re-initialises after a long gap (estimation/high_gain_observer.hpp).

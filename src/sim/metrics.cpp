@@ -80,21 +80,25 @@ Vec3 MetricsAccumulator::GoalPosition(const StepRecord& r) const {
 void MetricsAccumulator::AccumulateOutcome(const StepRecord& r) {
   const bool valid = r.features.valid;
   if (valid) {
-    if (seen_ && !prev_valid_) {
-      ++reacquisitions_;
-      ++event_reacquisitions_;
-      valid_since_t_ = r.t_s;
-    }
-    if (!seen_) valid_since_t_ = r.t_s;
+    if (!seen_ || !prev_valid_) valid_since_t_ = r.t_s;
+    pending_return_ = pending_return_ || (seen_ && !prev_valid_);
     seen_ = true;
     last_valid_t_ = r.t_s;
-    // A loss event ends after loss_event_gap_s of valid measurements without a break.
+    // A return counts once the measurement has stayed valid for reacquire_confirm_s (a
+    // shorter return is a flicker, part of the same loss); a loss event ends after
+    // loss_event_gap_s of valid measurements without a break.
+    if (pending_return_ && r.t_s - valid_since_t_ >= p_.reacquire_confirm_s - 1e-9) {
+      ++reacquisitions_;
+      ++event_reacquisitions_;
+      pending_return_ = false;
+    }
     if (in_loss_event_ && r.t_s - valid_since_t_ >= p_.loss_event_gap_s - 1e-9) {
       max_event_reacquisitions_ = std::max(max_event_reacquisitions_, event_reacquisitions_);
       in_loss_event_ = false;
     }
   } else if (seen_) {
     lost_time_ += p_.outer_period_s;
+    pending_return_ = false;
     if (!in_loss_event_) {
       in_loss_event_ = true;
       ++loss_events_;
@@ -334,13 +338,15 @@ nlohmann::ordered_json MetricsAccumulator::Json(const RunSummary& sum) const {
   j["min_altitude_m"] = min_altitude_ < 1e300 ? min_altitude_ : 0.0;
   j["max_speed_mps"] = max_speed_;
   j["time_target_lost_s"] = lost_time_;
-  j["reacquisitions"] = reacquisitions_;
+  // A return still valid at the end of the run counts, however short.
+  const long pending = pending_return_ ? 1 : 0;
+  j["reacquisitions"] = reacquisitions_ + pending;
   j["controller_sequence"] = sequence_;
   j["controller_switch_times_s"] = switch_times_;
   AppendRunTimes(sum, j);
   j["loss_events"] = loss_events_;
   j["max_reacquisitions_per_loss_event"] =
-      std::max(max_event_reacquisitions_, in_loss_event_ ? event_reacquisitions_ : 0L);
+      std::max(max_event_reacquisitions_, in_loss_event_ ? event_reacquisitions_ + pending : 0L);
   return j;
 }
 

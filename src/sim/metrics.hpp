@@ -76,13 +76,15 @@
 //   min_altitude_m   lowest COG height above the ground over the outer steps;
 //   max_speed_mps    largest ‖v_NB_N‖ over the outer steps;
 //   time_target_lost_s  servoing time without a valid measurement after the first one;
-//   reacquisitions   returns of a valid measurement after a loss (servoing).
+//   reacquisitions   returns of a valid measurement after a loss (servoing) that stay valid for
+//                    reacquire_confirm_s (0.3 s, the lost-target law's handover_confirm_s) or
+//                    until the end of the run: a return lost again sooner is a flicker at the
+//                    border, part of the same loss (hysteresis: one loss, one re-acquisition);
 //   loss_events      losses of the target while servoing (steps without a valid measurement
 //                    after the first valid one), where losses separated by less than
-//                    loss_event_gap_s of uninterrupted valid measurement are one event: a
-//                    target flickering at the image border is one loss event;
-//   max_reacquisitions_per_loss_event  the most returns of a valid measurement (as
-//                    reacquisitions) within one loss event (0 without a loss).
+//                    loss_event_gap_s of uninterrupted valid measurement are one event;
+//   max_reacquisitions_per_loss_event  the most re-acquisitions (as reacquisitions) within
+//                    one loss event (0 without a loss).
 // With a §4.4.1 termination rule the servoing metrics cover the servoing phase only, and
 // reaching the rule counts as converged (convergence_time_s is the tolerance time if it was
 // reached, else the termination time). The run driver (sim/run.hpp) adds status,
@@ -120,7 +122,8 @@ struct MetricsParams {
   /// Lost frames by cause: the target's layout and metrics.small_disc_radius_px.
   TargetGeometry target;
   double small_disc_radius_px = 3.0;
-  double loss_event_gap_s = 1.0;  ///< loss_events: valid this long without a break ends one
+  double loss_event_gap_s = 1.0;     ///< loss_events: valid this long without a break ends one
+  double reacquire_confirm_s = 0.3;  ///< reacquisitions: a return valid this long counts
 };
 
 class MetricsAccumulator final : public StepObserver {
@@ -177,7 +180,7 @@ class MetricsAccumulator final : public StepObserver {
   double settle_since_ = -1.0;
   long reacquisitions_ = 0;
   long loss_events_ = 0, event_reacquisitions_ = 0, max_event_reacquisitions_ = 0;
-  bool in_loss_event_ = false;
+  bool in_loss_event_ = false, pending_return_ = false;
   double valid_since_t_ = 0.0;  // start of the current run of valid steps
   bool seen_ = false, prev_valid_ = false;
   std::vector<std::string> sequence_;

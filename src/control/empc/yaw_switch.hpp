@@ -7,21 +7,26 @@
 //                    regulation or the yaw regulation has been achieved".
 // §4.4.2 makes "achieved" concrete: the weighted state error (x − x_ref)ᵀQ(x − x_ref) over the
 // six EMPC states x = (s1, s2, s3, v1, v2, v3) below 0.1 (with Q = diag(100, 100, 100, 10, 10,
-// 10) of §3.8.4). That is rule `weighted_state`. In turbulence it may never fire: its velocity
-// part 10‖v‖² alone exceeds 0.1 whenever ‖v‖ > 0.1 m/s, and Dryden turbulence (W20 = 7.7 m/s)
-// keeps the hovering vehicle's speed above that most of the time — 34 of 1000 starts of the
-// robustness study were still yawed at 25 s.
+// 10) of §3.8.4). That is rule `weighted_state`. In turbulence it may fire late or never: its
+// velocity part 10‖v‖² alone exceeds 0.1 whenever ‖v‖ > 0.1 m/s (in the robustness study,
+// Dryden W20 = 7.7 m/s, 27 of the first 502 starts were still yawed more than 0.1 rad at 25 s).
+// Its position part does too when the law holds the vehicle more than 3 cm off the goal (the
+// EMPC has no integral action: 5–12 cm in that turbulence); the disturbance feed-forward
+// (controller.disturbance_feedforward) removes that offset, a switching rule cannot.
 //
 // Rule `position` (the default) measures the position only: the same Q restricted to
 // (s1, s2, s3),
 //   e = Σ_{i=1..3} q_i (x̄_i − x_ref,i)²,
 // and either rule evaluates its error on x̄, x low-pass filtered with time constant τ
-// (filter_time_constant_s; 0, the thesis: x̄ = x),
+// (filter_time_constant_s; 0, the default and the thesis: x̄ = x),
 //   x̄_k = x̄_{k−1} + (1 − exp(−Δt/τ)) (x_k − x̄_{k−1}),
 // restarted (x̄ = x) at the first sample and after a gap longer than τ. Without wind the
 // velocity part of §4.4.2's error is small next to the position part near convergence (the
-// law converges with ‖v‖ ≈ ‖s − s_ref‖ Z*/τ_c, τ_c ≈ 1–2 s), so both rules switch at nearly the
-// same time in the thesis scenario (§3.8.4: thesis/empc.yaml).
+// law converges with ‖v‖ ≈ ‖s − s_ref‖ Z*/τ_c, τ_c ≈ 1–2 s): unfiltered, both rules switch
+// within 0.06 s of each other in the thesis scenario (§3.8.4, thesis/empc.yaml at 700 px: 5.73
+// and 5.79 s). A filter (τ = 1 s) averages the turbulence out of e but delays the switch (there
+// to 7.8 s; in wind/empc_dryden_strong.yaml by 0.5 s, enough to miss the 3-s settle window), so
+// it is off by default.
 //
 // Both rules then use the same hysteresis on e and on |s4|:
 //   position → yaw   e < switch_to_yaw_below and yaw not regulated: |s4| ≥ yaw_tolerance_rad
@@ -40,7 +45,7 @@ enum class YawSwitchRule {
 
 struct YawSwitchParams {
   YawSwitchRule rule = YawSwitchRule::kPosition;
-  double filter_time_constant_s = 1.0;  ///< τ of the state filter, s (0: none, the thesis)
+  double filter_time_constant_s = 0.0;  ///< τ of the state filter, s (0: none, the thesis)
   double switch_to_yaw_below = 0.1;     ///< e that counts as converged (§4.4.2: 0.1)
   double switch_back_above = 1.0;       ///< e that interrupts the yaw regulation
   double yaw_tolerance_rad = 0.01;      ///< |s4| below which yaw counts as regulated

@@ -306,35 +306,40 @@ TEST(MetricsOutcome, ReacquisitionsAndTimeLostCountFromTheFirstMeasurement) {
   std::vector<StepRecord> steps;
   for (size_t k = 0; k < e.size(); ++k) steps.push_back(Step(k, 0.03 * k, e[k], &f));
   const auto j = Outcome(steps, RunSummary{});
-  EXPECT_EQ(j["reacquisitions"], 2);
+  // The return at step 6 is lost again after one step (< 0.3 s: a flicker, not counted); the
+  // one at step 9 is valid to the end of the run (counted).
+  EXPECT_EQ(j["reacquisitions"], 1);
   EXPECT_NEAR(j["time_target_lost_s"].get<double>(), 5 * 0.03, 1e-12);
 }
 
-TEST(MetricsOutcome, LossEventsMergeLossesLessThanASecondApart) {
+TEST(MetricsOutcome, ABorderFlickerIsOneLossEventAndOneReacquisition) {
   const CameraFrame f;
-  // valid ×5; a flicker: invalid, valid ×2, invalid ×3, valid, invalid (3 returns within
-  // 0.27 s); valid × gap; invalid ×2, valid ×10 (a second loss with 1 return, open at the end).
+  // valid ×5; a flicker: invalid, valid ×2, invalid ×3, valid ×9, invalid (returns of 0.03 s
+  // and 0.24 s < 0.3 s); valid × gap (a return that stays: one re-acquisition, 0.3 s after
+  // it); invalid ×2, valid ×12 (a second loss and return).
   auto run = [&](int gap) {
     const double n = std::nan("");
     std::vector<double> e(5, 0.01);
-    for (double v : {n, 0.01, 0.01, n, n, n, 0.01, n}) e.push_back(v);
+    for (double v : {n, 0.01, 0.01, n, n, n}) e.push_back(v);
+    e.insert(e.end(), 9, 0.01);
+    e.push_back(n);
     e.insert(e.end(), gap, 0.01);
     e.insert(e.end(), 2, n);
-    e.insert(e.end(), 10, 0.01);
+    e.insert(e.end(), 12, 0.01);
     std::vector<StepRecord> steps;
     for (size_t k = 0; k < e.size(); ++k) steps.push_back(Step(k, 0.03 * k, e[k], &f));
     return Outcome(steps, RunSummary{});
   };
-  // 40 steps valid (1.2 s ≥ 1 s) end the first event: two events, at most 3 returns.
+  // 40 steps valid (1.2 s ≥ 1 s) end the first loss event: two events of one re-acquisition.
   auto j = run(40);
-  EXPECT_EQ(j["reacquisitions"], 4);
+  EXPECT_EQ(j["reacquisitions"], 2);
   EXPECT_EQ(j["loss_events"], 2);
-  EXPECT_EQ(j["max_reacquisitions_per_loss_event"], 3);
-  // 30 steps (0.9 s) do not: one event with all 4 returns.
+  EXPECT_EQ(j["max_reacquisitions_per_loss_event"], 1);
+  // 30 steps (0.9 s) do not: one event with both re-acquisitions.
   j = run(30);
-  EXPECT_EQ(j["reacquisitions"], 4);
+  EXPECT_EQ(j["reacquisitions"], 2);
   EXPECT_EQ(j["loss_events"], 1);
-  EXPECT_EQ(j["max_reacquisitions_per_loss_event"], 4);
+  EXPECT_EQ(j["max_reacquisitions_per_loss_event"], 2);
 }
 
 TEST(MetricsOutcome, SafetyEventsDecideBeforeConvergence) {
