@@ -10,6 +10,7 @@ set:
   drag: {enabled: true}
   controller:
     nmpc:
+      disturbance: {enabled: false}   # offset-free prediction off (the thesis NMPC; on: robustness_nmpc_visibility_level_offset_free.yaml)
       visibility: {terminal_penalty_scale: 4}
   wind:
     dryden: {enabled: true, altitude_m: 3, wind_speed_20ft_mps: 7.7}

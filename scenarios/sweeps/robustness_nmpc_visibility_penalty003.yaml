@@ -10,6 +10,7 @@ set:
   drag: {enabled: true}
   controller:
     nmpc:
+      disturbance: {enabled: false}   # offset-free prediction off (the thesis NMPC; on: robustness_nmpc_visibility_level_offset_free.yaml)
       visibility: {penalty: 15, penalty_sq: 75}   # 0.03 / px and 0.0003 / px² at 700 px (fx = 500 px)
   wind:
     dryden: {enabled: true, altitude_m: 3, wind_speed_20ft_mps: 7.7}

@@ -15,15 +15,23 @@
 //                 seen (BacktrackDirectionV), up to search_ceiling_m above the ground;
 //   search_hold   velocity hold at zero at the ceiling;
 //   reacquire     the target is measured again but a point is within handover_margin of the
-//                 image border: level flight at centre_speed_mps towards it (direction from
-//                 the latest features), altitude held, until every point is inside the
-//                 margin; lost again for more than hold_s: brake. Handing an edge-of-image
-//                 target straight to the servoing law makes it tilt towards the target, which
-//                 turns the camera away and loses it again (measured: 20-m/s gust, 6 losses in
-//                 12 s before this phase existed).
-// The episode ends — the servoing resumes — at the first usable measurement with every point
-// inside the margin (without extracted points, e.g. perception.mode ideal: at the first usable
-// measurement). Every phase is a velocity hold f = k (v_ref − v_meas) in V, ψ̇ = 0 (3.1), the
+//                 image border, or it has been inside the margin for less than
+//                 handover_confirm_s: level flight at centre_speed_mps towards it (direction
+//                 from the latest features), altitude held; lost again, it keeps flying towards
+//                 where it was last seen, and brakes only after reacquire_hold_s without a
+//                 measurement. Handing an edge-of-image target straight to the servoing law
+//                 makes it tilt towards the target, which turns the camera away and loses it
+//                 again (measured: 20-m/s gust, 6 losses in 12 s before this phase existed).
+// Hysteresis, so that one loss is one re-acquisition: the episode ends — the servoing resumes —
+// once every point has been inside the margin for handover_confirm_s of usable measurements
+// without a break (a flicker at the border restarts that clock, a re-loss does not end the
+// episode); within the hold phase (a dropout of a frame or two) at the first usable
+// measurement with every point inside the margin, and one near the border goes to reacquire
+// (without extracted points, e.g. perception.mode ideal, every point counts as inside).
+// Measured in the EMPC robustness study (scenarios/sweeps/robustness/README.md): without it,
+// braking at every flicker kept the vehicle at the border, up to 12 returns of the target in
+// one loss (2.5 s).
+// Every phase is a velocity hold f = k (v_ref − v_meas) in V, ψ̇ = 0 (3.1), the
 // horizontal |f| bounded: through (3.23) a thrust near m g and small tilts. The observer
 // re-initialises after a long gap (estimation/high_gain_observer.hpp).
 #pragma once
@@ -47,6 +55,8 @@ struct LostTargetParams {
   /// reacquire ends when every point is this far inside the border, normalised image units
   /// (pixels / fx, common/camera_model.hpp; 0.21 = 105 px of the 700-px thesis image)
   double handover_margin = 0.21;
+  double handover_confirm_s = 0.3;  ///< inside the margin this long before the hand-back, s
+  double reacquire_hold_s = 1.0;    ///< reacquire: fly on without a measurement this long, s
   int image_width_px = 700, image_height_px = 700;  ///< for the margin (the camera's)
   double fx_px = 500.0;                             ///< λ / pixel width (the camera's), px
 };
@@ -83,6 +93,7 @@ class LostTargetLaw {
   bool episode_ = false;
   double last_valid_t_s_ = kNaN;  ///< NaN: no valid measurement yet
   double episode_start_t_s_ = 0.0;
+  double inside_since_t_s_ = kNaN;  ///< start of the usable, inside-the-margin run (NaN: none)
   ImageMoments last_s_;
   OuterCommand last_u_;
   LostTargetPhase phase_ = LostTargetPhase::kHold;
