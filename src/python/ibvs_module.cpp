@@ -1,31 +1,50 @@
-// The Python module `ibvs` (issue 18): the rendered closed loop from Python.
+// The compiled core `ibvs._core` of the Python package `ibvs` (src/python/ibvs/): the rendered
+// closed loop from Python. The package re-exports it and adds the spaces (ibvs/spaces.py) and
+// the batching of VectorEnv (ibvs/vector.py); src/python/README.md is the user guide.
 //
-//   import ibvs                                   # PYTHONPATH=build/python
+//   import ibvs
 //   ibvs.run("scenarios/thesis/nmpc.yaml", "out/x", overrides=["duration_s=5"])  # = ibvs run
 //   env = ibvs.Env("scenarios/thesis/nmpc.yaml", overrides=[...])
 //   obs, info = env.reset(seed=3)
 //   obs, reward, terminated, truncated, info = env.step([psi_rate, f1, f2, f3])
+//   venv = ibvs.VectorEnv("scenarios/thesis/nmpc.yaml", 4)    # 4 loops in worker threads
 //   ibvs.register_controller("my_law", factory)  # then controller.type: my_law
 //   ibvs.run_sweep("scenarios/sweeps/x.yaml", "out/sweep")  # in-process batch
 //
-// The observation is a dict of numpy arrays (frames and units in README "Your own controller");
-// `image` is a read-only view of the frame the perception used (no copy; valid until the next
-// step — np.copy it to keep it). Every run-level error is a Python exception whose message is the
-// testbed's (the file, the key, the expectation); a bad command raises ValueError naming the
-// field. The GIL is held throughout: Python controllers are called from the loop directly.
+// The observation is a dict of numpy arrays (frames and units in ibvs/spaces.py); `image` is a
+// read-only view of the frame the perception used (no copy; valid until the next step — np.copy
+// it to keep it). Every run-level error is a Python exception whose message is the testbed's
+// (the file, the key, the expectation); a bad command raises ValueError naming the field.
+//
+// Threads: the loops run with the GIL released (a Python controller takes it for each call).
+// VectorEnv serves each env from one long-lived worker thread, so each env's OSMesa context is
+// created and made current only in that thread (one context per thread, never shared; the
+// renderer caches contexts per thread). Every env's stages are its own objects, so its
+// trajectory does not depend on the number of envs or threads (tests/python/test_vector_env.py).
 #include <pybind11/functional.h>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
+#include <condition_variable>
+#include <cstdio>
+#include <exception>
 #include <filesystem>
+#include <functional>
 #include <memory>
+#include <mutex>
+#include <opencv2/core.hpp>
+#include <thread>
+#include <vector>
 
 #include "batch/summary.hpp"
 #include "batch/sweep.hpp"
 #include "control/landing.hpp"
 #include "plugin/registry.hpp"
+#include "sensing/renderer.hpp"
 #include "sim/closed_loop.hpp"
 #include "sim/run.hpp"
 #include "sim/scenario.hpp"
@@ -137,9 +156,31 @@ py::dict InputDict(const OuterLoopInput& in) {
 
 // ---- Commands -----------------------------------------------------------------------------
 
-/// u = (ψ̇_d, f1, f2, f3) from a Python sequence; ValueError naming the field otherwise.
-OuterCommand CommandFrom(const py::handle& command, const std::string& who) {
-  static const char* kFields[4] = {"psi_rate_radps", "f1_mps2", "f2_mps2", "f3_mps2"};
+const char* const kCommandFields[4] = {"psi_rate_radps", "f1_mps2", "f2_mps2", "f3_mps2"};
+
+/// The action box of a scenario (Env.action_space): each component of u = (ψ̇_d, f1, f2, f3)
+/// within what the loop can turn into a set-point. ψ̇_d: |ψ̇_d| Ts ≤ π (beyond it the yaw
+/// reference (3.24) wraps); f1, f2: at most the largest collective thrust per unit mass
+/// T_max/m; f3 = g − (T/m) cθ cφ (3.23) between g − T_max/m and g − T_min/m. A combination
+/// beyond the thrust limit is saturated by the mixer (2.14), as any controller's command is.
+struct ActionBounds {
+  std::array<double, 4> low{}, high{};
+};
+
+ActionBounds ActionBoundsOf(const Scenario& s) {
+  const double t_max = 4.0 * s.rotor_thrust_max_N / s.mass_kg;
+  const double t_min = 4.0 * std::max(0.0, s.rotor_thrust_min_N) / s.mass_kg;
+  const double yaw = M_PI / s.outer_period_s;
+  ActionBounds b;
+  b.low = {-yaw, -t_max, -t_max, s.gravity_mps2 - t_max};
+  b.high = {yaw, t_max, t_max, s.gravity_mps2 - t_min};
+  return b;
+}
+
+/// u = (ψ̇_d, f1, f2, f3) from a Python sequence; ValueError naming the field otherwise. With
+/// `bounds`, a component outside them is clipped (`clip`) or a ValueError naming the bounds.
+OuterCommand CommandFrom(const py::handle& command, const std::string& who,
+                         const ActionBounds* bounds = nullptr, bool clip = false) {
   std::vector<double> u;
   try {
     u = py::cast<std::vector<double>>(command);
@@ -157,8 +198,20 @@ OuterCommand CommandFrom(const py::handle& command, const std::string& who) {
   }
   for (int i = 0; i < 4; ++i) {
     if (!std::isfinite(u[i])) {
-      throw py::value_error(who + ": command[" + std::to_string(i) + "] (" + kFields[i] + ") is " +
-                            std::to_string(u[i]) + ", expected a finite number");
+      throw py::value_error(who + ": command[" + std::to_string(i) + "] (" + kCommandFields[i] +
+                            ") is " + std::to_string(u[i]) + ", expected a finite number");
+    }
+    if (bounds && (u[i] < bounds->low[i] || u[i] > bounds->high[i])) {
+      if (clip) {
+        u[i] = std::clamp(u[i], bounds->low[i], bounds->high[i]);
+        continue;
+      }
+      char text[256];
+      std::snprintf(text, sizeof text,
+                    ": command[%d] (%s) is %g, outside the action space [%g, %g] "
+                    "(action_space; clip_actions=True clips instead)",
+                    i, kCommandFields[i], u[i], bounds->low[i], bounds->high[i]);
+      throw py::value_error(who + text);
     }
   }
   OuterCommand c;
@@ -180,7 +233,8 @@ class StepCommand final : public OuterLoopController {
   OuterCommand command;
 };
 
-/// A controller written in Python: an object with compute(input: dict) -> 4 numbers.
+/// A controller written in Python: an object with compute(input: dict) -> 4 numbers. It takes
+/// the GIL for each call (the loop itself runs without it).
 class PythonController final : public OuterLoopController {
  public:
   PythonController(py::object impl, std::string name)
@@ -208,73 +262,471 @@ class PythonController final : public OuterLoopController {
   std::string name_;
 };
 
-// ---- Env ----------------------------------------------------------------------------------
+// ---- One loop, without Python --------------------------------------------------------------
 
-/// Gymnasium-style stepping of one scenario (no dependency on gymnasium).
-class Env {
- public:
-  Env(std::string scenario, std::vector<std::string> overrides, std::string out_dir, bool external)
-      : path_(std::move(scenario)),
-        overrides_(std::move(overrides)),
-        out_dir_(std::move(out_dir)),
-        external_(external) {
-    scenario_ = LoadScenarioFile(path_, overrides_);  // errors now, not at reset
+/// The command the decided step applied (the first record of an Advance: a safety stop logs a
+/// second, "stopped" row) and the law that was active.
+struct CommandTap final : StepObserver {
+  void OnStep(const StepRecord& r) override {
+    if (have) return;
+    have = true;
+    command = r.command;
+    mode = r.outer.mode ? r.outer.mode : "";
   }
+  bool have = false;
+  OuterCommand command;
+  std::string mode;
+};
 
-  py::tuple Reset(py::object seed) {
+/// One episode after another of a scenario: what Env and each VectorEnv slot step. Touches no
+/// Python object, so it runs with the GIL released (a Python controller takes it itself).
+class Loop {
+ public:
+  Loop(Scenario scenario, std::string out_dir, bool external)
+      : scenario_(std::move(scenario)), out_dir_(std::move(out_dir)), external_(external) {}
+  ~Loop() { Close(); }
+
+  /// A new episode (the last one ends first, with its outputs); seed < 0: the scenario's.
+  void Reset(long long seed) {
     Close();
     Scenario s = scenario_;
-    if (!seed.is_none()) s.seed = py::cast<std::uint64_t>(seed);
+    if (seed >= 0) s.seed = static_cast<std::uint64_t>(seed);
+    seed_ = s.seed;
     RunOptions o;
     o.out_dir = out_dir_;
     std::unique_ptr<StepCommand> servo;
     if (external_) servo = std::make_unique<StepCommand>();
     command_ = servo.get();
+    tap_ = CommandTap{};
     session_ = std::make_unique<RunSession>(s, o, std::move(servo));
-    py::dict info;
-    info["seed"] = s.seed;
-    return py::make_tuple(Observation(session_->observation(), session_->loop()), info);
+    session_->AddObserver(&tap_);
   }
 
-  py::tuple Step(py::object action) {
-    if (!session_) throw std::runtime_error("Env.step: call reset() first");
-    if (session_->done()) throw std::runtime_error("Env.step: the episode has ended; reset()");
-    if (external_) {
-      command_->command = CommandFrom(action, "Env.step");
-    } else if (!action.is_none()) {
-      throw py::value_error(
-          "Env.step: this Env runs the scenario's controller (external=False); pass None");
-    }
+  /// One outer period under `u` (external) or the scenario's controller (null). At the end of
+  /// the episode, its metrics are kept (metrics_json) and its outputs written.
+  void Advance(const OuterCommand* u) {
+    if (external_) command_->command = *u;
+    tap_.have = false;
     session_->Advance();
-    const StepRecord& r = session_->observation();
-    const bool terminated = session_->done();
-    py::dict info;
-    info["position_error_m"] = (r.truth.p_NB_N - session_->GoalPosition(r)).norm();
-    if (terminated) {
-      const RunResult& result = session_->Finish();
-      info["metrics"] = py::module_::import("json").attr("loads")(result.metrics_json);
-      if (!result.out_dir.empty()) info["out_dir"] = result.out_dir;
-    }
-    const double reward = -py::cast<double>(info["position_error_m"]);
-    return py::make_tuple(Observation(r, session_->loop()), reward, terminated, false, info);
+    if (session_->done()) result_ = &session_->Finish();
   }
 
   /// Ends the episode: its outputs (with out_dir) are written as `ibvs run` writes them.
   void Close() {
     if (session_) session_->Finish();
-    session_.reset();
+    session_.reset();  // before tap_ and command_ go (the session holds both)
     command_ = nullptr;
+    result_ = nullptr;
+  }
+
+  bool started() const { return session_ != nullptr; }
+  bool done() const { return session_ && session_->done(); }
+  bool external() const { return external_; }
+  std::uint64_t seed() const { return seed_; }
+  const Scenario& scenario() const { return scenario_; }
+  const RunSession& session() const { return *session_; }
+  const CommandTap& tap() const { return tap_; }
+  /// The finished episode's result (null before the end).
+  const RunResult* result() const { return result_; }
+
+ private:
+  Scenario scenario_;
+  std::string out_dir_;
+  bool external_;
+  CommandTap tap_;
+  std::unique_ptr<RunSession> session_;
+  StepCommand* command_ = nullptr;
+  const RunResult* result_ = nullptr;
+  std::uint64_t seed_ = 0;
+};
+
+/// The first observation of an episode and its info.
+py::tuple ResetResult(const Loop& loop) {
+  py::dict info;
+  info["seed"] = loop.seed();
+  return py::make_tuple(Observation(loop.session().observation(), loop.session().loop()), info);
+}
+
+/// (obs, reward, terminated, truncated, info) after an Advance. reward = −‖p − p*‖ (m);
+/// terminated once the run has ended (its duration, a safety stop or a numerical failure: the
+/// outcome is decided at the end); truncated is never set (the duration is part of the task).
+py::tuple StepResult(const Loop& loop) {
+  const RunSession& session = loop.session();
+  const StepRecord& r = session.observation();
+  py::dict info;
+  const double error_m = (r.truth.p_NB_N - session.GoalPosition(r)).norm();
+  info["position_error_m"] = error_m;
+  const OuterCommand& u = loop.tap().command;
+  const double command[4] = {u.psi_rate_d, u.f_V.x(), u.f_V.y(), u.f_V.z()};
+  info["command"] = Array(command, {4});
+  info["command_mode"] = loop.tap().mode;
+  const bool terminated = loop.result() != nullptr;
+  if (terminated) {
+    info["metrics"] = py::module_::import("json").attr("loads")(loop.result()->metrics_json);
+    if (!loop.result()->out_dir.empty()) info["out_dir"] = loop.result()->out_dir;
+  }
+  return py::make_tuple(Observation(r, session.loop()), -error_m, terminated, false, info);
+}
+
+/// What the Python side builds the spaces from (ibvs/spaces.py).
+py::dict Facts(const Scenario& s) {
+  py::dict f;
+  f["camera_enabled"] = s.camera_enabled;
+  f["width_px"] = s.camera.width_px;
+  f["height_px"] = s.camera.height_px;
+  f["duration_s"] = s.duration_s;
+  f["outer_period_s"] = s.outer_period_s;
+  f["mass_kg"] = s.mass_kg;
+  f["gravity_mps2"] = s.gravity_mps2;
+  f["z_star_m"] = s.z_star_m;
+  f["seed"] = s.seed;
+  const ActionBounds b = ActionBoundsOf(s);
+  f["action_low"] = std::vector<double>(b.low.begin(), b.low.end());
+  f["action_high"] = std::vector<double>(b.high.begin(), b.high.end());
+  return f;
+}
+
+long long SeedArg(const py::object& seed, const char* who) {
+  if (seed.is_none()) return -1;
+  const long long v = py::cast<long long>(seed);
+  if (v < 0)
+    throw py::value_error(std::string(who) + ": seed must be >= 0, got " + std::to_string(v));
+  return v;
+}
+
+// ---- Env ----------------------------------------------------------------------------------
+
+/// Gymnasium-style stepping of one scenario (no dependency on gymnasium).
+class Env {
+ public:
+  Env(const std::string& scenario, const std::vector<std::string>& overrides,
+      const std::string& out_dir, bool external, bool clip_actions)
+      : loop_(LoadScenarioFile(scenario, overrides), out_dir, external),  // errors now
+        bounds_(ActionBoundsOf(loop_.scenario())),
+        clip_(clip_actions) {}
+
+  py::tuple Reset(const py::object& seed, const py::object& /*options*/) {
+    const long long s = SeedArg(seed, "Env.reset");
+    {
+      py::gil_scoped_release nogil;
+      loop_.Reset(s);
+    }
+    return ResetResult(loop_);
+  }
+
+  py::tuple Step(const py::object& action) {
+    if (!loop_.started()) throw std::runtime_error("Env.step: call reset() first");
+    if (loop_.done()) throw std::runtime_error("Env.step: the episode has ended; reset()");
+    OuterCommand u;
+    if (loop_.external()) {
+      u = CommandFrom(action, "Env.step", &bounds_, clip_);
+    } else if (!action.is_none()) {
+      throw py::value_error(
+          "Env.step: this Env runs the scenario's controller (external=False); pass None");
+    }
+    {
+      py::gil_scoped_release nogil;
+      loop_.Advance(&u);
+    }
+    return StepResult(loop_);
+  }
+
+  void Close() {
+    py::gil_scoped_release nogil;
+    loop_.Close();
+  }
+
+  py::dict FactsDict() const { return Facts(loop_.scenario()); }
+
+ private:
+  Loop loop_;
+  ActionBounds bounds_;
+  bool clip_;
+};
+
+// ---- VectorEnv ----------------------------------------------------------------------------
+
+/// `threads` long-lived worker threads; Run(n, job) calls job(i) for every i < n, worker w
+/// taking the i with i % threads == w in increasing order, and returns when all are done. A
+/// slot is always served by the same thread, so its OSMesa context is only ever current there
+/// (renderer.hpp: a context is cached per thread). The first exception (lowest i) is rethrown.
+class WorkerPool {
+ public:
+  explicit WorkerPool(int threads) {
+    for (int w = 0; w < threads; ++w) workers_.emplace_back([this, w] { Work(w); });
+  }
+  ~WorkerPool() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      quit_ = true;
+    }
+    wake_.notify_all();
+    for (std::thread& t : workers_) t.join();
+  }
+  int size() const { return static_cast<int>(workers_.size()); }
+
+  void Run(int n, std::function<void(int)> job) {
+    std::vector<std::exception_ptr> errors(n);
+    {
+      std::unique_lock<std::mutex> lock(mutex_);
+      job_ = [&](int i) {
+        try {
+          job(i);
+        } catch (...) {
+          errors[i] = std::current_exception();
+        }
+      };
+      n_ = n;
+      running_ = size();
+      ++generation_;
+      wake_.notify_all();
+      finished_.wait(lock, [&] { return running_ == 0; });
+      job_ = nullptr;
+    }
+    for (const std::exception_ptr& e : errors) {
+      if (e) std::rethrow_exception(e);
+    }
   }
 
  private:
-  std::string path_;
-  std::vector<std::string> overrides_;
-  std::string out_dir_;
-  bool external_;
-  Scenario scenario_;
-  std::unique_ptr<RunSession> session_;
-  StepCommand* command_ = nullptr;
+  void Work(int w) {
+    long seen = 0;
+    for (;;) {
+      std::function<void(int)> job;
+      int n = 0;
+      {
+        std::unique_lock<std::mutex> lock(mutex_);
+        wake_.wait(lock, [&] { return quit_ || generation_ != seen; });
+        if (quit_) return;
+        seen = generation_;
+        job = job_;
+        n = n_;
+      }
+      for (int i = w; i < n; i += size()) job(i);
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (--running_ == 0) finished_.notify_all();
+      }
+    }
+  }
+
+  std::vector<std::thread> workers_;
+  std::mutex mutex_;
+  std::condition_variable wake_, finished_;
+  std::function<void(int)> job_;
+  int n_ = 0, running_ = 0;
+  long generation_ = 0;
+  bool quit_ = false;
 };
+
+/// n loops stepped together in worker threads with the GIL released (Gymnasium's vector API,
+/// autoreset mode NextStep: the step after an episode's last one resets that env, ignores its
+/// action and returns the new episode's first observation; the last step's own observation and
+/// info — with metrics — are the final ones). The Python class ibvs.VectorEnv stacks the
+/// per-env results this returns.
+class VectorEnv {
+ public:
+  VectorEnv(const std::string& scenario, int n, const std::vector<std::string>& overrides,
+            const py::object& per_env_overrides, bool external, bool clip_actions,
+            const py::object& num_threads)
+      : clip_(clip_actions) {
+    if (n < 1) throw py::value_error("VectorEnv: n must be >= 1, got " + std::to_string(n));
+    std::vector<std::vector<std::string>> per_env(n);
+    if (!per_env_overrides.is_none()) {
+      per_env = py::cast<std::vector<std::vector<std::string>>>(per_env_overrides);
+      if (static_cast<int>(per_env.size()) != n) {
+        throw py::value_error(
+            "VectorEnv: per_env_overrides has " + std::to_string(per_env.size()) +
+            " lists of overrides, expected one per env (n = " + std::to_string(n) + ")");
+      }
+    }
+    for (int i = 0; i < n; ++i) {
+      std::vector<std::string> sets = overrides;
+      sets.insert(sets.end(), per_env[i].begin(), per_env[i].end());
+      Scenario s;
+      try {
+        s = LoadScenarioFile(scenario, sets);
+      } catch (const ScenarioError& e) {
+        throw ScenarioError("VectorEnv env " + std::to_string(i) + ": " + e.what());
+      }
+      if (i > 0 && (s.camera.width_px != loops_[0]->scenario().camera.width_px ||
+                    s.camera.height_px != loops_[0]->scenario().camera.height_px ||
+                    s.camera_enabled != loops_[0]->scenario().camera_enabled)) {
+        throw py::value_error("VectorEnv env " + std::to_string(i) +
+                              ": every env must have env 0's camera size (the images are "
+                              "stacked); per_env_overrides changes it");
+      }
+      bounds_.push_back(ActionBoundsOf(s));
+      loops_.push_back(std::make_unique<Loop>(std::move(s), "", external));
+    }
+    int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    if (!num_threads.is_none()) {
+      threads = py::cast<int>(num_threads);
+      if (threads < 1) {
+        throw py::value_error("VectorEnv: num_threads must be >= 1, got " +
+                              std::to_string(threads));
+      }
+    }
+    pool_ = std::make_unique<WorkerPool>(std::min(threads, n));
+    seeds_.assign(n, -1);
+  }
+  ~VectorEnv() {
+    py::gil_scoped_release nogil;
+    Shutdown();
+  }
+
+  int size() const { return static_cast<int>(loops_.size()); }
+  int threads() const { return pool_ ? pool_->size() : 0; }
+
+  /// Per env (obs, info). seed: None (each env's scenario seed), an int s (env i: s + i) or
+  /// one per env.
+  py::list Reset(const py::object& seed, const py::object& /*options*/) {
+    Require("reset");
+    const int n = size();
+    if (seed.is_none()) {
+      seeds_.assign(n, -1);
+    } else if (py::isinstance<py::int_>(seed)) {
+      const long long s = SeedArg(seed, "VectorEnv.reset");
+      for (int i = 0; i < n; ++i) seeds_[i] = s + i;
+    } else {
+      const auto list = py::cast<std::vector<py::object>>(seed);
+      if (static_cast<int>(list.size()) != n) {
+        throw py::value_error("VectorEnv.reset: " + std::to_string(list.size()) +
+                              " seeds, expected an int or one per env (n = " + std::to_string(n) +
+                              ")");
+      }
+      for (int i = 0; i < n; ++i) seeds_[i] = SeedArg(list[i], "VectorEnv.reset");
+    }
+    {
+      py::gil_scoped_release nogil;
+      pool_->Run(n, [&](int i) { loops_[i]->Reset(seeds_[i]); });
+    }
+    py::list out;
+    for (int i = 0; i < n; ++i) out.append(ResetResult(*loops_[i]));
+    return out;
+  }
+
+  /// Per env (obs, reward, terminated, truncated, info, autoreset). actions: (n, 4) (None for
+  /// external=False). An env whose last step ended its episode is reset instead (its seed: the
+  /// last one + n, or the scenario's when reset without seeds) and its action ignored.
+  py::list Step(const py::object& actions) {
+    Require("step");
+    const int n = size();
+    if (!loops_[0]->started()) throw std::runtime_error("VectorEnv.step: call reset() first");
+    std::vector<OuterCommand> u(n);
+    if (loops_[0]->external()) {
+      std::vector<py::object> rows;
+      try {
+        rows = py::cast<std::vector<py::object>>(actions);
+      } catch (const py::cast_error&) {
+        throw py::value_error("VectorEnv.step: expected actions of shape (n, 4) = (" +
+                              std::to_string(n) + ", 4), got " + std::string(py::str(actions)));
+      }
+      if (static_cast<int>(rows.size()) != n) {
+        throw py::value_error("VectorEnv.step: expected actions of shape (n, 4) = (" +
+                              std::to_string(n) + ", 4), got " + std::to_string(rows.size()) +
+                              " rows");
+      }
+      std::vector<bool> resetting(n);
+      for (int i = 0; i < n; ++i) resetting[i] = loops_[i]->done();
+      for (int i = 0; i < n; ++i) {
+        if (resetting[i]) continue;  // NextStep: this env's action is ignored
+        u[i] = CommandFrom(rows[i], "VectorEnv.step: env " + std::to_string(i), &bounds_[i], clip_);
+      }
+    } else if (!actions.is_none()) {
+      throw py::value_error(
+          "VectorEnv.step: these envs run the scenario's controller (external=False); pass None");
+    }
+    std::vector<char> reset(n);
+    for (int i = 0; i < n; ++i) {
+      reset[i] = loops_[i]->done();
+      if (reset[i] && seeds_[i] >= 0) seeds_[i] += n;
+    }
+    {
+      py::gil_scoped_release nogil;
+      pool_->Run(n, [&](int i) {
+        if (reset[i]) {
+          loops_[i]->Reset(seeds_[i]);
+        } else {
+          loops_[i]->Advance(&u[i]);
+        }
+      });
+    }
+    py::list out;
+    for (int i = 0; i < n; ++i) {
+      if (reset[i]) {
+        py::tuple r = ResetResult(*loops_[i]);
+        out.append(py::make_tuple(r[0], 0.0, false, false, r[1], true));
+      } else {
+        py::tuple r = StepResult(*loops_[i]);
+        out.append(py::make_tuple(r[0], r[1], r[2], r[3], r[4], false));
+      }
+    }
+    return out;
+  }
+
+  /// Ends every episode and stops the workers; later calls do nothing.
+  void Close() {
+    py::gil_scoped_release nogil;
+    Shutdown();
+  }
+
+  py::dict FactsDict() const {
+    if (loops_.empty()) throw std::runtime_error("VectorEnv: closed");
+    return Facts(loops_[0]->scenario());
+  }
+  py::list EnvFacts() const {
+    py::list out;
+    for (const auto& l : loops_) out.append(Facts(l->scenario()));
+    return out;
+  }
+
+ private:
+  void Require(const char* what) const {
+    if (!pool_) throw std::runtime_error(std::string("VectorEnv.") + what + ": closed");
+  }
+  /// Each loop ends and is destroyed in its own thread, then each thread frees the render
+  /// contexts its renderers left in the cache (a thread that ends keeps them otherwise).
+  void Shutdown() {
+    if (!pool_) return;
+    const int n = size();
+    try {
+      pool_->Run(n, [&](int i) { loops_[i].reset(); });
+    } catch (...) {  // an episode's outputs failed: the contexts still go
+    }
+    pool_->Run(pool_->size(), [](int) { OffscreenRenderer::ReleaseCachedContexts(); });
+    pool_.reset();
+    loops_.clear();
+  }
+
+  std::vector<std::unique_ptr<Loop>> loops_;
+  std::vector<ActionBounds> bounds_;
+  std::vector<long long> seeds_;
+  std::unique_ptr<WorkerPool> pool_;
+  bool clip_;
+};
+
+// ---- Sweeps -------------------------------------------------------------------------------
+
+/// The runs of a sweep file (its grid, cases and random samples, with require:), without
+/// running them: [{"id": ..., "overrides": [...], "varying": {...}}], and the base scenario.
+py::dict SweepRuns(const std::string& sweep_path) {
+  const batch::Sweep sweep = batch::LoadSweepFile(sweep_path);
+  py::list runs;
+  for (const batch::SweepRun& run : sweep.runs) {
+    py::dict d;
+    d["id"] = run.id;
+    d["overrides"] = run.overrides;
+    py::dict varying;
+    for (const auto& [key, value] : run.varying) varying[py::str(key)] = value;
+    d["varying"] = varying;
+    runs.append(d);
+  }
+  py::dict out;
+  out["base"] = sweep.base_scenario;
+  out["runs"] = runs;
+  return out;
+}
 
 // ---- Runs ---------------------------------------------------------------------------------
 
@@ -335,29 +787,39 @@ void RegisterController(const std::string& name, py::object factory) {
 }  // namespace
 }  // namespace ibvs
 
-PYBIND11_MODULE(ibvs, m) {
+PYBIND11_MODULE(_core, m) {
   using namespace ibvs;
   m.doc() =
-      "The IBVS quadrotor MPC testbed: run scenarios, step the rendered closed loop, "
-      "plug in controllers (README 'Your own controller').";
+      "The compiled core of the `ibvs` package (import `ibvs`, not this module): runs, the "
+      "stepped closed loop (Env, VectorEnv), plug-in controllers and sweeps.";
+  // The loop's image processing runs in the thread that steps it, as in `ibvs run`: OpenCV's
+  // worker threads would only take CPU from the other loops of a VectorEnv.
+  cv::setNumThreads(1);
   m.attr("PLUGIN_ABI_VERSION") = plugin::kAbiVersion;
   py::register_exception<ScenarioError>(m, "ScenarioError", PyExc_ValueError);
   py::register_exception<plugin::PluginError>(m, "PluginError", PyExc_ValueError);
 
   py::class_<plugin::ParamBlock>(m, "Params",
-                                 "A controller's params block (controller.params), typed reads")
+                                 "A controller's params block (controller.params): typed reads "
+                                 "with ranges; a key the factory does not read is an error.")
       .def("number", &plugin::ParamBlock::Number, py::arg("key"), py::arg("default"),
-           py::arg("lo") = -HUGE_VAL, py::arg("hi") = HUGE_VAL)
+           py::arg("lo") = -HUGE_VAL, py::arg("hi") = HUGE_VAL,
+           "A number in [lo, hi] (default when the key is absent); ScenarioError otherwise.")
       .def("numbers", &plugin::ParamBlock::Numbers, py::arg("key"), py::arg("default"),
-           py::arg("n") = 0, py::arg("lo") = -HUGE_VAL, py::arg("hi") = HUGE_VAL)
-      .def("flag", &plugin::ParamBlock::Flag, py::arg("key"), py::arg("default"))
-      .def("text", &plugin::ParamBlock::Text, py::arg("key"), py::arg("default"));
+           py::arg("n") = 0, py::arg("lo") = -HUGE_VAL, py::arg("hi") = HUGE_VAL,
+           "A list of numbers in [lo, hi], of length n when n > 0.")
+      .def("flag", &plugin::ParamBlock::Flag, py::arg("key"), py::arg("default"), "A boolean.")
+      .def("text", &plugin::ParamBlock::Text, py::arg("key"), py::arg("default"), "A string.");
 
   m.def("run", &RunOne, py::arg("scenario"), py::arg("out_dir"),
         py::arg("overrides") = std::vector<std::string>{}, py::arg("frames") = false,
         "Runs a scenario to the end with the outputs of `ibvs run`; returns metrics.json.");
   m.def("run_sweep", &RunSweep, py::arg("sweep"), py::arg("out_dir"),
         "Runs a sweep's runs in this process, one after the other; returns summary.csv's path.");
+  m.def("sweep_runs", &SweepRuns, py::arg("sweep"),
+        "The runs of a sweep file without running them: {'base': scenario path, 'runs': "
+        "[{'id', 'overrides', 'varying'}]} (random samples drawn and require: applied as "
+        "`ibvs batch` does).");
   m.def("register_controller", &RegisterController, py::arg("name"), py::arg("factory"),
         "factory(params: Params, context: dict) -> object with compute(input: dict) -> "
         "[psi_rate_radps, f1_mps2, f2_mps2, f3_mps2]; then controller.type: NAME.");
@@ -365,11 +827,38 @@ PYBIND11_MODULE(ibvs, m) {
       "controllers", [] { return plugin::Registry::Global().ControllerNames(); },
       "Registered plug-in controller names.");
 
-  py::class_<Env>(m, "Env", "Step the closed loop one outer period at a time.")
-      .def(py::init<std::string, std::vector<std::string>, std::string, bool>(),
+  py::class_<Env>(m, "Env",
+                  "One rendered closed loop stepped one outer period at a time (the Python "
+                  "class ibvs.Env adds the spaces).")
+      .def(py::init<std::string, std::vector<std::string>, std::string, bool, bool>(),
            py::arg("scenario"), py::arg("overrides") = std::vector<std::string>{},
-           py::arg("out_dir") = "", py::arg("external") = true)
-      .def("reset", &Env::Reset, py::arg("seed") = py::none())
-      .def("step", &Env::Step, py::arg("action"))
-      .def("close", &Env::Close);
+           py::arg("out_dir") = "", py::arg("external") = true, py::arg("clip_actions") = false,
+           "Loads the scenario with the overrides (ScenarioError now, not at reset).")
+      .def("reset", &Env::Reset, py::arg("seed") = py::none(), py::arg("options") = py::none(),
+           "A new episode: (obs, info); seed None keeps the scenario's.")
+      .def("step", &Env::Step, py::arg("action"),
+           "One outer period under action = [psi_rate_radps, f1_mps2, f2_mps2, f3_mps2] (None "
+           "with external=False): (obs, reward, terminated, truncated, info).")
+      .def("close", &Env::Close, "Ends the episode (writes its outputs with out_dir); idempotent.")
+      .def("_facts", &Env::FactsDict, "The scenario facts the spaces are built from.");
+
+  py::class_<VectorEnv>(m, "VectorEnv",
+                        "n closed loops stepped together in worker threads (the Python class "
+                        "ibvs.VectorEnv stacks the results).")
+      .def(py::init<std::string, int, std::vector<std::string>, py::object, bool, bool,
+                    py::object>(),
+           py::arg("scenario"), py::arg("n"), py::arg("overrides") = std::vector<std::string>{},
+           py::arg("per_env_overrides") = py::none(), py::arg("external") = true,
+           py::arg("clip_actions") = false, py::arg("num_threads") = py::none(),
+           "Loads n scenarios (overrides, then per_env_overrides[i]) and starts the workers.")
+      .def("reset", &VectorEnv::Reset, py::arg("seed") = py::none(),
+           py::arg("options") = py::none(), "Per env (obs, info).")
+      .def("step", &VectorEnv::Step, py::arg("actions"),
+           "Per env (obs, reward, terminated, truncated, info, autoreset).")
+      .def("close", &VectorEnv::Close, "Ends every episode and stops the workers; idempotent.")
+      .def_property_readonly("num_envs", &VectorEnv::size, "The number of envs n.")
+      .def_property_readonly("num_threads", &VectorEnv::threads,
+                             "Worker threads (min(n, num_threads or the cores)).")
+      .def("_facts", &VectorEnv::FactsDict, "Env 0's scenario facts (the spaces).")
+      .def("_env_facts", &VectorEnv::EnvFacts, "Each env's scenario facts.");
 }

@@ -72,6 +72,9 @@ class RunSession {
   const ClosedLoop& loop() const;
   /// The goal position (N, m) at an instant: Z* above the board's disc-centre centroid.
   Vec3 GoalPosition(const StepRecord& r) const;
+  /// Adds a step observer after the log and the metrics (not owned; it must outlive the
+  /// session). The Python module reads the command each decided step applied through one.
+  void AddObserver(StepObserver* observer) { tee_.sinks.push_back(observer); }
 
  private:
   struct Tee final : StepObserver {
