@@ -44,7 +44,7 @@ def test_pip_install_into_a_venv_imports_without_pythonpath(tmp_path):
     assert out.returncode == 0, out.stdout + out.stderr
     package_dir, result = out.stdout.strip().splitlines()[-2:]
     assert package_dir.startswith(str(venv)), package_dir
-    assert result.split()[0] == "4"  # 0.1 s of 0.03-s periods
+    assert result.split()[0] == "3"  # the whole 0.03-s periods in 0.1 s
     # nothing was written into the source tree
     assert not os.path.exists(os.path.join(ROOT, "src", "python", "build"))
     assert not [p for p in os.listdir(os.path.join(ROOT, "src", "python")) if p.endswith(".egg-info")]
