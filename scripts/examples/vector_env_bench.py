@@ -34,24 +34,24 @@ def time_single(width, steps):
     """Seconds for `steps` steps of one ibvs.Env (the scenario's NMPC)."""
     env = ibvs.Env(THESIS, camera(width), external=False)
     env.reset(seed=1)
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     for _ in range(steps):
         env.step(None)
-    dt = time.perf_counter() - t0
+    dt, dc = time.perf_counter() - t0, time.process_time() - c0
     env.close()
-    return dt
+    return dt, dc
 
 
 def time_vector(width, n, steps, threads=None):
     """Seconds for `steps` steps of n envs in a VectorEnv."""
     venv = ibvs.VectorEnv(THESIS, n, camera(width), external=False, num_threads=threads)
     venv.reset(seed=1)
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     for _ in range(steps):
         venv.step(None)
-    dt = time.perf_counter() - t0
+    dt, dc = time.perf_counter() - t0, time.process_time() - c0
     venv.close()
-    return dt
+    return dt, dc
 
 
 def time_processes(width, n, steps):
@@ -61,23 +61,26 @@ def time_processes(width, n, steps):
     procs = [subprocess.Popen([sys.executable, __file__, "--worker", str(width), str(steps)],
                               stdout=subprocess.PIPE, text=True) for _ in range(n)]
     spans = [tuple(map(float, p.communicate()[0].split())) for p in procs]
-    return max(e for _, e in spans) - min(s for s, _ in spans)
+    return max(s[1] for s in spans) - min(s[0] for s in spans), sum(s[2] for s in spans)
 
 
 def worker(width, steps):
     """--worker: one Env, prints the monotonic start and end of its stepping."""
     env = ibvs.Env(THESIS, camera(width), external=False)
     env.reset(seed=1)
-    start = time.clock_gettime(time.CLOCK_MONOTONIC)
+    start, c0 = time.clock_gettime(time.CLOCK_MONOTONIC), time.process_time()
     for _ in range(steps):
         env.step(None)
-    print(start, time.clock_gettime(time.CLOCK_MONOTONIC))
+    print(start, time.clock_gettime(time.CLOCK_MONOTONIC), time.process_time() - c0)
 
 
 def measure(fn, n, steps, repeats):
-    """Median, min and max env-steps/s over repeats."""
-    rates = [n * steps / fn() for _ in range(repeats)]
-    return statistics.median(rates), min(rates), max(rates)
+    """Median, min and max env-steps/s over repeats, and the median CPU ms per env-step (all
+    threads or processes: more than the single Env's means overhead, not load)."""
+    runs = [fn() for _ in range(repeats)]
+    rates = [n * steps / wall for wall, _ in runs]
+    cpu = statistics.median(1e3 * c / (n * steps) for _, c in runs)
+    return statistics.median(rates), min(rates), max(rates), cpu
 
 
 def main():
@@ -110,15 +113,18 @@ def main():
         rows.append((w, cells, proc))
         print(f"{w}: done, load {os.getloadavg()[0]:.2f}", file=sys.stderr)
     load1 = os.getloadavg()
-    print(f"| env-steps/s (median of {args.repeats}; min–max), thesis NMPC scenario | " + " | ".join(cols) + " |")
+    print(f"| env-steps/s (median of {args.repeats}; min–max; × the single Env), thesis NMPC scenario | "
+          + " | ".join(cols) + " |")
     print("|---" * (len(cols) + 1) + "|")
     for w, cells, proc in rows:
         base = cells[0][0]
         text = [f"{m:.0f} ({lo:.0f}–{hi:.0f})" + ("" if k == 0 else f", {m / base:.2f}×")
-                for k, (m, lo, hi) in enumerate(cells)]
+                for k, (m, lo, hi, _) in enumerate(cells)]
         print(f"| {w} × {w} px | " + " | ".join(text) + " |")
-        for n, (m, lo, hi) in proc:
-            print(f"| {w} × {w} px, {n} processes of one Env | {m:.0f} ({lo:.0f}–{hi:.0f}), {m / base:.2f}× |")
+        print(f"| {w} × {w} px: CPU ms per env-step | " + " | ".join(f"{c[3]:.2f}" for c in cells) + " |")
+        for n, (m, lo, hi, c) in proc:
+            print(f"| {w} × {w} px, {n} processes of one Env | {m:.0f} ({lo:.0f}–{hi:.0f}), {m / base:.2f}×; "
+                  f"CPU {c:.2f} ms per env-step |")
     print(f"\nload average before {load0[0]:.2f}, after {load1[0]:.2f} (1-min); {os.cpu_count()} cores")
 
 
