@@ -821,8 +821,9 @@ PYBIND11_MODULE(_core, m) {
         "[{'id', 'overrides', 'varying'}]} (random samples drawn and require: applied as "
         "`ibvs batch` does).");
   m.def("register_controller", &RegisterController, py::arg("name"), py::arg("factory"),
-        "factory(params: Params, context: dict) -> object with compute(input: dict) -> "
-        "[psi_rate_radps, f1_mps2, f2_mps2, f3_mps2]; then controller.type: NAME.");
+        "Registers a Python law as controller.type NAME: factory(params: Params, context: dict) "
+        "returns an object with compute(input: dict) -> [psi_rate_radps, f1_mps2, f2_mps2, "
+        "f3_mps2].");
   m.def(
       "controllers", [] { return plugin::Registry::Global().ControllerNames(); },
       "Registered plug-in controller names.");

@@ -1,7 +1,7 @@
 # The Python package (src/python) under pytest (Debian's python3-pytest), one ctest test per
 # pytest test file; IBVS_IBVS is the CLI the tests compare against, IBVS_BUILD_DIR the build
 # test_install.py's `pip install` reuses. 240 x 240 px and short episodes (about 2 min in all).
-foreach(file test_module.py test_contract.py test_vector_env.py test_install.py
+foreach(file test_module.py test_contract.py test_vector_env.py test_install.py test_docs.py
              test_learned_policy.py)
   get_filename_component(name ${file} NAME_WE)
   add_test(NAME python_${name}

@@ -72,6 +72,7 @@ def make(scenario: str, overrides: Sequence[str] = (), clip_actions: bool = Fals
             inf = np.inf
 
             def vec(n: int) -> Any:
+                """An unbounded float64 vector of n."""
                 return gs.Box(-inf, inf, (n,), np.float64)
 
             self.observation_space = gs.Dict({
