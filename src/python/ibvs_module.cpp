@@ -613,6 +613,9 @@ class VectorEnv {
     Require("step");
     const int n = size();
     if (!loops_[0]->started()) throw std::runtime_error("VectorEnv.step: call reset() first");
+    // NextStep: an env whose episode ended on the last step is reset, its action ignored.
+    std::vector<char> reset(n);
+    for (int i = 0; i < n; ++i) reset[i] = loops_[i]->done();
     std::vector<OuterCommand> u(n);
     if (loops_[0]->external()) {
       std::vector<py::object> rows;
@@ -627,19 +630,15 @@ class VectorEnv {
                               std::to_string(n) + ", 4), got " + std::to_string(rows.size()) +
                               " rows");
       }
-      std::vector<bool> resetting(n);
-      for (int i = 0; i < n; ++i) resetting[i] = loops_[i]->done();
       for (int i = 0; i < n; ++i) {
-        if (resetting[i]) continue;  // NextStep: this env's action is ignored
+        if (reset[i]) continue;
         u[i] = CommandFrom(rows[i], "VectorEnv.step: env " + std::to_string(i), &bounds_[i], clip_);
       }
     } else if (!actions.is_none()) {
       throw py::value_error(
           "VectorEnv.step: these envs run the scenario's controller (external=False); pass None");
     }
-    std::vector<char> reset(n);
     for (int i = 0; i < n; ++i) {
-      reset[i] = loops_[i]->done();
       if (reset[i] && seeds_[i] >= 0) seeds_[i] += n;
     }
     {
