@@ -31,6 +31,7 @@
 #include <cmath>
 #include <condition_variable>
 #include <cstdio>
+#include <cstring>
 #include <exception>
 #include <filesystem>
 #include <functional>
@@ -50,6 +51,7 @@
 #include "sim/scenario.hpp"
 
 namespace py = pybind11;
+using namespace pybind11::literals;
 
 namespace ibvs {
 namespace {
@@ -444,6 +446,145 @@ class Env {
   bool clip_;
 };
 
+// ---- Stacked observations (VectorEnv) ------------------------------------------------------
+
+/// The observations of n envs stacked along a first axis, in the layout of Observation(): the
+/// arrays are allocated with the GIL, then each worker writes its env's row through raw
+/// pointers (no Python call), and Finish adds the strings. An absent image is zeros, an absent
+/// number or vector NaN.
+class BatchObservation {
+ public:
+  BatchObservation(int n, int height, int width) : h_(height), w_(width) {
+    auto f = [&](std::vector<py::ssize_t> tail) {
+      tail.insert(tail.begin(), n);
+      arrays_.emplace_back(tail);
+      return static_cast<double*>(arrays_.back().mutable_data());
+    };
+    t_s_ = f({});
+    image_t_s_ = f({});
+    points_px_ = f({kNumTargetPoints, 2});
+    features_ = f({4});
+    features_t_s_ = f({});
+    velocity_ = f({3});
+    euler_ = f({3});
+    euler_rate_ = f({3});
+    gyro_ = f({3});
+    specific_force_ = f({3});
+    velocity_sensor_ = f({3});
+    p_ = f({3});
+    v_ = f({3});
+    truth_euler_ = f({3});
+    rates_ = f({3});
+    v_rel_ = f({3});
+    true_points_ = f({kNumTargetPoints, 2});
+    target_ = f({3});
+    image_ = py::array_t<uint8_t>({n, h_, w_});
+    image_data_ = image_.mutable_data();
+    valid_ = py::array_t<bool>(n);
+    valid_data_ = valid_.mutable_data();
+    predicted_ = py::array_t<bool>(n);
+    predicted_data_ = predicted_.mutable_data();
+    status_.resize(n);
+    phase_.resize(n);
+  }
+
+  /// Env i's row (called from its worker thread).
+  void Fill(int i, const StepRecord& r, const ClosedLoop& loop) {
+    const double nan = kNaN;
+    t_s_[i] = r.t_s;
+    uint8_t* image = image_data_ + static_cast<size_t>(i) * h_ * w_;
+    if (r.frame && !r.frame->gray.empty() && r.frame->gray.rows == h_ && r.frame->gray.cols == w_) {
+      for (int row = 0; row < h_; ++row) std::memcpy(image + row * w_, r.frame->gray.ptr(row), w_);
+      image_t_s_[i] = r.frame->measurement_time_s();
+    } else {
+      std::memset(image, 0, static_cast<size_t>(h_) * w_);
+      image_t_s_[i] = nan;
+    }
+    for (int k = 0; k < kNumTargetPoints; ++k) {
+      const bool ok = r.points.valid();
+      points_px_[i * 8 + 2 * k] = ok ? r.points.point_px[k].x() : nan;
+      points_px_[i * 8 + 2 * k + 1] = ok ? r.points.point_px[k].y() : nan;
+      true_points_[i * 8 + 2 * k] = r.true_points_px[k].x();
+      true_points_[i * 8 + 2 * k + 1] = r.true_points_px[k].y();
+    }
+    status_[i] = ToString(r.points.status);
+    const FeatureMeasurement& f = r.features_used;
+    const double s[4] = {f.s.s1, f.s.s2, f.s.s3, f.s.s4};
+    std::copy(s, s + 4, features_ + 4 * i);
+    valid_data_[i] = f.valid;
+    features_t_s_[i] = f.t_s;
+    predicted_data_[i] = f.predicted;
+    Put(velocity_, i, r.velocity.v_V);
+    Put(euler_, i, r.imu.euler.vec());
+    Put(euler_rate_, i, r.imu.euler_rate);
+    Put(gyro_, i, r.imu.w_NB_B);
+    Put(specific_force_, i, r.imu.specific_force_B);
+    Put(velocity_sensor_, i, r.velocity_sensor.valid ? r.velocity_sensor.v_V : Vec3::Constant(nan));
+    Put(p_, i, r.truth.p_NB_N);
+    Put(v_, i, r.truth.v_NB_N);
+    Put(truth_euler_, i, EulerFromRotation(r.truth.R_NB).vec());
+    Put(rates_, i, r.truth.w_NB_B);
+    Put(v_rel_, i, r.v_V_true);
+    Put(target_, i, r.target.p_NT_N);
+    phase_[i] = PhaseName(loop.phase());
+  }
+
+  /// The stacked dict (with the GIL).
+  py::dict Finish() const {
+    auto strings = [](const std::vector<const char*>& v) {
+      py::list l;
+      for (const char* s : v) l.append(s);
+      return py::module_::import("numpy").attr("array")(l);
+    };
+    const auto& a = arrays_;
+    py::dict o;
+    o["t_s"] = a[0];
+    o["image"] = image_;
+    o["image_t_s"] = a[1];
+    o["points_px"] = a[2];
+    o["points_status"] = strings(status_);
+    o["features"] = a[3];
+    o["features_valid"] = valid_;
+    o["features_t_s"] = a[4];
+    o["features_predicted"] = predicted_;
+    o["velocity_estimate_V"] = a[5];
+    py::dict imu;
+    imu["euler_rpy_rad"] = a[6];
+    imu["euler_rate_radps"] = a[7];
+    imu["gyro_B_radps"] = a[8];
+    imu["specific_force_B_mps2"] = a[9];
+    o["imu"] = imu;
+    o["velocity_sensor_V"] = a[10];
+    py::dict truth;
+    truth["position_N_m"] = a[11];
+    truth["velocity_N_mps"] = a[12];
+    truth["euler_rpy_rad"] = a[13];
+    truth["body_rates_B_radps"] = a[14];
+    truth["velocity_V_relative_mps"] = a[15];
+    truth["points_px"] = a[16];
+    truth["target_position_N_m"] = a[17];
+    o["truth"] = truth;
+    o["phase"] = strings(phase_);
+    return o;
+  }
+
+ private:
+  static void Put(double* a, int i, const Vec3& v) {
+    a[3 * i] = v.x(), a[3 * i + 1] = v.y(), a[3 * i + 2] = v.z();
+  }
+
+  int h_, w_;
+  std::vector<py::array_t<double>> arrays_;  // in the order of the pointers below
+  double *t_s_, *image_t_s_, *points_px_, *features_, *features_t_s_, *velocity_, *euler_,
+      *euler_rate_, *gyro_, *specific_force_, *velocity_sensor_, *p_, *v_, *truth_euler_, *rates_,
+      *v_rel_, *true_points_, *target_;
+  py::array_t<uint8_t> image_;
+  uint8_t* image_data_;
+  py::array_t<bool> valid_, predicted_;
+  bool *valid_data_, *predicted_data_;
+  std::vector<const char*> status_, phase_;
+};
+
 // ---- VectorEnv ----------------------------------------------------------------------------
 
 /// `threads` long-lived worker threads; Run(n, job) calls job(i) for every i < n, worker w
@@ -522,8 +663,9 @@ class WorkerPool {
 /// n loops stepped together in worker threads with the GIL released (Gymnasium's vector API,
 /// autoreset mode NextStep: the step after an episode's last one resets that env, ignores its
 /// action and returns the new episode's first observation; the last step's own observation and
-/// info — with metrics — are the final ones). The Python class ibvs.VectorEnv stacks the
-/// per-env results this returns.
+/// info — with metrics — are the final ones). Each worker writes its env's row of the stacked
+/// observation (BatchObservation), so only the infos are assembled with the GIL. The Python
+/// class ibvs.VectorEnv adds the spaces.
 class VectorEnv {
  public:
   VectorEnv(const std::string& scenario, int n, const std::vector<std::string>& overrides,
@@ -578,9 +720,9 @@ class VectorEnv {
   int size() const { return static_cast<int>(loops_.size()); }
   int threads() const { return pool_ ? pool_->size() : 0; }
 
-  /// Per env (obs, info). seed: None (each env's scenario seed), an int s (env i: s + i) or
+  /// (stacked obs, infos). seed: None (each env's scenario seed), an int s (env i: s + i) or
   /// one per env.
-  py::list Reset(const py::object& seed, const py::object& /*options*/) {
+  py::tuple Reset(const py::object& seed, const py::object& /*options*/) {
     Require("reset");
     const int n = size();
     if (seed.is_none()) {
@@ -597,23 +739,28 @@ class VectorEnv {
       }
       for (int i = 0; i < n; ++i) seeds_[i] = SeedArg(list[i], "VectorEnv.reset");
     }
+    BatchObservation obs = NewBatch();
     {
       py::gil_scoped_release nogil;
-      pool_->Run(n, [&](int i) { loops_[i]->Reset(seeds_[i]); });
+      pool_->Run(n, [&](int i) {
+        loops_[i]->Reset(seeds_[i]);
+        obs.Fill(i, loops_[i]->session().observation(), loops_[i]->session().loop());
+      });
     }
-    py::list out;
-    for (int i = 0; i < n; ++i) out.append(ResetResult(*loops_[i]));
-    return out;
+    std::vector<char> all(n, 1);
+    py::dict infos;
+    AddSeeds(infos, all);
+    return py::make_tuple(obs.Finish(), infos);
   }
 
-  /// Per env (obs, reward, terminated, truncated, info, autoreset). actions: (n, 4) (None for
-  /// external=False). An env whose last step ended its episode is reset instead (its seed: the
-  /// last one + n, or the scenario's when reset without seeds) and its action ignored.
-  py::list Step(const py::object& actions) {
+  /// (stacked obs, rewards, terminated, truncated, infos in Gymnasium's vector layout).
+  /// actions: (n, 4) (None for external=False). NextStep: an env whose last step ended its
+  /// episode is reset instead (its seed: the last one + n, or the scenario's when reset without
+  /// seeds), its action ignored, infos["autoreset"] set.
+  py::tuple Step(const py::object& actions) {
     Require("step");
     const int n = size();
     if (!loops_[0]->started()) throw std::runtime_error("VectorEnv.step: call reset() first");
-    // NextStep: an env whose episode ended on the last step is reset, its action ignored.
     std::vector<char> reset(n);
     for (int i = 0; i < n; ++i) reset[i] = loops_[i]->done();
     std::vector<OuterCommand> u(n);
@@ -641,27 +788,59 @@ class VectorEnv {
     for (int i = 0; i < n; ++i) {
       if (reset[i] && seeds_[i] >= 0) seeds_[i] += n;
     }
+    BatchObservation obs = NewBatch();
+    py::array_t<double> rewards(n), error(n), command({n, 4});
+    py::array_t<bool> terminated(n), truncated(n), stepped(n), autoreset(n);
+    double* reward_data = rewards.mutable_data();
+    double* error_data = error.mutable_data();
+    double* command_data = command.mutable_data();
+    bool* terminated_data = terminated.mutable_data();
     {
       py::gil_scoped_release nogil;
       pool_->Run(n, [&](int i) {
+        Loop& loop = *loops_[i];
         if (reset[i]) {
-          loops_[i]->Reset(seeds_[i]);
+          loop.Reset(seeds_[i]);
         } else {
-          loops_[i]->Advance(&u[i]);
+          loop.Advance(&u[i]);
         }
+        const RunSession& session = loop.session();
+        const StepRecord& r = session.observation();
+        obs.Fill(i, r, session.loop());
+        const double e = reset[i] ? 0.0 : (r.truth.p_NB_N - session.GoalPosition(r)).norm();
+        error_data[i] = e;
+        reward_data[i] = -e;
+        terminated_data[i] = !reset[i] && loop.result() != nullptr;
+        const OuterCommand& c = loop.tap().command;
+        const double row[4] = {c.psi_rate_d, c.f_V.x(), c.f_V.y(), c.f_V.z()};
+        for (int k = 0; k < 4; ++k) command_data[4 * i + k] = reset[i] ? 0.0 : row[k];
       });
     }
-    py::list out;
+    py::dict infos;
+    py::list modes;
+    py::object metrics = py::module_::import("numpy").attr("empty")(n, "dtype"_a = "object");
+    py::array_t<bool> has_metrics(n);
+    py::object loads = py::module_::import("json").attr("loads");
     for (int i = 0; i < n; ++i) {
-      if (reset[i]) {
-        py::tuple r = ResetResult(*loops_[i]);
-        out.append(py::make_tuple(r[0], 0.0, false, false, r[1], true));
-      } else {
-        py::tuple r = StepResult(*loops_[i]);
-        out.append(py::make_tuple(r[0], r[1], r[2], r[3], r[4], false));
-      }
+      truncated.mutable_data()[i] = false;
+      stepped.mutable_data()[i] = !reset[i];
+      autoreset.mutable_data()[i] = reset[i];
+      modes.append(reset[i] ? std::string() : loops_[i]->tap().mode);
+      has_metrics.mutable_data()[i] = terminated_data[i];
+      metrics[py::int_(i)] =
+          terminated_data[i] ? loads(loops_[i]->result()->metrics_json) : py::object(py::none());
     }
-    return out;
+    infos["position_error_m"] = error;
+    infos["_position_error_m"] = stepped;
+    infos["command"] = command;
+    infos["_command"] = stepped;
+    infos["command_mode"] = py::module_::import("numpy").attr("array")(modes);
+    infos["_command_mode"] = stepped;
+    infos["metrics"] = metrics;
+    infos["_metrics"] = has_metrics;
+    AddSeeds(infos, reset);
+    infos["autoreset"] = autoreset;
+    return py::make_tuple(obs.Finish(), rewards, terminated, truncated, infos);
   }
 
   /// Ends every episode and stops the workers; later calls do nothing.
@@ -681,6 +860,24 @@ class VectorEnv {
   }
 
  private:
+  /// Stacked observation arrays for the envs (the camera size of env 0; none without a camera).
+  BatchObservation NewBatch() const {
+    const Scenario& s = loops_[0]->scenario();
+    return BatchObservation(size(), s.camera_enabled ? s.camera.height_px : 0,
+                            s.camera_enabled ? s.camera.width_px : 0);
+  }
+  /// infos["seed"] and its mask: the seed of each env that began an episode (`began`).
+  void AddSeeds(py::dict& infos, const std::vector<char>& began) const {
+    const int n = size();
+    py::array_t<long long> seed(n);
+    py::array_t<bool> mask(n);
+    for (int i = 0; i < n; ++i) {
+      seed.mutable_data()[i] = began[i] ? static_cast<long long>(loops_[i]->seed()) : 0;
+      mask.mutable_data()[i] = began[i];
+    }
+    infos["seed"] = seed;
+    infos["_seed"] = mask;
+  }
   void Require(const char* what) const {
     if (!pool_) throw std::runtime_error(std::string("VectorEnv.") + what + ": closed");
   }
@@ -844,7 +1041,7 @@ PYBIND11_MODULE(_core, m) {
 
   py::class_<VectorEnv>(m, "VectorEnv",
                         "n closed loops stepped together in worker threads (the Python class "
-                        "ibvs.VectorEnv stacks the results).")
+                        "ibvs.VectorEnv adds the spaces).")
       .def(py::init<std::string, int, std::vector<std::string>, py::object, bool, bool,
                     py::object>(),
            py::arg("scenario"), py::arg("n"), py::arg("overrides") = std::vector<std::string>{},
@@ -852,9 +1049,9 @@ PYBIND11_MODULE(_core, m) {
            py::arg("clip_actions") = false, py::arg("num_threads") = py::none(),
            "Loads n scenarios (overrides, then per_env_overrides[i]) and starts the workers.")
       .def("reset", &VectorEnv::Reset, py::arg("seed") = py::none(),
-           py::arg("options") = py::none(), "Per env (obs, info).")
+           py::arg("options") = py::none(), "Resets every env: (stacked obs, infos).")
       .def("step", &VectorEnv::Step, py::arg("actions"),
-           "Per env (obs, reward, terminated, truncated, info, autoreset).")
+           "One period of every env: (stacked obs, rewards, terminated, truncated, infos).")
       .def("close", &VectorEnv::Close, "Ends every episode and stops the workers; idempotent.")
       .def_property_readonly("num_envs", &VectorEnv::size, "The number of envs n.")
       .def_property_readonly("num_threads", &VectorEnv::threads,

@@ -58,10 +58,10 @@ class VectorEnv:
                  per_env_overrides: Optional[Sequence[Sequence[str]]] = None, external: bool = True,
                  clip_actions: bool = False, num_threads: Optional[int] = None) -> None:
         """Loads n scenarios (overrides, then per_env_overrides[i]) and starts the workers."""
-    def reset(self, seed: Union[None, int, Sequence[int]] = None, options: Optional[dict] = None) -> List[Tuple[Dict[str, Any], Dict[str, Any]]]:
-        """Per env (obs, info)."""
-    def step(self, actions: Any) -> List[Tuple[Dict[str, Any], float, bool, bool, Dict[str, Any], bool]]:
-        """Per env (obs, reward, terminated, truncated, info, autoreset)."""
+    def reset(self, seed: Union[None, int, Sequence[int]] = None, options: Optional[dict] = None) -> Tuple[Dict[str, Any], Dict[str, Any]]:
+        """(stacked obs, infos)."""
+    def step(self, actions: Any) -> Tuple[Dict[str, Any], Any, Any, Any, Dict[str, Any]]:
+        """(stacked obs, rewards, terminated, truncated, infos in Gymnasium's vector layout)."""
     def close(self) -> None:
         """Ends every episode and stops the workers; idempotent."""
     def _facts(self) -> Dict[str, Any]:

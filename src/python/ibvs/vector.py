@@ -1,9 +1,18 @@
 """``VectorEnv``: n rendered closed loops stepped together (Gymnasium's vector API).
 
 The loops run in C++ worker threads with the GIL released (``ibvs._core.VectorEnv``); each env
-is always served by the same thread, so its OSMesa context is only ever current there. Env i's
-trajectory is the one a single ``Env`` with env i's scenario and seed flies, whatever n and
-num_threads (tests/python/test_vector_env.py). This module stacks the per-env results.
+is always served by the same thread, so its OSMesa context is only ever current there, and each
+worker writes its env's row of the stacked observation arrays itself. Env i's trajectory is the
+one a single ``Env`` with env i's scenario and seed flies, whatever n and num_threads
+(tests/python/test_vector_env.py). This module adds the spaces.
+
+Stacking: every observation field gains a first axis of n (``image``: (n, H, W) uint8, zeros
+where no frame was delivered; ``image_t_s`` and ``velocity_sensor_V`` NaN where absent; strings
+as numpy str arrays; bools as numpy bool arrays). Infos follow Gymnasium's vector layout: for a
+key, an array of n values and ``_key``, the mask of the envs that have it (``position_error_m``,
+``command``, ``command_mode`` for the envs that stepped; ``metrics``, an object array of
+metrics.json dicts, for those whose episode ended; ``seed`` for those that began one;
+``autoreset``).
 
 Autoreset mode **NextStep** (Gymnasium >= 1.0's default): the step that ends env i's episode
 returns its final observation, terminated[i] = True and, in infos, ``metrics`` (metrics.json as
@@ -15,55 +24,13 @@ new episode's seed is the last one + n (so no two episodes of the envs share one
 """
 from __future__ import annotations
 
-from typing import Any, Dict as _DictT, List, Optional, Sequence, Tuple, Union
+from typing import Any, Dict as _DictT, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
 from . import _core, spaces
 
-__all__ = ["VectorEnv", "stack_observations", "merge_infos"]
-
-
-def stack_observations(observations: Sequence[dict], space: spaces.Space) -> Any:
-    """Stacks per-env observation dicts along a new first axis, following the single-env space:
-    an absent (None) image becomes zeros, an absent number or vector NaN, strings a numpy str
-    array, bools a numpy bool array."""
-    if isinstance(space, spaces.Dict):
-        return {k: stack_observations([o[k] for o in observations], s) for k, s in space.spaces.items()}
-    if isinstance(space, spaces.Text):
-        return np.array([str(o) for o in observations])
-    if isinstance(space, spaces.Discrete):
-        return np.array([bool(o) for o in observations]) if space.n == 2 else np.array(observations, np.int64)
-    fill = np.zeros(space.shape, space.dtype) if space.dtype.kind in "iu" else np.full(space.shape, np.nan)
-    return np.stack([fill if o is None else np.asarray(o, space.dtype) for o in observations])
-
-
-def merge_infos(infos: Sequence[dict]) -> _DictT[str, Any]:
-    """Gymnasium's vector info layout: for every key any env has, an array of the n values
-    (numbers and bools: a numeric array with 0 where absent; anything else, e.g. the metrics
-    dicts: an object array with None) and ``_key``, the bool mask of the envs that have it."""
-    n = len(infos)
-    out: _DictT[str, Any] = {}
-    keys: List[str] = []
-    for info in infos:
-        keys += [k for k in info if k not in keys]
-    for k in keys:
-        mask = np.array([k in info for info in infos])
-        values = [info.get(k) for info in infos]
-        present = [v for v in values if v is not None]
-        if present and all(isinstance(v, (bool, np.bool_)) for v in present):
-            arr = np.array([bool(v) if v is not None else False for v in values])
-        elif present and all(isinstance(v, (int, float, np.number)) and not isinstance(v, bool) for v in present):
-            arr = np.array([v if v is not None else 0 for v in values])
-        elif present and all(isinstance(v, np.ndarray) and v.shape == present[0].shape for v in present):
-            arr = np.stack([v if v is not None else np.zeros_like(present[0]) for v in values])
-        else:
-            arr = np.empty(n, dtype=object)
-            for i, v in enumerate(values):
-                arr[i] = v
-        out[k] = arr
-        out["_" + k] = mask
-    return out
+__all__ = ["VectorEnv"]
 
 
 class VectorEnv(_core.VectorEnv):
@@ -105,10 +72,9 @@ class VectorEnv(_core.VectorEnv):
               options: Optional[dict] = None) -> Tuple[dict, _DictT[str, Any]]:
         """Resets every env: (stacked obs, infos). seed: an int s (env i gets s + i), one per env,
         or None (each env's scenario seed); infos["seed"] holds them. options: unused."""
-        results = super().reset(seed, options)
+        obs, infos = super().reset(seed, options)
         self.autoreset_envs = np.zeros(self.num_envs, dtype=bool)
-        return (stack_observations([o for o, _ in results], self.single_observation_space),
-                merge_infos([i for _, i in results]))
+        return obs, infos
 
     def step(self, actions: Any) -> Tuple[dict, np.ndarray, np.ndarray, np.ndarray, _DictT[str, Any]]:
         """One outer period of every env: (obs, rewards, terminated, truncated, infos), each
@@ -119,15 +85,9 @@ class VectorEnv(_core.VectorEnv):
             if actions.shape != (self.num_envs, 4):
                 raise ValueError(f"VectorEnv.step: expected actions of shape ({self.num_envs}, 4), "
                                  f"got {actions.shape}")
-        results = super().step(actions)
-        self.autoreset_envs = np.array([r[5] for r in results])
-        infos = merge_infos([r[4] for r in results])
-        infos["autoreset"] = self.autoreset_envs.copy()
-        return (stack_observations([r[0] for r in results], self.single_observation_space),
-                np.array([r[1] for r in results], dtype=np.float64),
-                np.array([r[2] for r in results], dtype=bool),
-                np.array([r[3] for r in results], dtype=bool),
-                infos)
+        obs, rewards, terminated, truncated, infos = super().step(actions)
+        self.autoreset_envs = infos["autoreset"].copy()
+        return obs, rewards, terminated, truncated, infos
 
     def close(self) -> None:
         """Ends every episode, frees the workers and their render contexts; safe to call again."""
