@@ -519,8 +519,8 @@ TEST(SweepRequire, LevelTargetInImageAlsoNeedsTheLevelCamerasView) {
 // `board_cut_by_border`: a board corner outside the start image (the independent margin < 0)
 // and every disc centre at least disc_margin inside it (the library's DiscImageMarginPx).
 TEST(SweepRequire, BoardCutByBorderDrawsStartsWithTheOutlineCutAndTheDiscsInView) {
-  const Sweep s = Parse(std::string(kRequireRandom) +
-                        "require:\n  board_cut_by_border: {disc_margin: 0.04}\n");
+  const Sweep s =
+      Parse(std::string(kRequireRandom) + "require:\n  board_cut_by_border: {disc_margin: 0.04}\n");
   ASSERT_EQ(s.sample_attempts.size(), 40u);
   for (size_t k = 0; k < 40; ++k) {
     std::vector<double> p, e, v;
